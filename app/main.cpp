@@ -1,0 +1,37 @@
+// retinaflaps: detached retinal flaps in liquefied vitreous during saccades,
+// with and without a scleral buckle (Kheirandish et al. 2022).
+//
+//   mpirun -n 2 build/app/retinaflaps -options_file petsc-options/<case>.opts
+//
+// Everything is configured through the PETSc options database; -help lists
+// every option with its default (docs/OPTIONS.md explains them).
+#include "core/errors.hpp"
+#include "run/simulation.hpp"
+
+static const char help[] =
+    "retinaflaps: immersed-boundary model of detached retinal flaps during saccadic eye movements.\n"
+    "Usage: mpirun -n <ranks> retinaflaps -options_file petsc-options/<case>.opts [options]\n"
+    "Run from the project's top directory (case files include petsc-options/common.opts).\n"
+    "Documentation: README.md, docs/OPTIONS.md, docs/OUTPUT.md.\n\n";
+
+static PetscErrorCode RunApplication(MPI_Comm comm) {
+  PetscBool help_requested = PETSC_FALSE;
+  PetscFunctionBeginUser;
+  PetscCall(PetscOptionsHasHelp(nullptr, &help_requested));
+  if (help_requested) {
+    PetscCall(rf::Simulation::PrintAllOptions(comm));
+    PetscFunctionReturn(PETSC_SUCCESS);
+  }
+  rf::Simulation sim(comm);
+  PetscCall(sim.Setup());
+  PetscCall(sim.Run());
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+int main(int argc, char **argv) {
+  PetscCall(PetscInitialize(&argc, &argv, nullptr, help));
+  PetscCall(rf::PushErrorHandler());
+  const PetscErrorCode ierr = RunApplication(PETSC_COMM_WORLD);
+  PetscCall(PetscFinalize());
+  return rf::ExitStatusFor(ierr);
+}

@@ -1,0 +1,23 @@
+# The library: everything but main(), grouped by physics (see docs/DESIGN.md).
+add_library(retinaflaps_lib STATIC
+  core/errors.cpp
+  core/log_events.cpp
+  core/petsc_util.cpp
+  grid/staggered_grid.cpp
+  fluid/operators.cpp
+  fluid/pressure_solver.cpp
+  fluid/fluid_solver.cpp
+  io/json.cpp
+  io/files.cpp
+  io/field_writer.cpp
+  run/run_options.cpp
+  run/simulation.cpp
+  cases/case.cpp
+  cases/taylor_green.cpp
+  ${CMAKE_BINARY_DIR}/generated/git_revision.cpp
+)
+set_source_files_properties(${CMAKE_BINARY_DIR}/generated/git_revision.cpp PROPERTIES GENERATED TRUE)
+add_dependencies(retinaflaps_lib git_revision)
+target_include_directories(retinaflaps_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(retinaflaps_lib PUBLIC PkgConfig::PETSC PkgConfig::HDF5MPI MPI::MPI_CXX Eigen3::Eigen)
+target_compile_options(retinaflaps_lib PRIVATE -Wall -Wextra -Wno-unused-parameter)

@@ -1,0 +1,59 @@
+// A case is one set-up of the application (-case <name>): it chooses the grid's
+// defaults, reads its own options, derives its parameters, sets the initial
+// state and adds its own columns to timeseries.csv and keys to summary.json.
+// The time step itself (run/simulation.cpp) is the same for every case.
+#pragma once
+
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "grid/staggered_grid.hpp"
+#include "io/json.hpp"
+
+namespace rf {
+
+class Simulation;
+
+class Case {
+ public:
+  virtual ~Case() = default;
+  virtual std::string Name() const = 0;
+
+  // Grid defaults, applied before the -grid_* options are read.
+  virtual void SetGridDefaults(GridSpec *) const {}
+  // Reads the case's options and derives its parameters. Collective.
+  virtual PetscErrorCode SetFromOptions(MPI_Comm comm) = 0;
+  // Whether the case has a flow field (structure-only cases do not).
+  virtual bool HasFluid() const { return true; }
+  virtual PetscReal Reynolds() const = 0;
+  // Run length when the user gave neither -t_final nor -max_steps (0: none).
+  virtual PetscReal DefaultFinalTime() const { return 0; }
+
+  // Derived parameters: printed at start-up and written to summary.json.
+  virtual JsonObject Parameters() const = 0;
+
+  // Sets the initial state of the simulation's fields and bodies.
+  virtual PetscErrorCode SetInitialCondition(Simulation &sim) = 0;
+
+  // Extra columns of timeseries.csv, and their values at the current step.
+  virtual std::vector<std::string> Columns() const { return {}; }
+  virtual PetscErrorCode ColumnValues(Simulation &, std::vector<double> *) { return PETSC_SUCCESS; }
+
+  // Case-specific keys of summary.json (top level), at the end of the run.
+  virtual PetscErrorCode AddSummary(Simulation &, JsonObject *) { return PETSC_SUCCESS; }
+};
+
+struct CaseInfo {
+  std::string name;
+  std::string description;
+  std::function<std::unique_ptr<Case>()> create;
+};
+
+// Every case the application knows.
+const std::vector<CaseInfo> &CaseRegistry();
+// The case called name; an input error listing the valid names otherwise.
+PetscErrorCode CreateCase(MPI_Comm comm, const std::string &name, std::unique_ptr<Case> *c);
+
+}  // namespace rf

@@ -1,0 +1,38 @@
+// Taylor-Green vortex between free-slip walls (verification of the flow solver).
+//
+// Domain [0, 2 pi] x [0, pi], periodic in x, free slip at y = 0 and y = pi; the
+// boundary conditions hold exactly for
+//     u = sin x cos y F(t),   v = -cos x sin y F(t),
+//     p = (cos 2x + cos 2y) F(t)^2 / 4,   F(t) = exp(-2 t / Re),
+// so the kinetic energy decays as exp(-4 t / Re). ../docs/VALIDATION.md section 2.
+#pragma once
+
+#include "cases/case.hpp"
+
+namespace rf {
+
+class TaylorGreenCase : public Case {
+ public:
+  std::string Name() const override { return "taylor_green"; }
+  void SetGridDefaults(GridSpec *spec) const override;
+  PetscErrorCode SetFromOptions(MPI_Comm comm) override;
+  PetscReal Reynolds() const override { return re_; }
+  PetscReal DefaultFinalTime() const override { return 1.0; }
+  JsonObject Parameters() const override;
+  PetscErrorCode SetInitialCondition(Simulation &sim) override;
+  std::vector<std::string> Columns() const override;
+  PetscErrorCode ColumnValues(Simulation &sim, std::vector<double> *values) override;
+  PetscErrorCode AddSummary(Simulation &sim, JsonObject *summary) override;
+
+  // Errors of the velocity against the exact solution at time t.
+  struct Errors {
+    PetscReal u_max = 0, v_max = 0, u_l2 = 0, v_l2 = 0, p_max = 0;
+  };
+  PetscErrorCode ComputeErrors(Simulation &sim, PetscReal t, Errors *e) const;
+
+ private:
+  PetscReal re_ = 100.0;
+  PetscReal ke0_ = 0;  // discrete kinetic energy at t = 0
+};
+
+}  // namespace rf

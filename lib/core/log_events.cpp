@@ -1,0 +1,25 @@
+#include "core/log_events.hpp"
+
+namespace rf {
+
+const LogEvents &Events() {
+  static LogEvents ev;
+  static bool registered = false;
+  if (!registered) {
+    PetscClassId cls;
+    (void)PetscClassIdRegister("retinaflaps", &cls);
+    (void)PetscLogEventRegister("RF_Interpolate", cls, &ev.interpolate);
+    (void)PetscLogEventRegister("RF_FlapSolve", cls, &ev.flap_solve);
+    (void)PetscLogEventRegister("RF_Spread", cls, &ev.spread);
+    (void)PetscLogEventRegister("RF_WallForcing", cls, &ev.wall_forcing);
+    (void)PetscLogEventRegister("RF_Momentum", cls, &ev.momentum);
+    (void)PetscLogEventRegister("RF_Poisson", cls, &ev.poisson);
+    (void)PetscLogEventRegister("RF_Projection", cls, &ev.projection);
+    (void)PetscLogEventRegister("RF_Diagnostics", cls, &ev.diagnostics);
+    (void)PetscLogEventRegister("RF_Output", cls, &ev.output);
+    registered = true;
+  }
+  return ev;
+}
+
+}  // namespace rf

@@ -1,0 +1,106 @@
+#include "fluid/fluid_solver.hpp"
+
+#include "core/log_events.hpp"
+
+namespace rf {
+
+FluidSolver::~FluidSolver() {
+  Vec *vecs[] = {&u, &v, &p, &u_star, &v_star, &ul, &vl, &ru_, &rv_, &ru_old_, &rv_old_, &rhs_, &pl_};
+  for (Vec *x : vecs) (void)VecDestroy(x);
+}
+
+PetscErrorCode FluidSolver::Create(const StaggeredGrid &g, PetscReal re) {
+  PetscFunctionBeginUser;
+  grid = &g;
+  reynolds = re;
+  PetscCheck(re > 0, g.comm, kErrInput, "the Reynolds number must be positive (got %g)", (double)re);
+  PetscCall(DMCreateGlobalVector(g.da, &u));
+  PetscCall(PetscObjectSetName((PetscObject)u, "u"));
+  Vec *globals[] = {&v, &p, &u_star, &v_star, &ru_, &rv_, &ru_old_, &rv_old_, &rhs_};
+  for (Vec *x : globals) PetscCall(VecDuplicate(u, x));
+  PetscCall(PetscObjectSetName((PetscObject)v, "v"));
+  PetscCall(PetscObjectSetName((PetscObject)p, "p"));
+  PetscCall(DMCreateLocalVector(g.da, &ul));
+  PetscCall(VecDuplicate(ul, &vl));
+  PetscCall(VecDuplicate(ul, &pl_));
+  PetscCall(pressure.Create(g));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscReal FluidSolver::DiffusionDtLimit() const {
+  const PetscReal dymin = grid->MinDy();
+  return reynolds / (4.0 * (1.0 / (grid->dx * grid->dx) + 1.0 / (dymin * dymin)));
+}
+
+PetscErrorCode FluidSolver::Predict(PetscReal dt) {
+  PetscFunctionBeginUser;
+  PetscCall(PetscLogEventBegin(Events().momentum, 0, 0, 0, 0));
+  PetscCall(FillVelocityGhosts(*grid, u, v, ul, vl));
+  PetscCall(MomentumRHS(*grid, ul, vl, 1.0 / reynolds, ru_, rv_));
+  PetscCall(VecCopy(u, u_star));
+  PetscCall(VecCopy(v, v_star));
+  if (have_old_) {
+    const PetscReal b1 = dt * (1.0 + 0.5 * dt / dt_old_), b0 = -dt * 0.5 * dt / dt_old_;
+    PetscCall(VecAXPBYPCZ(u_star, b1, b0, 1.0, ru_, ru_old_));
+    PetscCall(VecAXPBYPCZ(v_star, b1, b0, 1.0, rv_, rv_old_));
+  } else {
+    PetscCall(VecAXPY(u_star, dt, ru_));
+    PetscCall(VecAXPY(v_star, dt, rv_));
+  }
+  std::swap(ru_, ru_old_);
+  std::swap(rv_, rv_old_);
+  dt_old_ = dt;
+  have_old_ = true;
+  PetscCall(PetscLogEventEnd(Events().momentum, 0, 0, 0, 0));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode FluidSolver::AddBodyForce(PetscReal dt, Vec fx, Vec fy) {
+  PetscFunctionBeginUser;
+  PetscCall(VecAXPY(u_star, dt, fx));
+  PetscCall(VecAXPY(v_star, dt, fy));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode FluidSolver::Project(PetscReal dt) {
+  PetscFunctionBeginUser;
+  const StaggeredGrid &g = *grid;
+  PetscCall(PetscLogEventBegin(Events().projection, 0, 0, 0, 0));
+  // rhs = -V D u* / dt
+  PetscCall(FillVelocityGhosts(g, u_star, v_star, ul, vl));
+  PetscCall(Divergence(g, ul, vl, rhs_));
+  {
+    PetscScalar **r;
+    PetscCall(DMDAVecGetArray(g.da, rhs_, &r));
+    for (PetscInt j = g.ys; j < g.ys + g.ym; ++j) {
+      const PetscReal s = -g.dx * g.hy[j] / dt;
+      for (PetscInt i = g.xs; i < g.xs + g.xm; ++i) r[j][i] *= s;
+    }
+    PetscCall(DMDAVecRestoreArray(g.da, rhs_, &r));
+  }
+  PetscCall(PetscLogEventEnd(Events().projection, 0, 0, 0, 0));
+
+  PetscCall(PetscLogEventBegin(Events().poisson, 0, 0, 0, 0));
+  PetscCall(pressure.Solve(rhs_, p));
+  PetscCall(PetscLogEventEnd(Events().poisson, 0, 0, 0, 0));
+
+  PetscCall(PetscLogEventBegin(Events().projection, 0, 0, 0, 0));
+  PetscCall(DMGlobalToLocalBegin(g.da, p, INSERT_VALUES, pl_));
+  PetscCall(DMGlobalToLocalEnd(g.da, p, INSERT_VALUES, pl_));
+  PetscCall(VecCopy(u_star, u));
+  PetscCall(VecCopy(v_star, v));
+  PetscCall(SubtractGradient(g, pl_, dt, u, v));
+  ++steps;
+  PetscCall(PetscLogEventEnd(Events().projection, 0, 0, 0, 0));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode FluidSolver::MaxDivergence(PetscReal *maxdiv) {
+  PetscFunctionBeginUser;
+  PetscCall(FillVelocityGhosts(*grid, u, v, ul, vl));
+  PetscCall(Divergence(*grid, ul, vl, rhs_));
+  PetscCall(VecNorm(rhs_, NORM_INFINITY, maxdiv));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+}  // namespace rf

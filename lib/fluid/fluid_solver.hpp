@@ -1,0 +1,65 @@
+// Incompressible Navier-Stokes solver: fractional-step projection on the MAC grid.
+//
+//   du/dt + (u.grad)u = -grad p + (1/Re) lap u + f,   div u = 0.
+//
+// Time stepping (second order in time for the velocity):
+//   u*      = u^n + dt [ b1 R(u^n) + b0 R(u^{n-1}) ] + dt f^n,   R = -N(u) + L(u)/Re,
+//             Adams-Bashforth 2 with variable-step weights b1 = 1 + dt/(2 dt_old),
+//             b0 = -dt/(2 dt_old); forward Euler on the first step;
+//   -V D G p = -V D u* / dt                 (pressure Poisson, PressureSolver);
+//   u^{n+1} = u* - dt G p.
+// All terms of the predictor are explicit, so the projection commutes with the
+// AB2 combination and the discrete velocity is exactly the AB2 solution of the
+// projected (divergence-free) system: no splitting error, no pressure boundary
+// condition (periodic / free-slip walls). p is the pressure at t^{n+1/2} to
+// first order. Explicit diffusion limits dt to Re / (4 (1/dx^2 + 1/dy_min^2)).
+//
+// The body force f (an Eulerian density, e.g. spread from an immersed boundary)
+// is added by the caller between Predict() and Project(), so that a direct-forcing
+// method can see u* first (see coupling/).
+#pragma once
+
+#include "fluid/operators.hpp"
+#include "fluid/pressure_solver.hpp"
+
+namespace rf {
+
+class FluidSolver {
+ public:
+  FluidSolver() = default;
+  FluidSolver(const FluidSolver &) = delete;
+  FluidSolver &operator=(const FluidSolver &) = delete;
+  ~FluidSolver();
+
+  PetscErrorCode Create(const StaggeredGrid &g, PetscReal reynolds);
+
+  // u_star = u^n + dt * AB2(R). On return u_star, v_star hold the predicted velocity
+  // without body force.
+  PetscErrorCode Predict(PetscReal dt);
+  // u_star += dt * (fx, fy).
+  PetscErrorCode AddBodyForce(PetscReal dt, Vec fx, Vec fy);
+  // Pressure solve and correction. On return (u, v) is divergence free to the
+  // Poisson tolerance and p holds the new pressure; the step counter advances.
+  PetscErrorCode Project(PetscReal dt);
+
+  // Largest dt for which explicit diffusion (AB2) is stable.
+  PetscReal DiffusionDtLimit() const;
+  // max |D u| over the cells (the divergence of the current velocity).
+  PetscErrorCode MaxDivergence(PetscReal *maxdiv);
+
+  const StaggeredGrid *grid = nullptr;
+  PetscReal reynolds = 0;
+  Vec u = nullptr, v = nullptr, p = nullptr;  // state (global vectors of grid->da)
+  Vec u_star = nullptr, v_star = nullptr;     // predicted velocity
+  Vec ul = nullptr, vl = nullptr;             // ghosted work vectors
+  PressureSolver pressure;
+  PetscInt steps = 0;
+
+ private:
+  Vec ru_ = nullptr, rv_ = nullptr, ru_old_ = nullptr, rv_old_ = nullptr;
+  Vec rhs_ = nullptr, pl_ = nullptr;
+  PetscReal dt_old_ = 0;
+  bool have_old_ = false;
+};
+
+}  // namespace rf

@@ -1,0 +1,206 @@
+#include "fluid/operators.hpp"
+
+#include <cmath>
+
+namespace rf {
+
+PetscErrorCode FillVelocityGhosts(const StaggeredGrid &g, Vec u, Vec v, Vec ul, Vec vl) {
+  PetscFunctionBeginUser;
+  // One scatter at a time: the DMDA's star forest cannot run two at once.
+  PetscCall(DMGlobalToLocalBegin(g.da, u, INSERT_VALUES, ul));
+  PetscCall(DMGlobalToLocalEnd(g.da, u, INSERT_VALUES, ul));
+  PetscCall(DMGlobalToLocalBegin(g.da, v, INSERT_VALUES, vl));
+  PetscCall(DMGlobalToLocalEnd(g.da, v, INSERT_VALUES, vl));
+  PetscInt gxs, gxm;
+  PetscCall(DMDAGetGhostCorners(g.da, &gxs, nullptr, nullptr, &gxm, nullptr, nullptr));
+  PetscScalar **a, **b;
+  PetscCall(DMDAVecGetArray(g.da, ul, &a));
+  PetscCall(DMDAVecGetArray(g.da, vl, &b));
+  if (g.ys == 0) {
+    for (PetscInt i = gxs; i < gxs + gxm; ++i) {
+      a[-1][i] = a[0][i];    // du/dy = 0
+      b[-1][i] = -b[1][i];   // v odd about the wall
+      b[0][i] = 0.0;         // v = 0 on the wall
+    }
+  }
+  if (g.ys + g.ym == g.ny) {
+    for (PetscInt i = gxs; i < gxs + gxm; ++i) {
+      a[g.ny][i] = a[g.ny - 1][i];
+      b[g.ny][i] = 0.0;  // the top face
+    }
+  }
+  PetscCall(DMDAVecRestoreArray(g.da, ul, &a));
+  PetscCall(DMDAVecRestoreArray(g.da, vl, &b));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode MomentumRHS(const StaggeredGrid &g, Vec ul, Vec vl, PetscReal inv_re, Vec ru, Vec rv) {
+  PetscFunctionBeginUser;
+  const PetscScalar **u, **v;
+  PetscScalar **fu, **fv;
+  PetscCall(DMDAVecGetArrayRead(g.da, ul, &u));
+  PetscCall(DMDAVecGetArrayRead(g.da, vl, &v));
+  PetscCall(DMDAVecGetArray(g.da, ru, &fu));
+  PetscCall(DMDAVecGetArray(g.da, rv, &fv));
+  const PetscReal idx = 1.0 / g.dx, idx2 = idx * idx;
+  const PetscInt ny = g.ny;
+  const PetscReal *hy = g.hy.data(), *hyc = g.hyc.data();
+  for (PetscInt j = g.ys; j < g.ys + g.ym; ++j) {
+    // Interpolation weights of u from the centres yc_{j-1}, yc_j to the face yf_j,
+    // and from yc_j, yc_{j+1} to yf_{j+1}.
+    const PetscReal ws = (j > 0) ? 0.5 * hy[j - 1] / hyc[j] : 0.0;
+    const PetscReal wn = (j < ny - 1) ? 0.5 * hy[j] / hyc[j + 1] : 0.0;
+    for (PetscInt i = g.xs; i < g.xs + g.xm; ++i) {
+      // ---- u-momentum at (xf_i, yc_j)
+      {
+        const PetscReal ue = 0.5 * (u[j][i] + u[j][i + 1]);
+        const PetscReal uw = 0.5 * (u[j][i - 1] + u[j][i]);
+        PetscReal fn = 0, fs = 0, dn = 0, ds = 0;
+        if (j < ny - 1) {
+          const PetscReal un = u[j][i] + wn * (u[j + 1][i] - u[j][i]);
+          fn = un * 0.5 * (v[j + 1][i - 1] + v[j + 1][i]);
+          dn = (u[j + 1][i] - u[j][i]) / hyc[j + 1];
+        }
+        if (j > 0) {
+          const PetscReal us = u[j - 1][i] + ws * (u[j][i] - u[j - 1][i]);
+          fs = us * 0.5 * (v[j][i - 1] + v[j][i]);
+          ds = (u[j][i] - u[j - 1][i]) / hyc[j];
+        }
+        const PetscReal adv = (ue * ue - uw * uw) * idx + (fn - fs) / hy[j];
+        const PetscReal lap = (u[j][i + 1] - 2 * u[j][i] + u[j][i - 1]) * idx2 + (dn - ds) / hy[j];
+        fu[j][i] = -adv + inv_re * lap;
+      }
+      // ---- v-momentum at (xc_i, yf_j), j >= 1
+      if (j == 0) {
+        fv[j][i] = 0.0;
+      } else {
+        const PetscReal w = 0.5 * hy[j - 1] / hyc[j];  // yc_{j-1} -> yf_j
+        const PetscReal uE = u[j - 1][i + 1] + w * (u[j][i + 1] - u[j - 1][i + 1]);
+        const PetscReal uW = u[j - 1][i] + w * (u[j][i] - u[j - 1][i]);
+        const PetscReal fe = uE * 0.5 * (v[j][i] + v[j][i + 1]);
+        const PetscReal fw = uW * 0.5 * (v[j][i - 1] + v[j][i]);
+        const PetscReal vn = 0.5 * (v[j][i] + v[j + 1][i]);
+        const PetscReal vs = 0.5 * (v[j - 1][i] + v[j][i]);
+        const PetscReal adv = (fe - fw) * idx + (vn * vn - vs * vs) / hyc[j];
+        const PetscReal lap = (v[j][i + 1] - 2 * v[j][i] + v[j][i - 1]) * idx2 +
+                              ((v[j + 1][i] - v[j][i]) / hy[j] - (v[j][i] - v[j - 1][i]) / hy[j - 1]) / hyc[j];
+        fv[j][i] = -adv + inv_re * lap;
+      }
+    }
+  }
+  PetscCall(DMDAVecRestoreArrayRead(g.da, ul, &u));
+  PetscCall(DMDAVecRestoreArrayRead(g.da, vl, &v));
+  PetscCall(DMDAVecRestoreArray(g.da, ru, &fu));
+  PetscCall(DMDAVecRestoreArray(g.da, rv, &fv));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode Divergence(const StaggeredGrid &g, Vec ul, Vec vl, Vec div) {
+  PetscFunctionBeginUser;
+  const PetscScalar **u, **v;
+  PetscScalar **d;
+  PetscCall(DMDAVecGetArrayRead(g.da, ul, &u));
+  PetscCall(DMDAVecGetArrayRead(g.da, vl, &v));
+  PetscCall(DMDAVecGetArray(g.da, div, &d));
+  const PetscReal idx = 1.0 / g.dx;
+  for (PetscInt j = g.ys; j < g.ys + g.ym; ++j) {
+    const PetscReal ihy = 1.0 / g.hy[j];
+    for (PetscInt i = g.xs; i < g.xs + g.xm; ++i)
+      d[j][i] = (u[j][i + 1] - u[j][i]) * idx + (v[j + 1][i] - v[j][i]) * ihy;
+  }
+  PetscCall(DMDAVecRestoreArrayRead(g.da, ul, &u));
+  PetscCall(DMDAVecRestoreArrayRead(g.da, vl, &v));
+  PetscCall(DMDAVecRestoreArray(g.da, div, &d));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode SubtractGradient(const StaggeredGrid &g, Vec pl, PetscReal scale, Vec uvec, Vec vvec) {
+  PetscFunctionBeginUser;
+  const PetscScalar **p;
+  PetscScalar **u, **v;
+  PetscCall(DMDAVecGetArrayRead(g.da, pl, &p));
+  PetscCall(DMDAVecGetArray(g.da, uvec, &u));
+  PetscCall(DMDAVecGetArray(g.da, vvec, &v));
+  const PetscReal sx = scale / g.dx;
+  for (PetscInt j = g.ys; j < g.ys + g.ym; ++j) {
+    const PetscReal sy = (j > 0) ? scale / g.hyc[j] : 0.0;
+    for (PetscInt i = g.xs; i < g.xs + g.xm; ++i) {
+      u[j][i] -= sx * (p[j][i] - p[j][i - 1]);
+      if (j > 0) v[j][i] -= sy * (p[j][i] - p[j - 1][i]);
+    }
+  }
+  PetscCall(DMDAVecRestoreArrayRead(g.da, pl, &p));
+  PetscCall(DMDAVecRestoreArray(g.da, uvec, &u));
+  PetscCall(DMDAVecRestoreArray(g.da, vvec, &v));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode Vorticity(const StaggeredGrid &g, Vec ul, Vec vl, Vec omega) {
+  PetscFunctionBeginUser;
+  const PetscScalar **u, **v;
+  PetscScalar **w;
+  PetscCall(DMDAVecGetArrayRead(g.da, ul, &u));
+  PetscCall(DMDAVecGetArrayRead(g.da, vl, &v));
+  PetscCall(DMDAVecGetArray(g.da, omega, &w));
+  for (PetscInt j = g.ys; j < g.ys + g.ym; ++j)
+    for (PetscInt i = g.xs; i < g.xs + g.xm; ++i)
+      w[j][i] = (j == 0) ? 0.0 : (v[j][i] - v[j][i - 1]) / g.dx - (u[j][i] - u[j - 1][i]) / g.hyc[j];
+  PetscCall(DMDAVecRestoreArrayRead(g.da, ul, &u));
+  PetscCall(DMDAVecRestoreArrayRead(g.da, vl, &v));
+  PetscCall(DMDAVecRestoreArray(g.da, omega, &w));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode CellCentredVelocity(const StaggeredGrid &g, Vec ul, Vec vl, Vec uc, Vec vc) {
+  PetscFunctionBeginUser;
+  const PetscScalar **u, **v;
+  PetscScalar **a, **b;
+  PetscCall(DMDAVecGetArrayRead(g.da, ul, &u));
+  PetscCall(DMDAVecGetArrayRead(g.da, vl, &v));
+  PetscCall(DMDAVecGetArray(g.da, uc, &a));
+  PetscCall(DMDAVecGetArray(g.da, vc, &b));
+  for (PetscInt j = g.ys; j < g.ys + g.ym; ++j)
+    for (PetscInt i = g.xs; i < g.xs + g.xm; ++i) {
+      a[j][i] = 0.5 * (u[j][i] + u[j][i + 1]);
+      b[j][i] = 0.5 * (v[j][i] + v[j + 1][i]);
+    }
+  PetscCall(DMDAVecRestoreArrayRead(g.da, ul, &u));
+  PetscCall(DMDAVecRestoreArrayRead(g.da, vl, &v));
+  PetscCall(DMDAVecRestoreArray(g.da, uc, &a));
+  PetscCall(DMDAVecRestoreArray(g.da, vc, &b));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode ComputeFlowNorms(const StaggeredGrid &g, Vec uvec, Vec vvec, FlowNorms *n) {
+  PetscFunctionBeginUser;
+  const PetscScalar **u, **v;
+  PetscCall(DMDAVecGetArrayRead(g.da, uvec, &u));
+  PetscCall(DMDAVecGetArrayRead(g.da, vvec, &v));
+  PetscReal loc[4] = {0, 0, 0, 0};  // energy, then maxima
+  PetscReal ke = 0;
+  for (PetscInt j = g.ys; j < g.ys + g.ym; ++j) {
+    const PetscReal au = g.dx * g.hy[j], av = g.dx * g.hyc[j];
+    for (PetscInt i = g.xs; i < g.xs + g.xm; ++i) {
+      const PetscReal uu = PetscRealPart(u[j][i]), vv = PetscRealPart(v[j][i]);
+      ke += 0.5 * uu * uu * au;
+      if (j > 0) ke += 0.5 * vv * vv * av;
+      loc[1] = PetscMax(loc[1], PetscAbsReal(uu));
+      loc[2] = PetscMax(loc[2], PetscAbsReal(vv));
+      loc[3] = PetscMax(loc[3], PetscAbsReal(uu) / g.dx + PetscAbsReal(vv) / g.hy[j]);
+    }
+  }
+  loc[0] = ke;
+  PetscCall(DMDAVecRestoreArrayRead(g.da, uvec, &u));
+  PetscCall(DMDAVecRestoreArrayRead(g.da, vvec, &v));
+  PetscReal sum;
+  PetscCallMPI(MPI_Allreduce(&loc[0], &sum, 1, MPIU_REAL, MPIU_SUM, g.comm));
+  PetscReal mx[3];
+  PetscCallMPI(MPI_Allreduce(&loc[1], mx, 3, MPIU_REAL, MPIU_MAX, g.comm));
+  n->kinetic_energy = sum;
+  n->max_u = mx[0];
+  n->max_v = mx[1];
+  n->cfl_rate = mx[2];
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+}  // namespace rf

@@ -1,0 +1,50 @@
+// Discrete operators of the MAC scheme on the stretched grid (grid/staggered_grid.hpp).
+//
+// Second-order central differences in conservative (divergence) form:
+//   N(u)   = d(uu)/dx + d(uv)/dy at u-faces,   N(v) = d(uv)/dx + d(vv)/dy at v-faces,
+//   L(u)   = the 5-point Laplacian with the local spacings,
+//   D(u,v) = (u_{i+1} - u_i)/dx + (v_{j+1} - v_j)/dy_j   at cell centres,
+//   G(p)   = ((p_i - p_{i-1})/dx, (p_j - p_{j-1})/(yc_j - yc_{j-1}))  at the faces,
+// so that -V D G (V the cell areas) is the symmetric matrix of the pressure
+// Poisson problem. Values of u on the corner points, needed by the uv fluxes,
+// are linear interpolations in y (second order on the stretched grid).
+//
+// Boundary conditions, imposed through the ghost rows of the local vectors:
+// periodic in x (DMDA), free slip at y = 0 and y = ly: v = 0 and du/dy = 0,
+// i.e. u_{-1} = u_0, u_{ny} = u_{ny-1}, v_{-1} = -v_1, v_0 = v_{ny} = 0.
+#pragma once
+
+#include "grid/staggered_grid.hpp"
+
+namespace rf {
+
+// Global (u, v) -> local vectors with every ghost value set (periodic scatter,
+// then the free-slip rows). ul and vl are local vectors of g.da.
+PetscErrorCode FillVelocityGhosts(const StaggeredGrid &g, Vec u, Vec v, Vec ul, Vec vl);
+
+// ru = -N(u) + L(u) / Re at u-faces, rv likewise at v-faces (rv = 0 on the wall row j = 0).
+// ul, vl are ghosted local vectors; ru, rv global vectors.
+PetscErrorCode MomentumRHS(const StaggeredGrid &g, Vec ul, Vec vl, PetscReal inv_re, Vec ru, Vec rv);
+
+// div = D(u, v) at cell centres (ghosted ul, vl; div global).
+PetscErrorCode Divergence(const StaggeredGrid &g, Vec ul, Vec vl, Vec div);
+
+// u -= scale * G_x(p), v -= scale * G_y(p) (pl ghosted; v untouched on j = 0).
+PetscErrorCode SubtractGradient(const StaggeredGrid &g, Vec pl, PetscReal scale, Vec u, Vec v);
+
+// Vorticity dv/dx - du/dy at the cell corners (xf_i, yf_j), j = 0 .. ny-1 (zero on y = 0
+// under free slip). ul, vl ghosted; omega global.
+PetscErrorCode Vorticity(const StaggeredGrid &g, Vec ul, Vec vl, Vec omega);
+
+// Face values averaged to the cell centres (ghosted ul, vl; uc, vc global).
+PetscErrorCode CellCentredVelocity(const StaggeredGrid &g, Vec ul, Vec vl, Vec uc, Vec vc);
+
+// Global reductions of the velocity field.
+struct FlowNorms {
+  PetscReal kinetic_energy = 0;  // 1/2 sum (u^2 + v^2) dA over the faces' control areas
+  PetscReal max_u = 0, max_v = 0;
+  PetscReal cfl_rate = 0;        // max over faces of |u|/dx + |v|/dy (times dt gives the CFL number)
+};
+PetscErrorCode ComputeFlowNorms(const StaggeredGrid &g, Vec u, Vec v, FlowNorms *n);
+
+}  // namespace rf

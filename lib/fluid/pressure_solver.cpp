@@ -1,0 +1,89 @@
+#include "fluid/pressure_solver.hpp"
+
+namespace rf {
+
+PressureSolver::~PressureSolver() {
+  (void)KSPDestroy(&ksp);
+  (void)MatDestroy(&A);
+  (void)MatNullSpaceDestroy(&nullspace);
+}
+
+PetscErrorCode AssemblePoissonMatrix(const StaggeredGrid &g, Mat A) {
+  PetscFunctionBeginUser;
+  for (PetscInt j = g.ys; j < g.ys + g.ym; ++j) {
+    for (PetscInt i = g.xs; i < g.xs + g.xm; ++i) {
+      MatStencil row, col[5];
+      PetscScalar val[5];
+      PetscInt n = 0;
+      row.i = i;
+      row.j = j;
+      const PetscReal cx = g.hy[j] / g.dx;
+      PetscReal diag = 2 * cx;
+      col[n].i = i - 1; col[n].j = j; val[n++] = -cx;
+      col[n].i = i + 1; col[n].j = j; val[n++] = -cx;
+      if (j > 0) {
+        const PetscReal cs = g.dx / g.hyc[j];
+        col[n].i = i; col[n].j = j - 1; val[n++] = -cs;
+        diag += cs;
+      }
+      if (j < g.ny - 1) {
+        const PetscReal cn = g.dx / g.hyc[j + 1];
+        col[n].i = i; col[n].j = j + 1; val[n++] = -cn;
+        diag += cn;
+      }
+      col[n].i = i; col[n].j = j; val[n++] = diag;
+      PetscCall(MatSetValuesStencil(A, 1, &row, n, col, val, INSERT_VALUES));
+    }
+  }
+  PetscCall(MatAssemblyBegin(A, MAT_FINAL_ASSEMBLY));
+  PetscCall(MatAssemblyEnd(A, MAT_FINAL_ASSEMBLY));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode PressureSolver::Create(const StaggeredGrid &g) {
+  PetscFunctionBeginUser;
+  g_ = &g;
+  PetscCall(DMCreateMatrix(g.da, &A));
+  PetscCall(AssemblePoissonMatrix(g, A));
+  PetscCall(MatSetOption(A, MAT_SYMMETRIC, PETSC_TRUE));
+  PetscCall(MatSetOption(A, MAT_SPD, PETSC_FALSE));
+  PetscCall(MatNullSpaceCreate(g.comm, PETSC_TRUE, 0, nullptr, &nullspace));
+  PetscCall(MatSetNullSpace(A, nullspace));
+  PetscCall(MatSetTransposeNullSpace(A, nullspace));
+
+  PetscCall(KSPCreate(g.comm, &ksp));
+  PetscCall(KSPSetOptionsPrefix(ksp, "pressure_"));
+  PetscCall(KSPSetOperators(ksp, A, A));
+  // Defaults, overridden by the options database (petsc-options/pressure.opts).
+  PetscCall(KSPSetType(ksp, KSPCG));
+  PC pc;
+  PetscCall(KSPGetPC(ksp, &pc));
+  PetscCall(PCSetType(pc, PCHYPRE));
+  PetscCall(PCHYPRESetType(pc, "boomeramg"));
+  PetscCall(KSPSetTolerances(ksp, 1e-8, 1e-12, PETSC_DEFAULT, 200));
+  PetscCall(KSPSetInitialGuessNonzero(ksp, PETSC_TRUE));
+  PetscCall(KSPSetFromOptions(ksp));
+  PetscCall(KSPSetUp(ksp));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode PressureSolver::Solve(Vec b, Vec x) {
+  PetscFunctionBeginUser;
+  PetscCall(MatNullSpaceRemove(nullspace, b));
+  PetscCall(KSPSolve(ksp, b, x));
+  KSPConvergedReason reason;
+  PetscCall(KSPGetConvergedReason(ksp, &reason));
+  PetscCall(KSPGetIterationNumber(ksp, &last_iterations));
+  PetscCall(KSPGetResidualNorm(ksp, &last_residual));
+  PetscCheck(reason >= 0, g_->comm, kErrRuntime,
+             "the pressure Poisson solve did not converge: %s after %" PetscInt_FMT
+             " iterations (residual %g); check -pressure_ksp_* / -pressure_pc_* or reduce -dt",
+             KSPConvergedReasons[reason], last_iterations, (double)last_residual);
+  // Fix the free constant: zero mean, so that warm starts do not drift.
+  PetscCall(MatNullSpaceRemove(nullspace, x));
+  total_iterations += last_iterations;
+  ++solves;
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+}  // namespace rf

@@ -1,0 +1,48 @@
+// The pressure Poisson problem of the projection step,
+//     -V D G phi = -V D u* / dt     (V the cell areas),
+// on the stretched staggered grid: periodic in x, homogeneous Neumann in y
+// (G_y phi = 0 on the walls, where v is prescribed). The matrix is symmetric
+// positive semi-definite with the constants as null space; it is assembled
+// once. Solved by KSP with the options prefix -pressure_ (defaults: CG with
+// hypre BoomerAMG, petsc-options/pressure.opts), warm-started from the
+// previous solution. Every solve checks the convergence reason.
+#pragma once
+
+#include <petscksp.h>
+
+#include "grid/staggered_grid.hpp"
+
+namespace rf {
+
+class PressureSolver {
+ public:
+  PressureSolver() = default;
+  PressureSolver(const PressureSolver &) = delete;
+  PressureSolver &operator=(const PressureSolver &) = delete;
+  ~PressureSolver();
+
+  // Assembles the matrix, creates the KSP (prefix "pressure_"), reads its options
+  // and sets it up (so that the preconditioner is built once, here).
+  PetscErrorCode Create(const StaggeredGrid &g);
+
+  // Solves A x = b; x holds the initial guess on entry. b is made consistent
+  // (its null-space component removed). Errors out, naming the reason, if the
+  // KSP does not converge.
+  PetscErrorCode Solve(Vec b, Vec x);
+
+  Mat A = nullptr;
+  KSP ksp = nullptr;
+  MatNullSpace nullspace = nullptr;
+  PetscInt last_iterations = 0;
+  PetscInt total_iterations = 0;
+  PetscInt solves = 0;
+  PetscReal last_residual = 0;  // preconditioned or unpreconditioned norm, as the KSP reports
+
+ private:
+  const StaggeredGrid *g_ = nullptr;
+};
+
+// Assembles -V D G into A (a matrix of g.da), for tests and the solver.
+PetscErrorCode AssemblePoissonMatrix(const StaggeredGrid &g, Mat A);
+
+}  // namespace rf

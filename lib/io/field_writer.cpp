@@ -1,0 +1,204 @@
+#include "io/field_writer.hpp"
+
+#include <petscviewerhdf5.h>
+
+#include "core/log_events.hpp"
+#include "io/files.hpp"
+
+namespace rf {
+
+FieldWriter::~FieldWriter() {
+  Vec *vecs[] = {&vel3_, &uc_, &vc_, &omega_, &omegac_, &wl_};
+  for (Vec *x : vecs) (void)VecDestroy(x);
+  (void)DMDestroy(&da3_);
+}
+
+PetscErrorCode FieldWriter::Create(MPI_Comm comm, const StaggeredGrid *grid, const std::string &dir) {
+  PetscFunctionBeginUser;
+  comm_ = comm;
+  g_ = grid;
+  dir_ = dir;
+  if (g_) {
+    const PetscInt *lx, *ly;
+    PetscMPIInt m, n;
+    PetscInt mm, nn;
+    PetscCall(DMDAGetInfo(g_->da, nullptr, nullptr, nullptr, nullptr, &mm, &nn, nullptr, nullptr, nullptr,
+                          nullptr, nullptr, nullptr, nullptr));
+    m = (PetscMPIInt)mm;
+    n = (PetscMPIInt)nn;
+    PetscCall(DMDAGetOwnershipRanges(g_->da, &lx, &ly, nullptr));
+    PetscCall(DMDACreate2d(comm, DM_BOUNDARY_PERIODIC, DM_BOUNDARY_GHOSTED, DMDA_STENCIL_BOX, g_->nx, g_->ny, m, n,
+                           3, 0, lx, ly, &da3_));
+    PetscCall(DMSetUp(da3_));
+    PetscCall(DMCreateGlobalVector(da3_, &vel3_));
+    PetscCall(PetscObjectSetName((PetscObject)vel3_, "velocity"));
+    PetscCall(DMCreateGlobalVector(g_->da, &uc_));
+    PetscCall(VecDuplicate(uc_, &vc_));
+    PetscCall(VecDuplicate(uc_, &omega_));
+    PetscCall(VecDuplicate(uc_, &omegac_));
+    PetscCall(PetscObjectSetName((PetscObject)omega_, "omega"));
+    PetscCall(PetscObjectSetName((PetscObject)omegac_, "vorticity"));
+    PetscCall(DMCreateLocalVector(g_->da, &wl_));
+  }
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+std::string FieldWriter::LastFile() const { return entries_.empty() ? "" : entries_.back().file; }
+
+// A vector whose entries all live on rank 0, viewed as one HDF5 dataset.
+PetscErrorCode FieldWriter::WriteSerial(PetscViewer viewer, const char *name, const std::vector<double> &data,
+                                        PetscInt bs) {
+  PetscFunctionBeginUser;
+  PetscMPIInt rank;
+  PetscCallMPI(MPI_Comm_rank(comm_, &rank));
+  const PetscInt n = (PetscInt)data.size();
+  Vec x;
+  PetscCall(VecCreate(comm_, &x));
+  PetscCall(VecSetSizes(x, rank == 0 ? n : 0, n));
+  PetscCall(VecSetBlockSize(x, bs));
+  PetscCall(VecSetType(x, VECMPI));
+  PetscCall(PetscObjectSetName((PetscObject)x, name));
+  if (rank == 0) {
+    PetscScalar *a;
+    PetscCall(VecGetArray(x, &a));
+    for (PetscInt k = 0; k < n; ++k) a[k] = data[k];
+    PetscCall(VecRestoreArray(x, &a));
+  }
+  PetscCall(VecView(x, viewer));
+  PetscCall(VecDestroy(&x));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode FieldWriter::Write(PetscInt step, PetscReal t, FluidSolver *fluid,
+                                  const std::vector<LagrangianSet> &bodies) {
+  PetscFunctionBeginUser;
+  PetscCall(PetscLogEventBegin(Events().output, 0, 0, 0, 0));
+  Entry e;
+  e.index = (PetscInt)entries_.size();
+  e.step = step;
+  e.t = t;
+  e.file = Format("fields_%06d.h5", (int)e.index);
+  const std::string path = dir_ + "/" + e.file, tmp = path + ".tmp";
+
+  PetscViewer viewer;
+  PetscCall(PetscViewerHDF5Open(comm_, tmp.c_str(), FILE_MODE_WRITE, &viewer));
+  if (fluid && g_) {
+    const StaggeredGrid &g = *g_;
+    PetscCall(FillVelocityGhosts(g, fluid->u, fluid->v, fluid->ul, fluid->vl));
+    PetscCall(Vorticity(g, fluid->ul, fluid->vl, omega_));
+    PetscCall(CellCentredVelocity(g, fluid->ul, fluid->vl, uc_, vc_));
+    // corner vorticity -> cell centres (the top row of corners, y = ly, has omega = 0)
+    PetscCall(DMGlobalToLocalBegin(g.da, omega_, INSERT_VALUES, wl_));
+    PetscCall(DMGlobalToLocalEnd(g.da, omega_, INSERT_VALUES, wl_));
+    {
+      const PetscScalar **w, **a, **b;
+      PetscScalar **wc, ***vel;
+      PetscCall(DMDAVecGetArrayRead(g.da, wl_, &w));
+      PetscCall(DMDAVecGetArrayRead(g.da, uc_, &a));
+      PetscCall(DMDAVecGetArrayRead(g.da, vc_, &b));
+      PetscCall(DMDAVecGetArray(g.da, omegac_, &wc));
+      PetscCall(DMDAVecGetArrayDOF(da3_, vel3_, &vel));
+      for (PetscInt j = g.ys; j < g.ys + g.ym; ++j)
+        for (PetscInt i = g.xs; i < g.xs + g.xm; ++i) {
+          const PetscReal top = (j + 1 < g.ny) ? w[j + 1][i] + w[j + 1][i + 1] : 0.0;
+          wc[j][i] = 0.25 * (w[j][i] + w[j][i + 1] + top);
+          vel[j][i][0] = a[j][i];
+          vel[j][i][1] = b[j][i];
+          vel[j][i][2] = 0.0;
+        }
+      PetscCall(DMDAVecRestoreArrayRead(g.da, wl_, &w));
+      PetscCall(DMDAVecRestoreArrayRead(g.da, uc_, &a));
+      PetscCall(DMDAVecRestoreArrayRead(g.da, vc_, &b));
+      PetscCall(DMDAVecRestoreArray(g.da, omegac_, &wc));
+      PetscCall(DMDAVecRestoreArrayDOF(da3_, vel3_, &vel));
+    }
+    PetscCall(VecView(fluid->u, viewer));
+    PetscCall(VecView(fluid->v, viewer));
+    PetscCall(VecView(fluid->p, viewer));
+    PetscCall(VecView(omega_, viewer));
+    PetscCall(VecView(omegac_, viewer));
+    PetscCall(VecView(vel3_, viewer));
+    PetscCall(PetscViewerHDF5PushGroup(viewer, "/coordinates"));
+    PetscCall(WriteSerial(viewer, "x_face", g.xf, 1));
+    PetscCall(WriteSerial(viewer, "x_centre", g.xc, 1));
+    PetscCall(WriteSerial(viewer, "y_face", g.yf, 1));
+    PetscCall(WriteSerial(viewer, "y_centre", g.yc, 1));
+    PetscCall(PetscViewerHDF5PopGroup(viewer));
+  }
+  for (const LagrangianSet &b : bodies) {
+    PetscCall(PetscViewerHDF5PushGroup(viewer, ("/bodies/" + b.name).c_str()));
+    PetscCall(WriteSerial(viewer, "X", b.xy, 2));
+    for (const auto &s : b.scalars) PetscCall(WriteSerial(viewer, s.first.c_str(), s.second, 1));
+    for (const auto &s : b.vectors) PetscCall(WriteSerial(viewer, s.first.c_str(), s.second, 2));
+    PetscCall(PetscViewerHDF5PopGroup(viewer));
+    BodyMeta m;
+    m.name = b.name;
+    m.points = b.Points();
+    for (const auto &s : b.scalars) m.scalars.push_back(s.first);
+    for (const auto &s : b.vectors) m.vectors.push_back(s.first);
+    e.bodies.push_back(m);
+  }
+  PetscCall(PetscViewerHDF5WriteAttribute(viewer, "/", "time", PETSC_REAL, &t));
+  PetscCall(PetscViewerHDF5WriteAttribute(viewer, "/", "step", PETSC_INT, &step));
+  PetscCall(PetscViewerHDF5WriteAttribute(viewer, "/", "index", PETSC_INT, &e.index));
+  PetscCall(PetscViewerDestroy(&viewer));
+  PetscCall(RenameFile(comm_, tmp, path));
+  entries_.push_back(e);
+  PetscCall(WriteXdmf());
+  PetscCall(PetscLogEventEnd(Events().output, 0, 0, 0, 0));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode FieldWriter::WriteXdmf() {
+  PetscFunctionBeginUser;
+  std::string x;
+  x += "<?xml version=\"1.0\" ?>\n<!DOCTYPE Xdmf SYSTEM \"Xdmf.dtd\" []>\n<Xdmf Version=\"2.0\">\n <Domain>\n";
+  x += "  <Grid Name=\"series\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
+  auto item = [](const std::string &dims, const std::string &ref) {
+    return "<DataItem Dimensions=\"" + dims + "\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">" + ref +
+           "</DataItem>";
+  };
+  for (const Entry &e : entries_) {
+    x += "   <Grid Name=\"snapshot_" + std::to_string(e.index) + "\" GridType=\"Collection\" CollectionType=\"Spatial\">\n";
+    x += Format("    <Time Value=\"%.12g\"/>\n", (double)e.t);
+    if (g_) {
+      const std::string dims = Format("%d %d", (int)g_->ny, (int)g_->nx);
+      x += "    <Grid Name=\"fluid\" GridType=\"Uniform\">\n";
+      x += "     <Topology TopologyType=\"2DRectMesh\" Dimensions=\"" + dims + "\"/>\n";
+      x += "     <Geometry GeometryType=\"VXVY\">\n      " +
+           item(std::to_string(g_->nx), e.file + ":/coordinates/x_centre") + "\n      " +
+           item(std::to_string(g_->ny), e.file + ":/coordinates/y_centre") + "\n     </Geometry>\n";
+      x += "     <Attribute Name=\"velocity\" AttributeType=\"Vector\" Center=\"Node\">\n      " +
+           item(dims + " 3", e.file + ":/velocity") + "\n     </Attribute>\n";
+      x += "     <Attribute Name=\"p\" AttributeType=\"Scalar\" Center=\"Node\">\n      " + item(dims, e.file + ":/p") +
+           "\n     </Attribute>\n";
+      x += "     <Attribute Name=\"vorticity\" AttributeType=\"Scalar\" Center=\"Node\">\n      " +
+           item(dims, e.file + ":/vorticity") + "\n     </Attribute>\n";
+      x += "    </Grid>\n";
+    }
+    for (const BodyMeta &m : e.bodies) {
+      const std::string &name = m.name;
+      const int n = (int)m.points;
+      const std::string grp = e.file + ":/bodies/" + name + "/";
+      x += "    <Grid Name=\"" + name + "\" GridType=\"Uniform\">\n";
+      x += Format("     <Topology TopologyType=\"Polyline\" NumberOfElements=\"1\" NodesPerElement=\"%d\">\n", n);
+      x += Format("      <DataItem Dimensions=\"1 %d\" NumberType=\"Int\" Format=\"XML\">", n);
+      for (int k = 0; k < n; ++k) x += (k ? " " : "") + std::to_string(k);
+      x += "</DataItem>\n     </Topology>\n";
+      x += "     <Geometry GeometryType=\"XY\">\n      " + item(Format("%d 2", n), grp + "X") + "\n     </Geometry>\n";
+      for (const std::string &s : m.scalars)
+        x += "     <Attribute Name=\"" + s + "\" AttributeType=\"Scalar\" Center=\"Node\">\n      " +
+             item(std::to_string(n), grp + s) + "\n     </Attribute>\n";
+      for (const std::string &s : m.vectors)
+        x += "     <Attribute Name=\"" + s + "\" AttributeType=\"Vector\" Center=\"Node\">\n      " +
+             item(Format("%d 2", n), grp + s) + "\n     </Attribute>\n";
+      x += "    </Grid>\n";
+    }
+    x += "   </Grid>\n";
+  }
+  x += "  </Grid>\n </Domain>\n</Xdmf>\n";
+  PetscCall(WriteTextFileAtomic(comm_, dir_ + "/fields.xmf", x));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+}  // namespace rf

@@ -1,0 +1,70 @@
+// HDF5 snapshots of the flow and of the Lagrangian bodies, with an XDMF index
+// (fields.xmf) that ParaView opens as a time series.
+//
+// One file per snapshot, fields_NNNNNN.h5 (N = snapshot index), holding
+//   /u, /v, /p, /omega           the raw staggered arrays, shape [ny][nx]
+//                                (u on x-faces, v on y-faces with v[0][:] the wall,
+//                                p at centres, omega at the corners (xf_i, yf_j)),
+//   /velocity                    (u, v, 0) averaged to the cell centres, [ny][nx][3],
+//   /vorticity                   omega averaged to the cell centres, [ny][nx],
+//   /coordinates/{x_face, x_centre, y_face, y_centre}   the 1-D grid coordinates,
+//   /bodies/<name>/X             Lagrangian points, [N][2], and per-point data,
+// and the attributes time, step and index on the root group. Each file is written
+// to a temporary name and renamed when complete; fields.xmf is rewritten (also
+// atomically) after every snapshot, so it is valid at any time.
+#pragma once
+
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "fluid/fluid_solver.hpp"
+
+namespace rf {
+
+// Replicated Lagrangian data of one body, for output.
+struct LagrangianSet {
+  std::string name;
+  std::vector<double> xy;  // 2N, interleaved x, y
+  std::vector<std::pair<std::string, std::vector<double>>> scalars;  // N values each
+  std::vector<std::pair<std::string, std::vector<double>>> vectors;  // 2N values each
+  PetscInt Points() const { return (PetscInt)(xy.size() / 2); }
+};
+
+class FieldWriter {
+ public:
+  FieldWriter() = default;
+  FieldWriter(const FieldWriter &) = delete;
+  FieldWriter &operator=(const FieldWriter &) = delete;
+  ~FieldWriter();
+
+  // grid may be null when there is no fluid (structure-only cases).
+  PetscErrorCode Create(MPI_Comm comm, const StaggeredGrid *grid, const std::string &dir);
+  PetscErrorCode Write(PetscInt step, PetscReal t, FluidSolver *fluid, const std::vector<LagrangianSet> &bodies);
+  PetscInt Snapshots() const { return (PetscInt)entries_.size(); }
+  std::string LastFile() const;
+
+ private:
+  struct BodyMeta {
+    std::string name;
+    PetscInt points = 0;
+    std::vector<std::string> scalars, vectors;
+  };
+  struct Entry {
+    PetscInt index = 0, step = 0;
+    PetscReal t = 0;
+    std::string file;
+    std::vector<BodyMeta> bodies;
+  };
+  PetscErrorCode WriteXdmf();
+  PetscErrorCode WriteSerial(PetscViewer viewer, const char *name, const std::vector<double> &data, PetscInt bs);
+
+  MPI_Comm comm_ = MPI_COMM_NULL;
+  const StaggeredGrid *g_ = nullptr;
+  std::string dir_;
+  DM da3_ = nullptr;  // dof-3 twin of the grid's DMDA, for the centred velocity
+  Vec vel3_ = nullptr, uc_ = nullptr, vc_ = nullptr, omega_ = nullptr, omegac_ = nullptr, wl_ = nullptr;
+  std::vector<Entry> entries_;
+};
+
+}  // namespace rf

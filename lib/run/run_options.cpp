@@ -1,0 +1,66 @@
+#include "run/run_options.hpp"
+
+namespace rf {
+
+PetscErrorCode RunOptions::Read(MPI_Comm comm, const std::string &default_case) {
+  PetscFunctionBeginUser;
+  char buf[PETSC_MAX_PATH_LEN];
+  case_name = default_case;
+  PetscOptionsBegin(comm, nullptr, "Run control", nullptr);
+  PetscCall(PetscStrncpy(buf, case_name.c_str(), sizeof buf));
+  PetscCall(PetscOptionsString("-case", "Set-up to run (see docs/OPTIONS.md for the list)", nullptr, buf, buf,
+                               sizeof buf, nullptr));
+  case_name = buf;
+  output_dir = "output/" + case_name;
+  PetscCall(PetscStrncpy(buf, output_dir.c_str(), sizeof buf));
+  PetscCall(PetscOptionsString("-output_dir", "Directory for every output file (created after the options are checked)",
+                               nullptr, buf, buf, sizeof buf, nullptr));
+  output_dir = buf;
+  PetscCall(PetscOptionsReal("-dt", "Fixed time step (0: adaptive, from -run_cfl_target)", nullptr, dt, &dt, nullptr));
+  PetscCall(PetscOptionsReal("-t_final", "End time (0: not set)", nullptr, t_final, &t_final, nullptr));
+  PetscCall(PetscOptionsInt("-max_steps", "Largest number of time steps (-1: not set)", nullptr, max_steps, &max_steps,
+                            nullptr));
+  PetscCall(PetscOptionsReal("-run_cfl_target", "CFL number of the adaptive time step (used when -dt is 0)", nullptr,
+                             cfl_target, &cfl_target, nullptr));
+  PetscCall(PetscOptionsReal("-run_dt_max", "Largest adaptive time step (0: 0.9 x the explicit-diffusion limit)",
+                             nullptr, dt_max, &dt_max, nullptr));
+  PetscCall(PetscOptionsReal("-run_cfl_max", "A CFL number above this stops the run as diverging", nullptr, cfl_max,
+                             &cfl_max, nullptr));
+  PetscCall(PetscOptionsInt("-run_monitor_interval", "Steps between progress lines (0: none)", nullptr,
+                            monitor_interval, &monitor_interval, nullptr));
+  PetscCall(PetscOptionsBool("-run_strict_options", "Treat options that were given but never used as an error",
+                             nullptr, strict_options, &strict_options, nullptr));
+  PetscCall(PetscOptionsInt("-io_field_interval", "Steps between HDF5 field snapshots (0: none)", nullptr,
+                            field_interval, &field_interval, nullptr));
+  PetscCall(PetscOptionsReal("-io_field_dt", "Time between HDF5 field snapshots (0: none)", nullptr, field_dt,
+                             &field_dt, nullptr));
+  PetscCall(PetscOptionsBool("-io_initial_fields", "Write a snapshot of the initial state", nullptr, initial_fields,
+                             &initial_fields, nullptr));
+  PetscCall(PetscOptionsBool("-io_final_fields", "Write a snapshot of the final state", nullptr, final_fields,
+                             &final_fields, nullptr));
+  PetscCall(PetscOptionsInt("-io_timeseries_interval", "Steps between rows of timeseries.csv", nullptr,
+                            timeseries_interval, &timeseries_interval, nullptr));
+  PetscOptionsEnd();
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode RunOptions::Validate(MPI_Comm comm) const {
+  PetscFunctionBeginUser;
+  PetscCheck(!output_dir.empty(), comm, kErrInput, "-output_dir must not be empty");
+  PetscCheck(dt >= 0, comm, kErrInput, "-dt must be positive (or 0 for an adaptive step; got %g)", (double)dt);
+  PetscCheck(cfl_target >= 0, comm, kErrInput, "-run_cfl_target must be positive (got %g)", (double)cfl_target);
+  PetscCheck(dt > 0 || cfl_target > 0, comm, kErrInput,
+             "no time step: give -dt (fixed step) or -run_cfl_target (adaptive step)");
+  PetscCheck(dt_max >= 0, comm, kErrInput, "-run_dt_max must be positive (got %g)", (double)dt_max);
+  PetscCheck(cfl_max > 0, comm, kErrInput, "-run_cfl_max must be positive (got %g)", (double)cfl_max);
+  PetscCheck(t_final >= 0, comm, kErrInput, "-t_final must be positive (got %g)", (double)t_final);
+  PetscCheck(max_steps >= -1, comm, kErrInput, "-max_steps must be >= 0 (got %" PetscInt_FMT ")", max_steps);
+  PetscCheck(monitor_interval >= 0, comm, kErrInput, "-run_monitor_interval must be >= 0");
+  PetscCheck(field_interval >= 0, comm, kErrInput, "-io_field_interval must be >= 0");
+  PetscCheck(field_dt >= 0, comm, kErrInput, "-io_field_dt must be >= 0");
+  PetscCheck(timeseries_interval >= 1, comm, kErrInput, "-io_timeseries_interval must be >= 1 (got %" PetscInt_FMT ")",
+             timeseries_interval);
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+}  // namespace rf

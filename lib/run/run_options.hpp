@@ -1,0 +1,35 @@
+// Run control: which case, how long, which time step, what to write and where.
+// Fixed option names (scripts depend on them): -case, -output_dir, -dt, -t_final,
+// -max_steps. The others carry the prefixes -run_ and -io_.
+#pragma once
+
+#include <string>
+
+#include "core/petsc_util.hpp"
+
+namespace rf {
+
+struct RunOptions {
+  std::string case_name = "taylor_green";
+  std::string output_dir;          // default: output/<case>
+  PetscReal dt = 0;                // fixed step; 0 = from the CFL target
+  PetscReal cfl_target = 0;        // adaptive step: dt = cfl_target / max(|u|/dx + |v|/dy)
+  PetscReal dt_max = 0;            // cap of the adaptive step (0 = 0.9 x the diffusion limit)
+  PetscReal cfl_max = 1.0;         // guard: a larger CFL number stops the run
+  PetscReal t_final = 0;           // 0 = not set
+  PetscInt max_steps = -1;         // -1 = not set
+  PetscInt monitor_interval = 100; // steps between progress lines (0 = none)
+  PetscBool strict_options = PETSC_FALSE;  // unused options are an error (tests)
+  PetscInt field_interval = 0;     // steps between field snapshots (0 = none)
+  PetscReal field_dt = 0;          // time between field snapshots (0 = none)
+  PetscBool initial_fields = PETSC_TRUE;
+  PetscBool final_fields = PETSC_TRUE;
+  PetscInt timeseries_interval = 1;  // steps between rows of timeseries.csv
+
+  // Reads -case first (it decides the default output directory), then the rest.
+  PetscErrorCode Read(MPI_Comm comm, const std::string &default_case);
+  // Checks the values read (every message names its option).
+  PetscErrorCode Validate(MPI_Comm comm) const;
+};
+
+}  // namespace rf

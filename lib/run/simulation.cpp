@@ -1,0 +1,347 @@
+#include "run/simulation.hpp"
+
+#include <petscviewer.h>
+
+#include <cmath>
+#include <cstring>
+#include <ctime>
+
+#include "core/log_events.hpp"
+
+namespace rf {
+namespace {
+
+// Options that PETSc itself reads only at PetscFinalize (or that only steer the
+// unused-option report): never reported as unused.
+bool ReadAtFinalize(const char *name) {
+  const char *known[] = {"log_view", "log_summary", "options_left", "malloc_dump", "malloc_debug", "memory_view",
+                         "objects_dump", "log_view_memory", "log_trace", "info", "help", "options_view", "log_all"};
+  for (const char *k : known) {
+    size_t n = std::char_traits<char>::length(k);
+    if (!std::strncmp(name, k, n)) return true;
+  }
+  return false;
+}
+
+std::string HumanTime(double seconds) {
+  if (!std::isfinite(seconds) || seconds < 0) return "?";
+  const long s = (long)std::lround(seconds);
+  return Format("%02ld:%02ld:%02ld", s / 3600, (s / 60) % 60, s % 60);
+}
+
+}  // namespace
+
+Simulation::~Simulation() = default;
+
+PetscErrorCode Simulation::Setup() {
+  PetscFunctionBeginUser;
+  wall_start_ = MPI_Wtime();
+  PetscCall(run.Read(comm, "taylor_green"));
+  PetscCall(run.Validate(comm));
+  PetscCall(CreateCase(comm, run.case_name, &problem));
+  problem->SetGridDefaults(&grid_spec);
+  PetscCall(problem->SetFromOptions(comm));
+
+  if (problem->HasFluid()) {
+    PetscCall(grid_spec.SetFromOptions(comm));
+    grid = std::make_unique<StaggeredGrid>();
+    PetscCall(grid->Create(comm, grid_spec));
+    fluid = std::make_unique<FluidSolver>();
+    PetscCall(fluid->Create(*grid, problem->Reynolds()));
+    const PetscReal limit = fluid->DiffusionDtLimit();
+    PetscCheck(run.dt <= limit, comm, kErrInput,
+               "-dt %g exceeds the explicit-diffusion stability limit %g = Re / (4 (1/dx^2 + 1/dy^2)) "
+               "of this grid (Re %g, dx %g, dy_min %g)",
+               (double)run.dt, (double)limit, (double)problem->Reynolds(), (double)grid->dx, (double)grid->MinDy());
+    if (run.dt_max == 0) run.dt_max = 0.9 * limit;
+    PetscCheck(run.dt_max <= limit, comm, kErrInput,
+               "-run_dt_max %g exceeds the explicit-diffusion stability limit %g of this grid", (double)run.dt_max,
+               (double)limit);
+  }
+  t_final_ = run.t_final;
+  if (t_final_ == 0 && run.max_steps < 0) t_final_ = problem->DefaultFinalTime();
+  PetscCheck(t_final_ > 0 || run.max_steps >= 0, comm, kErrInput, "no run length: give -t_final or -max_steps");
+
+  PetscCall(CheckUnusedOptions());
+
+  // Every check has passed: from here on files are written.
+  PetscCall(MakeDirectories(comm, run.output_dir));
+  {
+    PetscViewer v;
+    PetscCall(PetscViewerASCIIOpen(comm, (run.output_dir + "/options_used.txt").c_str(), &v));
+    PetscMPIInt size;
+    PetscCallMPI(MPI_Comm_size(comm, &size));
+    const std::time_t now = std::time(nullptr);
+    char date[64];
+    std::strftime(date, sizeof date, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&now));
+    PetscCall(PetscViewerASCIIPrintf(v, "# retinaflaps, git revision %s, %s, %d MPI ranks\n", GitRevision(), date,
+                                     (int)size));
+    PetscCall(PetscViewerASCIIPrintf(v, "# Every option in the database; usable as -options_file.\n"));
+    PetscCall(PetscOptionsView(nullptr, v));
+    PetscCall(PetscViewerDestroy(&v));
+  }
+  PetscCall(fields_.Create(comm, grid.get(), run.output_dir));
+  std::vector<std::string> cols = {"t", "step", "dt", "cfl", "kinetic_energy", "max_div", "pressure_its"};
+  for (const std::string &c : problem->Columns()) cols.push_back(c);
+  PetscCall(timeseries_.Open(comm, run.output_dir + "/timeseries.csv", cols));
+  PetscCall(PrintSetup());
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode Simulation::CheckUnusedOptions() {
+  PetscFunctionBeginUser;
+  PetscInt n;
+  char **names, **values;
+  PetscCall(PetscOptionsLeftGet(nullptr, &n, &names, &values));
+  std::vector<std::string> unused;
+  for (PetscInt k = 0; k < n; ++k)
+    if (!ReadAtFinalize(names[k])) unused.push_back(std::string("-") + names[k] + (values[k] ? std::string(" ") + values[k] : ""));
+  PetscCall(PetscOptionsLeftRestore(nullptr, &n, &names, &values));
+  if (unused.empty()) PetscFunctionReturn(PETSC_SUCCESS);
+  const std::string list = Join(unused, ", ");
+  PetscCheck(!run.strict_options, comm, kErrInput,
+             "options given but not used by case '%s' (misspelt, or for another case): %s", run.case_name.c_str(),
+             list.c_str());
+  PetscCall(PetscPrintf(comm, "WARNING: options given but not used by case '%s' (misspelt, or for another case): %s\n",
+                        run.case_name.c_str(), list.c_str()));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode Simulation::PrintSetup() {
+  PetscFunctionBeginUser;
+  PetscMPIInt size;
+  PetscCallMPI(MPI_Comm_size(comm, &size));
+  PetscCall(PetscPrintf(comm, "retinaflaps %s: case '%s' on %d MPI rank(s), output in %s\n", GitRevision(),
+                        run.case_name.c_str(), (int)size, run.output_dir.c_str()));
+  if (grid) {
+    const StaggeredGrid &g = *grid;
+    PetscCall(PetscPrintf(comm,
+                          "grid: %" PetscInt_FMT " x %" PetscInt_FMT " cells on [0, %g] x [0, %g]; dx = %.6g; dy = %.6g "
+                          "on [0, %g] (%" PetscInt_FMT " cells), then %" PetscInt_FMT
+                          " cells stretched by %.6f (nominal %.6f), largest dy = %.6g; refinement %g\n",
+                          g.nx, g.ny, (double)g.lx, (double)g.ly, (double)g.dx, (double)g.dy, (double)g.y_uniform,
+                          g.ny_uniform, g.ny_stretched, (double)g.stretch_used,
+                          (double)std::pow(grid_spec.stretch_ratio, 1.0 / grid_spec.refine), (double)g.MaxDy(),
+                          (double)g.refine));
+    PetscCall(PetscPrintf(comm, "fluid: Re = %g, explicit-diffusion limit dt <= %.4g\n", (double)fluid->reynolds,
+                          (double)fluid->DiffusionDtLimit()));
+  }
+  PetscCall(PetscPrintf(comm, "parameters: %s\n", problem->Parameters().Dump().c_str()));
+  if (run.dt > 0) PetscCall(PetscPrintf(comm, "time step: fixed dt = %g\n", (double)run.dt));
+  else
+    PetscCall(PetscPrintf(comm, "time step: adaptive, CFL target %g, dt <= %g\n", (double)run.cfl_target,
+                          (double)run.dt_max));
+  PetscCall(PetscPrintf(comm, "run length: t_final = %g, max_steps = %" PetscInt_FMT "\n", (double)t_final_,
+                        run.max_steps));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+bool Simulation::Finished() const {
+  if (run.max_steps >= 0 && step >= run.max_steps) return true;
+  if (t_final_ > 0 && t >= t_final_ * (1 - 1e-12)) return true;
+  return false;
+}
+
+PetscErrorCode Simulation::ChooseTimeStep(PetscReal *dtn) {
+  PetscFunctionBeginUser;
+  PetscReal h = run.dt;
+  if (h == 0) {
+    h = norms.cfl_rate > 0 ? run.cfl_target / norms.cfl_rate : run.dt_max;
+    h = PetscMin(h, run.dt_max);
+    if (step > 0) h = PetscMin(h, 1.2 * dt);  // smooth growth keeps AB2 accurate
+  }
+  // Land exactly on t_final (a last step within 1e-9 dt of a full step is a full step).
+  if (t_final_ > 0 && t + h * (1 + 1e-9) >= t_final_) h = t_final_ - t;
+  *dtn = h;
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+// One time step. The fluid sub-steps: momentum predictor, then the projection.
+PetscErrorCode Simulation::Advance(PetscReal h) {
+  PetscFunctionBeginUser;
+  if (fluid) {
+    PetscCall(fluid->Predict(h));
+    PetscCall(fluid->Project(h));
+  }
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode Simulation::UpdateDiagnostics() {
+  PetscFunctionBeginUser;
+  PetscCall(PetscLogEventBegin(Events().diagnostics, 0, 0, 0, 0));
+  if (fluid) {
+    PetscCall(ComputeFlowNorms(*grid, fluid->u, fluid->v, &norms));
+    cfl = dt * norms.cfl_rate;
+  }
+  PetscCall(PetscLogEventEnd(Events().diagnostics, 0, 0, 0, 0));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode Simulation::CheckHealth() {
+  PetscFunctionBeginUser;
+  if (fluid) {
+    PetscCheck(std::isfinite(norms.kinetic_energy) && std::isfinite(norms.cfl_rate), comm, kErrRuntime,
+               "the flow diverged at step %" PetscInt_FMT " (t = %g): the velocity is not finite; reduce -dt", step,
+               (double)t);
+    PetscCheck(cfl <= run.cfl_max, comm, kErrRuntime,
+               "the flow is diverging at step %" PetscInt_FMT " (t = %g): CFL number %g exceeds -run_cfl_max %g; "
+               "reduce -dt or -run_cfl_target",
+               step, (double)t, (double)cfl, (double)run.cfl_max);
+  }
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode Simulation::WriteTimeSeriesRow() {
+  PetscFunctionBeginUser;
+  PetscCall(PetscLogEventBegin(Events().diagnostics, 0, 0, 0, 0));
+  PetscInt its = 0;
+  if (fluid) {
+    PetscCall(fluid->MaxDivergence(&max_div));
+    its = fluid->pressure.last_iterations;
+  }
+  std::vector<double> row = {(double)t, (double)step, (double)dt, (double)cfl, (double)norms.kinetic_energy,
+                             (double)max_div, (double)its};
+  PetscCall(problem->ColumnValues(*this, &row));
+  PetscCall(timeseries_.Row(row));
+  PetscCall(PetscLogEventEnd(Events().diagnostics, 0, 0, 0, 0));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode Simulation::WriteFields() {
+  PetscFunctionBeginUser;
+  std::vector<LagrangianSet> bodies;
+  PetscCall(fields_.Write(step, t, fluid.get(), bodies));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode Simulation::Monitor(bool force) {
+  PetscFunctionBeginUser;
+  if (run.monitor_interval <= 0) PetscFunctionReturn(PETSC_SUCCESS);
+  if (!force && step % run.monitor_interval != 0) PetscFunctionReturn(PETSC_SUCCESS);
+  if (step == last_monitor_step_) PetscFunctionReturn(PETSC_SUCCESS);
+  const PetscLogDouble now = MPI_Wtime();
+  const double ms = 1e3 * (now - wall_last_monitor_) / (double)(step - last_monitor_step_);
+  double remaining = INFINITY;
+  if (run.max_steps >= 0) remaining = (double)(run.max_steps - step);
+  if (t_final_ > 0 && dt > 0) remaining = PetscMin(remaining, (double)((t_final_ - t) / dt));
+  PetscCall(PetscPrintf(comm,
+                        "step %7" PetscInt_FMT "  t %10.5f  dt %.3e  CFL %.4f  KE %.6e  KSP %3" PetscInt_FMT
+                        "  %7.3f ms/step  ETA %s\n",
+                        step, (double)t, (double)dt, (double)cfl, (double)norms.kinetic_energy,
+                        fluid ? fluid->pressure.last_iterations : 0, ms, HumanTime(remaining * ms * 1e-3).c_str()));
+  wall_last_monitor_ = now;
+  last_monitor_step_ = step;
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode Simulation::WriteSummary(const std::string &status) {
+  PetscFunctionBeginUser;
+  PetscMPIInt size;
+  PetscCallMPI(MPI_Comm_size(comm, &size));
+  const double wall = MPI_Wtime() - wall_start_, loop = MPI_Wtime() - wall_loop_start_;
+  JsonObject s;
+  s.Add("case", run.case_name).Add("status", status).Add("git_revision", GitRevision()).Add("ranks", (int)size);
+  s.Add("wall_time_s", wall).Add("loop_time_s", loop).Add("time_per_step_ms", step > 0 ? 1e3 * loop / step : 0.0);
+  if (grid) {
+    const StaggeredGrid &g = *grid;
+    JsonObject go;
+    go.Add("nx", (long long)g.nx).Add("ny", (long long)g.ny).Add("lx", (double)g.lx).Add("ly", (double)g.ly);
+    go.Add("dx", (double)g.dx).Add("dy", (double)g.dy).Add("dy_max", (double)g.MaxDy());
+    go.Add("y_uniform", (double)g.y_uniform).Add("ny_uniform", (long long)g.ny_uniform);
+    go.Add("ny_stretched", (long long)g.ny_stretched).Add("stretch_ratio", (double)g.stretch_used);
+    go.Add("refine", (double)g.refine);
+    s.Add("grid", go);
+  }
+  s.Add("parameters", problem->Parameters());
+  JsonObject ro;
+  ro.Add("dt", (double)run.dt).Add("cfl_target", (double)run.cfl_target).Add("t_final", (double)t_final_);
+  ro.Add("max_steps", (long long)run.max_steps);
+  s.Add("run", ro);
+  JsonObject fo;
+  fo.Add("t", (double)t).Add("step", (long long)step).Add("dt", (double)dt).Add("cfl", (double)cfl);
+  if (fluid) {
+    fo.Add("kinetic_energy", (double)norms.kinetic_energy).Add("max_div", (double)max_div);
+    fo.Add("pressure_iterations_last", (long long)fluid->pressure.last_iterations);
+    fo.Add("pressure_iterations_mean",
+           fluid->pressure.solves ? (double)fluid->pressure.total_iterations / fluid->pressure.solves : 0.0);
+  }
+  fo.Add("field_snapshots", (long long)fields_.Snapshots());
+  s.Add("final", fo);
+  PetscCall(problem->AddSummary(*this, &s));
+  PetscCall(WriteTextFileAtomic(comm, run.output_dir + "/summary.json", s.Dump() + "\n"));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode Simulation::Run() {
+  PetscFunctionBeginUser;
+  PetscCall(problem->SetInitialCondition(*this));
+  PetscCall(UpdateDiagnostics());
+  PetscCall(WriteTimeSeriesRow());
+  if (run.initial_fields) PetscCall(WriteFields());
+  wall_loop_start_ = wall_last_monitor_ = MPI_Wtime();
+  last_monitor_step_ = 0;
+
+  PetscErrorCode ierr = PETSC_SUCCESS;
+  while (!Finished()) {
+    PetscReal h;
+    PetscCall(ChooseTimeStep(&h));
+    ierr = Advance(h);
+    if (ierr) break;
+    t += h;
+    dt = h;
+    ++step;
+    PetscCall(UpdateDiagnostics());
+    ierr = CheckHealth();
+    if (ierr) break;
+    const bool last = Finished();
+    if (step % run.timeseries_interval == 0 || last) PetscCall(WriteTimeSeriesRow());
+    bool snap = run.field_interval > 0 && step % run.field_interval == 0;
+    if (run.field_dt > 0 && t >= next_field_time_index_ * run.field_dt * (1 - 1e-12)) {
+      snap = true;
+      while (t >= next_field_time_index_ * run.field_dt * (1 - 1e-12)) ++next_field_time_index_;
+    }
+    if (snap && !(last && run.final_fields)) PetscCall(WriteFields());
+    PetscCall(Monitor(last));
+  }
+  if (ierr) {
+    // The error handler has printed the cause; leave a summary that records it.
+    const char *text = nullptr;
+    char *specific = nullptr;
+    PetscErrorMessage(ierr, &text, &specific);
+    (void)WriteSummary(std::string("failed: ") + (specific ? specific : (text ? text : "error")));
+    return ierr;
+  }
+  if (run.final_fields) PetscCall(WriteFields());
+  PetscCall(timeseries_.Close());
+  PetscCall(WriteSummary("completed"));
+  const double loop = MPI_Wtime() - wall_loop_start_;
+  PetscCall(PetscPrintf(comm, "done: %" PetscInt_FMT " steps to t = %g in %.2f s (%.3f ms/step); summary in %s/summary.json\n",
+                        step, (double)t, loop, step ? 1e3 * loop / step : 0.0, run.output_dir.c_str()));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode Simulation::PrintAllOptions(MPI_Comm comm) {
+  PetscFunctionBeginUser;
+  RunOptions r;
+  PetscCall(r.Read(comm, "taylor_green"));
+  GridSpec spec;
+  for (const CaseInfo &info : CaseRegistry()) {
+    PetscCall(PetscPrintf(comm, "\n==== case '%s': %s\n", info.name.c_str(), info.description.c_str()));
+    std::unique_ptr<Case> c = info.create();
+    c->SetGridDefaults(&spec);
+    PetscCall(c->SetFromOptions(comm));
+  }
+  PetscCall(PetscPrintf(comm, "\n==== grid and pressure solver\n"));
+  PetscCall(spec.SetFromOptions(comm));
+  GridSpec small;
+  small.nx = 8;
+  small.ny_uniform = 8;
+  small.ly = small.y_uniform;
+  StaggeredGrid g;
+  PetscCall(g.Create(comm, small));
+  PressureSolver ps;
+  PetscCall(ps.Create(g));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+}  // namespace rf

@@ -31,6 +31,11 @@ class Case {
   // Run length when the user gave neither -t_final nor -max_steps (0: none).
   virtual PetscReal DefaultFinalTime() const { return 0; }
 
+  // Builds what the case adds to the simulation (bodies, probes) and derives the
+  // parameters that depend on the grid. Called once the grid and the fluid
+  // solver exist, before any output is written. Collective.
+  virtual PetscErrorCode Build(Simulation &) { return PETSC_SUCCESS; }
+
   // Derived parameters: printed at start-up and written to summary.json.
   virtual JsonObject Parameters() const = 0;
 

@@ -29,22 +29,31 @@ PetscErrorCode TaylorGreenCase::SetFromOptions(MPI_Comm comm) {
 
 JsonObject TaylorGreenCase::Parameters() const {
   JsonObject o;
-  o.Add("reynolds", (double)re_).Add("ke_decay_rate_exact", (double)(4.0 / re_));
+  o.Add("reynolds", (double)re_).Add("wavenumber_x", (double)k_).Add("wavenumber_y", (double)l_);
+  o.Add("ke_decay_rate_exact", (double)(2 * DecayRate()));
   return o;
+}
+
+PetscErrorCode TaylorGreenCase::Build(Simulation &sim) {
+  PetscFunctionBeginUser;
+  k_ = 2 * kPi / sim.grid->lx;
+  l_ = kPi / sim.grid->ly;
+  PetscFunctionReturn(PETSC_SUCCESS);
 }
 
 PetscErrorCode TaylorGreenCase::SetInitialCondition(Simulation &sim) {
   PetscFunctionBeginUser;
   const StaggeredGrid &g = *sim.grid;
+  const PetscReal b = k_ / l_;
   PetscScalar **u, **v, **p;
   PetscCall(DMDAVecGetArray(g.da, sim.fluid->u, &u));
   PetscCall(DMDAVecGetArray(g.da, sim.fluid->v, &v));
   PetscCall(DMDAVecGetArray(g.da, sim.fluid->p, &p));
   for (PetscInt j = g.ys; j < g.ys + g.ym; ++j)
     for (PetscInt i = g.xs; i < g.xs + g.xm; ++i) {
-      u[j][i] = std::sin(g.xf[i]) * std::cos(g.yc[j]);
-      v[j][i] = -std::cos(g.xc[i]) * std::sin(g.yf[j]);
-      p[j][i] = 0.25 * (std::cos(2 * g.xc[i]) + std::cos(2 * g.yc[j]));
+      u[j][i] = std::sin(k_ * g.xf[i]) * std::cos(l_ * g.yc[j]);
+      v[j][i] = -b * std::cos(k_ * g.xc[i]) * std::sin(l_ * g.yf[j]);
+      p[j][i] = 0.25 * (std::cos(2 * k_ * g.xc[i]) + b * b * std::cos(2 * l_ * g.yc[j]));
     }
   PetscCall(DMDAVecRestoreArray(g.da, sim.fluid->u, &u));
   PetscCall(DMDAVecRestoreArray(g.da, sim.fluid->v, &v));
@@ -58,9 +67,9 @@ PetscErrorCode TaylorGreenCase::SetInitialCondition(Simulation &sim) {
 PetscErrorCode TaylorGreenCase::ComputeErrors(Simulation &sim, PetscReal t, Errors *e) const {
   PetscFunctionBeginUser;
   const StaggeredGrid &g = *sim.grid;
-  const PetscReal F = std::exp(-2 * t / re_);
+  const PetscReal F = std::exp(-DecayRate() * t), b = k_ / l_;
   // The pressure of the projection step lives at t - dt/2.
-  const PetscReal tp = t - 0.5 * sim.dt, Fp = std::exp(-2 * tp / re_);
+  const PetscReal tp = t - 0.5 * sim.dt, Fp = std::exp(-DecayRate() * tp);
   const PetscScalar **u, **v, **p;
   PetscCall(DMDAVecGetArrayRead(g.da, sim.fluid->u, &u));
   PetscCall(DMDAVecGetArrayRead(g.da, sim.fluid->v, &v));
@@ -69,15 +78,15 @@ PetscErrorCode TaylorGreenCase::ComputeErrors(Simulation &sim, PetscReal t, Erro
   // The mean pressure is arbitrary (zero-mean solution); the exact one has zero mean too.
   for (PetscInt j = g.ys; j < g.ys + g.ym; ++j)
     for (PetscInt i = g.xs; i < g.xs + g.xm; ++i) {
-      const PetscReal eu = u[j][i] - std::sin(g.xf[i]) * std::cos(g.yc[j]) * F;
+      const PetscReal eu = u[j][i] - std::sin(k_ * g.xf[i]) * std::cos(l_ * g.yc[j]) * F;
       mx[0] = PetscMax(mx[0], PetscAbsReal(eu));
       l2[0] += eu * eu * g.dx * g.hy[j];
       if (j > 0) {
-        const PetscReal ev = v[j][i] + std::cos(g.xc[i]) * std::sin(g.yf[j]) * F;
+        const PetscReal ev = v[j][i] + b * std::cos(k_ * g.xc[i]) * std::sin(l_ * g.yf[j]) * F;
         mx[1] = PetscMax(mx[1], PetscAbsReal(ev));
         l2[1] += ev * ev * g.dx * g.hyc[j];
       }
-      const PetscReal ep = p[j][i] - 0.25 * (std::cos(2 * g.xc[i]) + std::cos(2 * g.yc[j])) * Fp * Fp;
+      const PetscReal ep = p[j][i] - 0.25 * (std::cos(2 * k_ * g.xc[i]) + b * b * std::cos(2 * l_ * g.yc[j])) * Fp * Fp;
       mx[2] = PetscMax(mx[2], PetscAbsReal(ep));
     }
   PetscCall(DMDAVecRestoreArrayRead(g.da, sim.fluid->u, &u));
@@ -101,7 +110,7 @@ PetscErrorCode TaylorGreenCase::ColumnValues(Simulation &sim, std::vector<double
   PetscFunctionBeginUser;
   Errors e;
   PetscCall(ComputeErrors(sim, sim.t, &e));
-  values->push_back(ke0_ * std::exp(-4 * sim.t / re_));
+  values->push_back(ke0_ * std::exp(-2 * DecayRate() * sim.t));
   values->push_back(e.u_max);
   values->push_back(e.v_max);
   PetscFunctionReturn(PETSC_SUCCESS);
@@ -116,8 +125,9 @@ PetscErrorCode TaylorGreenCase::AddSummary(Simulation &sim, JsonObject *s) {
   o.Add("err_u_max", (double)e.u_max).Add("err_v_max", (double)e.v_max).Add("err_vel_max", (double)PetscMax(e.u_max, e.v_max));
   o.Add("err_u_l2", (double)e.u_l2).Add("err_v_l2", (double)e.v_l2).Add("err_p_max", (double)e.p_max);
   o.Add("ke_initial", (double)ke0_).Add("ke_final", (double)sim.norms.kinetic_energy);
-  o.Add("ke_decay_rate", (double)rate).Add("ke_decay_rate_exact", (double)(4.0 / re_));
-  o.Add("ke_decay_rate_rel_error", (double)((rate - 4.0 / re_) / (4.0 / re_)));
+  const PetscReal exact = 2 * DecayRate();
+  o.Add("ke_decay_rate", (double)rate).Add("ke_decay_rate_exact", (double)exact);
+  o.Add("ke_decay_rate_rel_error", (double)((rate - exact) / exact));
   s->Add("taylor_green", o);
   PetscFunctionReturn(PETSC_SUCCESS);
 }

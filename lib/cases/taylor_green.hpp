@@ -1,10 +1,15 @@
 // Taylor-Green vortex between free-slip walls (verification of the flow solver).
 //
-// Domain [0, 2 pi] x [0, pi], periodic in x, free slip at y = 0 and y = pi; the
-// boundary conditions hold exactly for
+// Domain [0, 2 pi] x [0, pi] by default, periodic in x, free slip at y = 0 and
+// y = pi; the boundary conditions hold exactly for
 //     u = sin x cos y F(t),   v = -cos x sin y F(t),
 //     p = (cos 2x + cos 2y) F(t)^2 / 4,   F(t) = exp(-2 t / Re),
-// so the kinetic energy decays as exp(-4 t / Re). ../docs/VALIDATION.md section 2.
+// so the kinetic energy decays as exp(-4 t / Re) (docs/VERIFICATION.md).
+// On any other domain [0, lx] x [0, ly] the same family with wavenumbers
+// k = 2 pi / lx, l = pi / ly is used (so that timings can be taken on the
+// retina grid):
+//     u = sin(kx) cos(ly) F,  v = -(k/l) cos(kx) sin(ly) F,
+//     p = [cos(2kx) + (k/l)^2 cos(2ly)] F^2 / 4,  F = exp(-(k^2 + l^2) t / Re).
 #pragma once
 
 #include "cases/case.hpp"
@@ -18,6 +23,7 @@ class TaylorGreenCase : public Case {
   PetscErrorCode SetFromOptions(MPI_Comm comm) override;
   PetscReal Reynolds() const override { return re_; }
   PetscReal DefaultFinalTime() const override { return 1.0; }
+  PetscErrorCode Build(Simulation &sim) override;
   JsonObject Parameters() const override;
   PetscErrorCode SetInitialCondition(Simulation &sim) override;
   std::vector<std::string> Columns() const override;
@@ -33,6 +39,8 @@ class TaylorGreenCase : public Case {
  private:
   PetscReal re_ = 100.0;
   PetscReal ke0_ = 0;  // discrete kinetic energy at t = 0
+  PetscReal k_ = 1, l_ = 1;  // wavenumbers, from the grid
+  PetscReal DecayRate() const { return (k_ * k_ + l_ * l_) / re_; }  // of the velocity
 };
 
 }  // namespace rf

@@ -1,10 +1,11 @@
 // Error reporting policy of the application.
 //
-// Errors the user can act on (a bad option, an impossible geometry, a diverging
-// run) are printed as one line "retinaflaps: error: <message>" by rank 0 of the
-// communicator that raised them; anything else keeps PETSc's traceback, which
-// is what a developer needs. The process exit status tells the two apart
-// (kExitInput, kExitRuntime in core/petsc_util.hpp).
+// Every error is printed once, as one line "retinaflaps: error: <message>", by
+// the rank that raised it (rank 0 for errors every rank raises). Errors that
+// are not about the input or the run also name the PETSc error code and the
+// place; -run_traceback restores PETSc's full traceback. The exit status tells
+// bad input (1) from a failed run or an internal error (2); see
+// core/petsc_util.hpp.
 #pragma once
 
 #include "core/petsc_util.hpp"

@@ -81,7 +81,7 @@ PetscErrorCode FluidSolver::Project(PetscReal dt) {
   PetscCall(PetscLogEventEnd(Events().projection, 0, 0, 0, 0));
 
   PetscCall(PetscLogEventBegin(Events().poisson, 0, 0, 0, 0));
-  PetscCall(pressure.Solve(rhs_, p));
+  PetscCall(pressure.Solve(rhs_, p, steps + 1));
   PetscCall(PetscLogEventEnd(Events().poisson, 0, 0, 0, 0));
 
   PetscCall(PetscLogEventBegin(Events().projection, 0, 0, 0, 0));

@@ -43,7 +43,12 @@ PetscErrorCode AssemblePoissonMatrix(const StaggeredGrid &g, Mat A) {
 PetscErrorCode PressureSolver::Create(const StaggeredGrid &g) {
   PetscFunctionBeginUser;
   g_ = &g;
+  // Preallocate only: the DMDA's box stencil would otherwise store explicit
+  // zeros for a 9-point pattern, which AMG treats as couplings (denser coarse
+  // operators, slower cycles).
+  PetscCall(DMSetMatrixPreallocateOnly(g.da, PETSC_TRUE));
   PetscCall(DMCreateMatrix(g.da, &A));
+  PetscCall(DMSetMatrixPreallocateOnly(g.da, PETSC_FALSE));
   PetscCall(AssemblePoissonMatrix(g, A));
   PetscCall(MatSetOption(A, MAT_SYMMETRIC, PETSC_TRUE));
   PetscCall(MatSetOption(A, MAT_SPD, PETSC_FALSE));
@@ -67,7 +72,7 @@ PetscErrorCode PressureSolver::Create(const StaggeredGrid &g) {
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-PetscErrorCode PressureSolver::Solve(Vec b, Vec x) {
+PetscErrorCode PressureSolver::Solve(Vec b, Vec x, PetscInt step) {
   PetscFunctionBeginUser;
   PetscCall(MatNullSpaceRemove(nullspace, b));
   PetscCall(KSPSolve(ksp, b, x));
@@ -76,9 +81,9 @@ PetscErrorCode PressureSolver::Solve(Vec b, Vec x) {
   PetscCall(KSPGetIterationNumber(ksp, &last_iterations));
   PetscCall(KSPGetResidualNorm(ksp, &last_residual));
   PetscCheck(reason >= 0, g_->comm, kErrRuntime,
-             "the pressure Poisson solve did not converge: %s after %" PetscInt_FMT
+             "the pressure Poisson solve of step %" PetscInt_FMT " did not converge: %s after %" PetscInt_FMT
              " iterations (residual %g); check -pressure_ksp_* / -pressure_pc_* or reduce -dt",
-             KSPConvergedReasons[reason], last_iterations, (double)last_residual);
+             step, KSPConvergedReasons[reason], last_iterations, (double)last_residual);
   // Fix the free constant: zero mean, so that warm starts do not drift.
   PetscCall(MatNullSpaceRemove(nullspace, x));
   total_iterations += last_iterations;

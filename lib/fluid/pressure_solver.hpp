@@ -28,7 +28,8 @@ class PressureSolver {
   // Solves A x = b; x holds the initial guess on entry. b is made consistent
   // (its null-space component removed). Errors out, naming the reason, if the
   // KSP does not converge.
-  PetscErrorCode Solve(Vec b, Vec x);
+  // step names the time step in the error message.
+  PetscErrorCode Solve(Vec b, Vec x, PetscInt step);
 
   Mat A = nullptr;
   KSP ksp = nullptr;

@@ -59,10 +59,16 @@ PetscErrorCode StretchedLayer(PetscReal h, PetscReal length, PetscReal q0, Petsc
   if (q0 - 1.0 < 1e-12) nreal = length / h;
   else nreal = std::log(1.0 + length * (q0 - 1.0) / (h * q0)) / std::log(q0);
   *n = std::max<PetscInt>(1, (PetscInt)std::lround(nreal));
-  // Adjust the ratio: S(q) = h sum_{k=1..n} q^k is increasing in q > 0; bisect.
+  PetscCall(StretchedLayerWithCount(h, length, *n, q));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode StretchedLayerWithCount(PetscReal h, PetscReal length, PetscInt n, PetscReal *q) {
+  PetscFunctionBeginUser;
+  // S(q) = h sum_{k=1..n} q^k is increasing in q > 0; bisect.
   auto S = [&](PetscReal r) {
     PetscReal s = 0, t = 1;
-    for (PetscInt k = 1; k <= *n; ++k) {
+    for (PetscInt k = 1; k <= n; ++k) {
       t *= r;
       s += t;
     }
@@ -70,7 +76,7 @@ PetscErrorCode StretchedLayer(PetscReal h, PetscReal length, PetscReal q0, Petsc
   };
   PetscReal lo = 1e-3, hi = 10.0;
   PetscCheck(S(lo) < length && S(hi) > length, PETSC_COMM_SELF, kErrInput,
-             "cannot stretch %" PetscInt_FMT " cells of %g over %g", *n, (double)h, (double)length);
+             "cannot stretch %" PetscInt_FMT " cells of %g over %g", n, (double)h, (double)length);
   for (int it = 0; it < 200; ++it) {
     const PetscReal mid = 0.5 * (lo + hi);
     if (S(mid) < length) lo = mid;
@@ -94,8 +100,20 @@ PetscErrorCode StaggeredGrid::Create(MPI_Comm c, const GridSpec &spec) {
   y_uniform = std::min(spec.y_uniform, spec.ly);
   dx = lx / nx;
   dy = y_uniform / ny_uniform;
-  const PetscReal q0 = std::pow(spec.stretch_ratio, 1.0 / spec.refine);
-  PetscCall(StretchedLayer(dy, ly - y_uniform, q0, &ny_stretched, &stretch_used));
+  // The unrefined grid fixes the stretched cell count; a refined grid has r times
+  // as many cells, with the ratio (close to q^(1/r)) that lands them on ly.
+  const PetscReal dy_base = y_uniform / spec.ny_uniform;
+  PetscInt n_base;
+  PetscReal q_base;
+  PetscCall(StretchedLayer(dy_base, ly - y_uniform, spec.stretch_ratio, &n_base, &q_base));
+  if (n_base > 0 && spec.refine != 1.0) {
+    const PetscInt n_ref = std::max<PetscInt>(1, (PetscInt)std::lround(spec.refine * n_base));
+    PetscCall(StretchedLayerWithCount(dy, ly - y_uniform, n_ref, &stretch_used));
+    ny_stretched = n_ref;
+  } else {
+    ny_stretched = n_base;
+    stretch_used = q_base;
+  }
   ny = ny_uniform + ny_stretched;
 
   xf.resize(nx + 1);

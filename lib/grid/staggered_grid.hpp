@@ -9,10 +9,11 @@
 // This is the paper's grid (Kheirandish et al. 2022, section 2.4): dx = 1/60,
 // dy = 1/40 on [0, 1.5], ratio 1.1 above.
 //
-// Refinement by a factor r multiplies nx and the cell count of the uniform band
-// by r and replaces the ratio q by q^(1/r), so that the refined grids sample one
-// smooth mapping y(eta) (a geometric ratio kept fixed under refinement would not
-// converge to a smooth mapping and would spoil the observed order).
+// Refinement by a factor r multiplies every cell count by r (nx, the uniform
+// band's count, and the stretched count n_s of the unrefined grid) and lands
+// the r n_s stretched cells on ly with the ratio that does so, close to q^(1/r).
+// The refined grids thus sample one smooth mapping y(eta); a ratio kept fixed
+// under refinement would not, and would spoil the observed order.
 //
 // Unknowns, all on one DMDA of nx x ny points with identical ownership:
 //   p(i, j) at the cell centre (xc_i, yc_j),
@@ -89,5 +90,7 @@ class StaggeredGrid {
 // h * sum_{k=1..n} q^k = length, starting from the nominal ratio q0 >= 1.
 PetscErrorCode StretchedLayer(PetscReal h, PetscReal length, PetscReal q0, PetscInt *n,
                               PetscReal *q);
+// The ratio q with h * sum_{k=1..n} q^k = length for a given count n.
+PetscErrorCode StretchedLayerWithCount(PetscReal h, PetscReal length, PetscInt n, PetscReal *q);
 
 }  // namespace rf

@@ -14,7 +14,7 @@ namespace {
 // Options that PETSc itself reads only at PetscFinalize (or that only steer the
 // unused-option report): never reported as unused.
 bool ReadAtFinalize(const char *name) {
-  const char *known[] = {"log_view", "log_summary", "options_left", "malloc_dump", "malloc_debug", "memory_view",
+  const char *known[] = {"run_traceback", "log_view", "log_summary", "options_left", "malloc_dump", "malloc_debug", "memory_view",
                          "objects_dump", "log_view_memory", "log_trace", "info", "help", "options_view", "log_all"};
   for (const char *k : known) {
     size_t n = std::char_traits<char>::length(k);
@@ -37,8 +37,8 @@ PetscErrorCode Simulation::Setup() {
   PetscFunctionBeginUser;
   wall_start_ = MPI_Wtime();
   PetscCall(run.Read(comm, "taylor_green"));
-  PetscCall(run.Validate(comm));
   PetscCall(CreateCase(comm, run.case_name, &problem));
+  PetscCall(run.Validate(comm));
   problem->SetGridDefaults(&grid_spec);
   PetscCall(problem->SetFromOptions(comm));
 
@@ -58,6 +58,7 @@ PetscErrorCode Simulation::Setup() {
                "-run_dt_max %g exceeds the explicit-diffusion stability limit %g of this grid", (double)run.dt_max,
                (double)limit);
   }
+  PetscCall(problem->Build(*this));
   t_final_ = run.t_final;
   if (t_final_ == 0 && run.max_steps < 0) t_final_ = problem->DefaultFinalTime();
   PetscCheck(t_final_ > 0 || run.max_steps >= 0, comm, kErrInput, "no run length: give -t_final or -max_steps");

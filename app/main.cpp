@@ -6,6 +6,7 @@
 // Everything is configured through the PETSc options database; -help lists
 // every option with its default (docs/OPTIONS.md explains them).
 #include "core/errors.hpp"
+#include "core/options_files.hpp"
 #include "run/simulation.hpp"
 
 static const char help[] =
@@ -29,6 +30,7 @@ static PetscErrorCode RunApplication(MPI_Comm comm) {
 }
 
 int main(int argc, char **argv) {
+  if (rf::CheckOptionsFiles(argc, argv)) return rf::kExitInput;
   PetscCall(PetscInitialize(&argc, &argv, nullptr, help));
   PetscCall(rf::PushErrorHandler());
   const PetscErrorCode ierr = RunApplication(PETSC_COMM_WORLD);

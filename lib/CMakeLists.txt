@@ -2,6 +2,7 @@
 add_library(retinaflaps_lib STATIC
   core/errors.cpp
   core/log_events.cpp
+  core/options_files.cpp
   core/petsc_util.cpp
   grid/staggered_grid.cpp
   fluid/operators.cpp

@@ -1,1 +1,41 @@
+# Test tiers (CTest labels): unit, mpi, verification, regression, expected-failure.
+#   ctest --test-dir build -L unit      # one tier
+#   ctest --test-dir build              # everything (what scripts/run-tests does)
+set(RF_PYTHON /usr/bin/python3 CACHE FILEPATH "Python with numpy and h5py (Debian's)")
+set(RF_MPIEXEC ${MPIEXEC_EXECUTABLE} CACHE FILEPATH "mpiexec used by the tests")
+set(RF_TEST_ENV "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1;OMP_NUM_THREADS=1")
+set(RF_APP $<TARGET_FILE:retinaflaps>)
 
+function(rf_unit_test name)
+  add_executable(${name} unit/${name}.cpp)
+  target_link_libraries(${name} PRIVATE retinaflaps_lib)
+  add_test(NAME unit.${name} COMMAND ${name})
+  set_tests_properties(unit.${name} PROPERTIES LABELS unit ENVIRONMENT "${RF_TEST_ENV}")
+endfunction()
+
+# A unit test run again on 2 ranks: the same checks must hold in parallel.
+function(rf_mpi_unit_test name)
+  add_test(NAME mpi.${name} COMMAND ${RF_MPIEXEC} -n 2 $<TARGET_FILE:${name}>)
+  set_tests_properties(mpi.${name} PROPERTIES LABELS mpi ENVIRONMENT "${RF_TEST_ENV}")
+endfunction()
+
+rf_unit_test(test_grid)
+rf_unit_test(test_operators)
+rf_unit_test(test_poisson)
+rf_mpi_unit_test(test_operators)
+rf_mpi_unit_test(test_poisson)
+
+# Tests that run the application (Python drivers under tests/).
+function(rf_app_test name label script)
+  add_test(NAME ${label}.${name}
+           COMMAND ${RF_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/${script} --app ${RF_APP} --mpiexec ${RF_MPIEXEC}
+                   --workdir ${CMAKE_CURRENT_BINARY_DIR}/work/${name} ${ARGN}
+           WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+  set_tests_properties(${label}.${name} PROPERTIES LABELS ${label}
+                       ENVIRONMENT "${RF_TEST_ENV};PYTHONPATH=${CMAKE_CURRENT_SOURCE_DIR}")
+endfunction()
+
+rf_app_test(taylor_green verification verification/taylor_green.py)
+rf_app_test(rank_independence mpi mpi/rank_independence.py)
+rf_app_test(bad_input expected-failure expected_failure/bad_input.py)
+rf_app_test(help_lists_options unit cli/help_lists_options.py)

@@ -80,6 +80,10 @@ PetscErrorCode PressureSolver::Solve(Vec b, Vec x, PetscInt step) {
   PetscCall(KSPGetConvergedReason(ksp, &reason));
   PetscCall(KSPGetIterationNumber(ksp, &last_iterations));
   PetscCall(KSPGetResidualNorm(ksp, &last_residual));
+  PetscCheck(reason != KSP_DIVERGED_NANORINF, g_->comm, kErrRuntime,
+             "the flow diverged at step %" PetscInt_FMT ": the pressure Poisson problem is not finite (NaN or Inf); "
+             "reduce -dt",
+             step);
   PetscCheck(reason >= 0, g_->comm, kErrRuntime,
              "the pressure Poisson solve of step %" PetscInt_FMT " did not converge: %s after %" PetscInt_FMT
              " iterations (residual %g); check -pressure_ksp_* / -pressure_pc_* or reduce -dt",

@@ -52,7 +52,7 @@ PetscErrorCode GridSpec::Validate(MPI_Comm comm) const {
 PetscErrorCode StretchedLayer(PetscReal h, PetscReal length, PetscReal q0, PetscInt *n, PetscReal *q) {
   PetscFunctionBeginUser;
   *n = 0;
-  *q = q0;
+  *q = 1.0;  // no stretched layer
   if (length <= 1e-12 * h) PetscFunctionReturn(PETSC_SUCCESS);
   // Count with the nominal ratio, rounded to the nearest integer.
   PetscReal nreal;

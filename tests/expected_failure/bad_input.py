@@ -1,0 +1,80 @@
+"""Bad input gives a clear error, a non-zero exit status and no corrupted output.
+
+Input errors (status 1) must name the option or the cause and must not create
+the output directory. Runtime failures (status 2: a diverging run, a Poisson
+solve that does not converge) must name the cause and the step, and leave a
+consistent output directory: summary.json with status "failed: ...", every
+row of timeseries.csv complete, every HDF5 snapshot complete (no .tmp file).
+"""
+import os
+import re
+
+import rftest
+
+a = rftest.parse_args()
+F = rftest.Failures()
+TG = ["-case", "taylor_green", "-run_monitor_interval", "0"]
+
+input_errors = [
+    # (name, options, regex the message must match)
+    ("unknown_case", ["-case", "nosuch", "-dt", "0.1"], r"unknown -case 'nosuch'; valid cases: taylor_green"),
+    ("negative_length", TG + ["-dt", "0.1", "-grid_lx", "-1"], r"-grid_lx must be positive"),
+    ("zero_height", TG + ["-dt", "0.1", "-grid_ly", "0"], r"-grid_ly must be positive"),
+    ("zero_cells", TG + ["-dt", "0.1", "-grid_nx", "0"], r"-grid_nx must be positive"),
+    ("ratio_below_1", TG + ["-dt", "0.1", "-grid_stretch_ratio", "0.9"], r"-grid_stretch_ratio must be >= 1"),
+    ("too_coarse", TG + ["-dt", "0.1", "-grid_refine", "0.05"], r"-grid_refine 0.05 leaves .* at least 4"),
+    ("band_above_top", TG + ["-dt", "0.1", "-grid_y_uniform", "5"], r"-grid_y_uniform must lie in"),
+    ("bad_number", TG + ["-dt", "abc"], r"bad value of option -dt: .*abc"),
+    ("bad_bool", TG + ["-dt", "0.1", "-io_final_fields", "maybe"], r"bad value of option -io_final_fields"),
+    ("no_time_step", TG, r"no time step: give -dt .* or -run_cfl_target"),
+    ("negative_dt", TG + ["-dt", "-0.1"], r"-dt must be positive"),
+    ("dt_above_diffusion_limit", TG + ["-dt", "0.6"], r"-dt 0.6 exceeds the explicit-diffusion stability limit"),
+    ("negative_reynolds", TG + ["-dt", "0.1", "-reynolds", "-5"], r"-reynolds must be positive"),
+    ("unused_option", TG + ["-dt", "0.1", "-grid_nxx", "3"], r"options given but not used .*-grid_nxx 3"),
+    ("bad_interval", TG + ["-dt", "0.1", "-io_timeseries_interval", "0"], r"-io_timeseries_interval must be >= 1"),
+    ("unknown_ksp", TG + ["-dt", "0.1", "-pressure_ksp_type", "nosuch"], r"KSP type nosuch"),
+    ("unknown_amg_choice", TG + ["-dt", "0.1", "-pressure_pc_hypre_boomeramg_coarsen_type", "XYZ"],
+     r"Unknown option XYZ for -pressure_pc_hypre_boomeramg_coarsen_type"),
+    ("missing_options_file", ["-options_file", "/nonexistent/case.opts"],
+     r"cannot read the options file '/nonexistent/case.opts'"),
+]
+for name, opts, pattern in input_errors:
+    for ranks in (1, 2):
+        status, out, outdir = rftest.run(a, name, opts, ranks=ranks, expect_ok=False)
+        msg = [ln for ln in out.splitlines() if ln.startswith("retinaflaps: error:")]
+        F.check(status == 1, "%s (%d rank%s): exit status %d == 1" % (name, ranks, "s" if ranks > 1 else "", status))
+        F.check(len(msg) == 1 and re.search(pattern, msg[0]) is not None,
+                "%s: one error line matching /%s/: %s" % (name, pattern, msg))
+        F.check(not os.path.exists(outdir), "%s: no output directory created" % name)
+
+
+def check_consistent_output(name, outdir):
+    s = rftest.summary(outdir)
+    F.check(s["status"].startswith("failed: "), "%s: summary.json records the failure: %s" % (name, s["status"]))
+    header, rows = rftest.read_csv(os.path.join(outdir, "timeseries.csv"))
+    F.check(all(len(r) == len(header) for r in rows), "%s: every timeseries row complete (%d rows)" % (name, len(rows)))
+    F.check(not any(f.endswith(".tmp") for f in os.listdir(outdir)), "%s: no temporary files left" % name)
+    import h5py
+    for f in os.listdir(outdir):
+        if f.endswith(".h5"):
+            with h5py.File(os.path.join(outdir, f), "r") as h:
+                F.check("time" in h.attrs and "u" in h, "%s: snapshot %s complete" % (name, f))
+
+
+runtime_errors = [
+    ("cfl_guard", TG + ["-dt", "0.45", "-max_steps", "5"],
+     r"flow is diverging at step 1 .*CFL number .* exceeds -run_cfl_max 1"),
+    ("poisson_not_converged", TG + ["-dt", "0.1", "-pressure_ksp_max_it", "1", "-pressure_ksp_rtol", "1e-14"],
+     r"pressure Poisson solve of step 1 did not converge: DIVERGED_ITS"),
+    ("nan", TG + ["-reynolds", "1e8", "-dt", "3", "-run_cfl_max", "1e300", "-max_steps", "100"],
+     r"flow diverged at step \d+: the pressure Poisson problem is not finite"),
+]
+for name, opts, pattern in runtime_errors:
+    for ranks in (1, 2):
+        status, out, outdir = rftest.run(a, name, opts, ranks=ranks, expect_ok=False)
+        msg = [ln for ln in out.splitlines() if ln.startswith("retinaflaps: error:")]
+        F.check(status == 2, "%s (%d ranks): exit status %d == 2" % (name, ranks, status))
+        F.check(len(msg) == 1 and re.search(pattern, msg[0]) is not None,
+                "%s: one error line matching /%s/: %s" % (name, pattern, msg))
+        check_consistent_output(name, outdir)
+F.exit()

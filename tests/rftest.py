@@ -1,0 +1,76 @@
+"""Helpers for the tests that run the application (used by tests/*/*.py).
+
+Every driver takes --app (the executable), --mpiexec and --workdir; each run
+gets its own output directory under --workdir, created fresh.
+"""
+import argparse
+import json
+import math
+import os
+import re
+import shutil
+import subprocess
+import sys
+
+ENV = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1",
+           OMPI_MCA_rmaps_base_oversubscribe="1", OMP_NUM_THREADS="1")
+
+
+def parse_args(extra=None):
+    p = argparse.ArgumentParser()
+    p.add_argument("--app", required=True)
+    p.add_argument("--mpiexec", default="mpiexec")
+    p.add_argument("--workdir", required=True)
+    if extra:
+        extra(p)
+    a = p.parse_args()
+    os.makedirs(a.workdir, exist_ok=True)
+    return a
+
+
+class Failures:
+    """Collects failed checks; exit() ends the test with the right status."""
+
+    def __init__(self):
+        self.n = 0
+
+    def check(self, cond, what):
+        print(("ok    " if cond else "FAIL  ") + what, flush=True)
+        if not cond:
+            self.n += 1
+
+    def exit(self):
+        print("%d failure(s)" % self.n)
+        sys.exit(1 if self.n else 0)
+
+
+def run(args, name, opts, ranks=1, expect_ok=True):
+    """Runs the app with opts (a list) into workdir/name; returns (status, output, outdir)."""
+    out = os.path.join(args.workdir, name)
+    shutil.rmtree(out, ignore_errors=True)
+    cmd = [args.app] + opts + ["-output_dir", out, "-run_strict_options"]
+    if ranks > 1:
+        cmd = [args.mpiexec, "-n", str(ranks)] + cmd
+    p = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, env=ENV, text=True, timeout=1800)
+    if expect_ok and p.returncode != 0:
+        print(p.stdout)
+        raise SystemExit("run %s failed with status %d: %s" % (name, p.returncode, " ".join(cmd)))
+    return p.returncode, p.stdout, out
+
+
+def summary(outdir):
+    with open(os.path.join(outdir, "summary.json")) as f:
+        return json.load(f)
+
+
+def orders(errors, ratio):
+    return [math.log(errors[k] / errors[k + 1]) / math.log(ratio) for k in range(len(errors) - 1)]
+
+
+def read_csv(path):
+    """Returns (header, rows) with rows as lists of floats."""
+    with open(path) as f:
+        lines = f.read().splitlines()
+    header = lines[0].split(",")
+    rows = [[float(x) for x in ln.split(",")] for ln in lines[1:] if ln]
+    return header, rows

@@ -22,6 +22,8 @@ endfunction()
 rf_unit_test(test_grid)
 rf_unit_test(test_operators)
 rf_unit_test(test_poisson)
+rf_unit_test(test_fluid)
+rf_mpi_unit_test(test_fluid)
 rf_mpi_unit_test(test_operators)
 rf_mpi_unit_test(test_poisson)
 

@@ -1,0 +1,96 @@
+// The fluid solver's response to a body force, against exact answers:
+//  * a uniform force fx on fluid at rest accelerates it uniformly: u = fx t,
+//    v = 0, no pressure (every step exact to round-off);
+//  * a force that is a discrete gradient, f = G(phi), is balanced entirely by
+//    the pressure: the velocity stays zero and p = phi (up to a constant).
+#include <cmath>
+
+#include "fluid/fluid_solver.hpp"
+#include "testing.hpp"
+
+using namespace rf;
+
+static PetscErrorCode TestFluid() {
+  PetscFunctionBeginUser;
+  GridSpec spec;  // the paper's grid, coarsened
+  spec.nx = 60;
+  spec.ny_uniform = 15;
+  StaggeredGrid g;
+  PetscCall(g.Create(PETSC_COMM_WORLD, spec));
+  {
+    FluidSolver fs;
+    PetscCall(fs.Create(g, 100.0));
+    PetscCall(KSPSetTolerances(fs.pressure.ksp, 1e-12, 1e-14, PETSC_DEFAULT, 200));
+    Vec fx, fy;
+    PetscCall(VecDuplicate(fs.u, &fx));
+    PetscCall(VecDuplicate(fs.u, &fy));
+    PetscCall(VecSet(fx, 0.7));
+    PetscCall(VecSet(fy, 0.0));
+    const double dt = 0.01;
+    for (int n = 1; n <= 10; ++n) {
+      PetscCall(fs.Predict(dt));
+      PetscCall(fs.AddBodyForce(dt, fx, fy));
+      PetscCall(fs.Project(dt));
+    }
+    PetscReal umin, umax, vmax, pmax;
+    PetscCall(VecMin(fs.u, nullptr, &umin));
+    PetscCall(VecMax(fs.u, nullptr, &umax));
+    PetscCall(VecNorm(fs.v, NORM_INFINITY, &vmax));
+    PetscCall(VecNorm(fs.p, NORM_INFINITY, &pmax));
+    PetscCall(PetscPrintf(PETSC_COMM_WORLD, "uniform force: u in [%.15f, %.15f] (exact 0.07), |v| %.2e, |p| %.2e\n",
+                          (double)umin, (double)umax, (double)vmax, (double)pmax));
+    RF_CHECK_NEAR(umin, 0.07, 1e-13);
+    RF_CHECK_NEAR(umax, 0.07, 1e-13);
+    RF_CHECK(vmax <= 1e-12);
+    RF_CHECK(pmax <= 1e-10);
+    PetscCall(VecDestroy(&fx));
+    PetscCall(VecDestroy(&fy));
+  }
+  {
+    FluidSolver fs;
+    PetscCall(fs.Create(g, 100.0));
+    PetscCall(KSPSetTolerances(fs.pressure.ksp, 1e-12, 1e-14, PETSC_DEFAULT, 200));
+    // phi = cos(2 pi x / lx) cos(pi y / ly); f = -G(phi) (so that p = -phi... sign: u* = dt f,
+    // D u* = -dt D G phi, p solves D G p = D u*/dt = -D G phi, so p = -phi + const).
+    Vec phi, phil, fx, fy;
+    PetscCall(VecDuplicate(fs.u, &phi));
+    PetscCall(VecDuplicate(fs.u, &fx));
+    PetscCall(VecDuplicate(fs.u, &fy));
+    PetscCall(DMCreateLocalVector(g.da, &phil));
+    PetscScalar **a;
+    PetscCall(DMDAVecGetArray(g.da, phi, &a));
+    for (PetscInt j = g.ys; j < g.ys + g.ym; ++j)
+      for (PetscInt i = g.xs; i < g.xs + g.xm; ++i)
+        a[j][i] = std::cos(2 * M_PI * g.xc[i] / g.lx) * std::cos(M_PI * g.yc[j] / g.ly);
+    PetscCall(DMDAVecRestoreArray(g.da, phi, &a));
+    PetscCall(DMGlobalToLocalBegin(g.da, phi, INSERT_VALUES, phil));
+    PetscCall(DMGlobalToLocalEnd(g.da, phi, INSERT_VALUES, phil));
+    PetscCall(VecSet(fx, 0));
+    PetscCall(VecSet(fy, 0));
+    PetscCall(SubtractGradient(g, phil, 1.0, fx, fy));  // f = -G(phi)
+    const double dt = 0.01;
+    for (int n = 1; n <= 5; ++n) {
+      PetscCall(fs.Predict(dt));
+      PetscCall(fs.AddBodyForce(dt, fx, fy));
+      PetscCall(fs.Project(dt));
+    }
+    PetscReal umax, vmax, perr, pn;
+    PetscCall(VecNorm(fs.u, NORM_INFINITY, &umax));
+    PetscCall(VecNorm(fs.v, NORM_INFINITY, &vmax));
+    PetscCall(VecAXPY(phi, 1.0, fs.p));  // p + phi = const (zero-mean both: 0)
+    PetscCall(MatNullSpaceRemove(fs.pressure.nullspace, phi));
+    PetscCall(VecNorm(phi, NORM_INFINITY, &perr));
+    PetscCall(VecNorm(fs.p, NORM_INFINITY, &pn));
+    PetscCall(PetscPrintf(PETSC_COMM_WORLD, "gradient force: |u| %.2e, |v| %.2e, |p + phi| %.2e (|p| %.3f)\n",
+                          (double)umax, (double)vmax, (double)perr, (double)pn));
+    RF_CHECK(umax <= 1e-10);
+    RF_CHECK(vmax <= 1e-10);
+    RF_CHECK(perr <= 1e-9);
+    RF_CHECK_NEAR(pn, 1.0, 0.05);
+    Vec *vecs[] = {&phi, &phil, &fx, &fy};
+    for (Vec *x : vecs) PetscCall(VecDestroy(x));
+  }
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+RF_TEST_MAIN(TestFluid)

@@ -15,6 +15,14 @@ add_library(retinaflaps_lib STATIC
   run/simulation.cpp
   cases/case.cpp
   cases/taylor_green.cpp
+  cases/stokes_layer.cpp
+  ib/delta_kernel.cpp
+  ib/transfer.cpp
+  ib/direct_forcing.cpp
+  body/buckle.cpp
+  body/wall.cpp
+  physics/parameters.cpp
+  io/probes.cpp
   ${CMAKE_BINARY_DIR}/generated/git_revision.cpp
 )
 set_source_files_properties(${CMAKE_BINARY_DIR}/generated/git_revision.cpp PROPERTIES GENERATED TRUE)

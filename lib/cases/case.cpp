@@ -1,5 +1,6 @@
 #include "cases/case.hpp"
 
+#include "cases/stokes_layer.hpp"
 #include "cases/taylor_green.hpp"
 
 namespace rf {
@@ -8,6 +9,8 @@ const std::vector<CaseInfo> &CaseRegistry() {
   static const std::vector<CaseInfo> cases = {
       {"taylor_green", "Taylor-Green vortex between free-slip walls (flow-solver verification)",
        [] { return std::unique_ptr<Case>(new TaylorGreenCase()); }},
+      {"stokes_layer", "Stokes' second problem: the flat wall oscillating under fluid at rest (wall IB verification)",
+       [] { return std::unique_ptr<Case>(new StokesLayerCase()); }},
   };
   return cases;
 }

@@ -27,6 +27,8 @@ class Case {
   virtual PetscErrorCode SetFromOptions(MPI_Comm comm) = 0;
   // Whether the case has a flow field (structure-only cases do not).
   virtual bool HasFluid() const { return true; }
+  // Whether the case has immersed boundaries (then -ib_kernel is read).
+  virtual bool HasImmersedBoundary() const { return false; }
   virtual PetscReal Reynolds() const = 0;
   // Run length when the user gave neither -t_final nor -max_steps (0: none).
   virtual PetscReal DefaultFinalTime() const { return 0; }
@@ -45,6 +47,10 @@ class Case {
   // Extra columns of timeseries.csv, and their values at the current step.
   virtual std::vector<std::string> Columns() const { return {}; }
   virtual PetscErrorCode ColumnValues(Simulation &, std::vector<double> *) { return PETSC_SUCCESS; }
+
+  // Called after every completed step (after the diagnostics), e.g. to record
+  // samples for the case's own analysis.
+  virtual PetscErrorCode AfterStep(Simulation &) { return PETSC_SUCCESS; }
 
   // Case-specific keys of summary.json (top level), at the end of the run.
   virtual PetscErrorCode AddSummary(Simulation &, JsonObject *) { return PETSC_SUCCESS; }

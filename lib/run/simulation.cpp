@@ -42,6 +42,14 @@ PetscErrorCode Simulation::Setup() {
   problem->SetGridDefaults(&grid_spec);
   PetscCall(problem->SetFromOptions(comm));
 
+  if (problem->HasImmersedBoundary()) {
+    char name[64] = "peskin4";
+    PetscOptionsBegin(comm, nullptr, "Immersed boundary", nullptr);
+    PetscCall(PetscOptionsString("-ib_kernel", "Regularised delta function: peskin4 or roma3", nullptr, name, name,
+                                 sizeof name, nullptr));
+    PetscOptionsEnd();
+    PetscCall(DeltaKernel::FromName(comm, name, "-ib_kernel", &kernel));
+  }
   if (problem->HasFluid()) {
     PetscCall(grid_spec.SetFromOptions(comm));
     grid = std::make_unique<StaggeredGrid>();
@@ -58,6 +66,7 @@ PetscErrorCode Simulation::Setup() {
                "-run_dt_max %g exceeds the explicit-diffusion stability limit %g of this grid", (double)run.dt_max,
                (double)limit);
   }
+  if (fluid) PetscCall(probes.SetFromOptions(comm, *grid));
   PetscCall(problem->Build(*this));
   t_final_ = run.t_final;
   if (t_final_ == 0 && run.max_steps < 0) t_final_ = problem->DefaultFinalTime();
@@ -83,8 +92,14 @@ PetscErrorCode Simulation::Setup() {
   }
   PetscCall(fields_.Create(comm, grid.get(), run.output_dir));
   std::vector<std::string> cols = {"t", "step", "dt", "cfl", "kinetic_energy", "max_div", "pressure_its"};
+  if (wall) {
+    cols.push_back("wall_displacement");
+    cols.push_back("wall_velocity");
+    cols.push_back("wall_slip");
+  }
   for (const std::string &c : problem->Columns()) cols.push_back(c);
   PetscCall(timeseries_.Open(comm, run.output_dir + "/timeseries.csv", cols));
+  if (!probes.Empty()) PetscCall(probes.Open(run.output_dir + "/probes.csv"));
   PetscCall(PrintSetup());
   PetscFunctionReturn(PETSC_SUCCESS);
 }
@@ -157,14 +172,64 @@ PetscErrorCode Simulation::ChooseTimeStep(PetscReal *dtn) {
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-// One time step. The fluid sub-steps: momentum predictor, then the projection.
+PetscErrorCode Simulation::CreateWall(const WallOptions &opt, const PhysicalParameters &phys) {
+  PetscFunctionBeginUser;
+  PetscCheck(grid && fluid, comm, PETSC_ERR_ORDER, "the wall needs the flow solver");
+  wall = std::make_unique<Wall>();
+  PetscCall(wall->Create(comm, opt, phys, *grid, kernel.HalfWidth()));
+  PetscCall(wall_transfer_.Create(*grid, kernel));
+  PetscCall(wall_forcing_.Create(*grid));
+  wall->Positions(0.0, &wall_xy_);
+  PetscCall(wall_transfer_.SetPoints(wall_xy_, {{"wall", 0, wall->Points()}}));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+// One time step, in order:
+//   1. momentum predictor u* (explicit AB2);
+//   2. the wall at t^{n+1}: its points, their weights, and direct forcing of
+//      its velocity on u*;
+//   3. projection: pressure Poisson solve and correction.
 PetscErrorCode Simulation::Advance(PetscReal h) {
   PetscFunctionBeginUser;
-  if (fluid) {
-    PetscCall(fluid->Predict(h));
-    PetscCall(fluid->Project(h));
+  if (!fluid) PetscFunctionReturn(PETSC_SUCCESS);
+  PetscCall(fluid->Predict(h));
+  if (wall) {
+    const PetscInt n = wall->Points();
+    wall->Positions(t + h, &wall_xy_);
+    PetscCall(wall_transfer_.SetPoints(wall_xy_, {{"wall", 0, n}}));
+    wall_target_.assign(2 * n, 0.0);
+    const double uw = wall->Velocity(t + h);
+    for (PetscInt k = 0; k < n; ++k) wall_target_[2 * k] = uw;
+    PetscCall(wall_forcing_.Apply(wall_transfer_, 0, n, wall->ds, wall_target_, h, wall->options.forcing_iterations,
+                                  fluid->u_star, fluid->v_star, &wall->force, &wall_residual_));
   }
+  PetscCall(fluid->Project(h));
   PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+// Slip of the wall after the projection: max |U_ib - U_wall| (velocity scale U = 1).
+PetscErrorCode Simulation::MeasureWallSlip() {
+  PetscFunctionBeginUser;
+  if (!wall || step == 0) PetscFunctionReturn(PETSC_SUCCESS);
+  PetscCall(wall_transfer_.Interpolate(fluid->u, fluid->v, &wall_U_));
+  double s = 0;
+  for (size_t m = 0; m < wall_U_.size(); ++m) s = std::fmax(s, std::fabs(wall_U_[m] - wall_target_[m]));
+  wall->slip_last = s;
+  wall->slip_max = std::fmax(wall->slip_max, s);
+  if (t >= wall->Period()) wall->slip_max_after_first_period = std::fmax(wall->slip_max_after_first_period, s);
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+std::vector<LagrangianSet> Simulation::Bodies() const {
+  std::vector<LagrangianSet> bodies;
+  if (wall) {
+    LagrangianSet w;
+    w.name = "wall";
+    wall->Positions(t, &w.xy);
+    w.vectors.emplace_back("force", wall->force);
+    bodies.push_back(w);
+  }
+  return bodies;
 }
 
 PetscErrorCode Simulation::UpdateDiagnostics() {
@@ -202,6 +267,12 @@ PetscErrorCode Simulation::WriteTimeSeriesRow() {
   }
   std::vector<double> row = {(double)t, (double)step, (double)dt, (double)cfl, (double)norms.kinetic_energy,
                              (double)max_div, (double)its};
+  if (wall) {
+    PetscCall(MeasureWallSlip());
+    row.push_back(wall->Displacement(t));
+    row.push_back(wall->Velocity(t));
+    row.push_back(wall->slip_last);
+  }
   PetscCall(problem->ColumnValues(*this, &row));
   PetscCall(timeseries_.Row(row));
   PetscCall(PetscLogEventEnd(Events().diagnostics, 0, 0, 0, 0));
@@ -210,8 +281,7 @@ PetscErrorCode Simulation::WriteTimeSeriesRow() {
 
 PetscErrorCode Simulation::WriteFields() {
   PetscFunctionBeginUser;
-  std::vector<LagrangianSet> bodies;
-  PetscCall(fields_.Write(step, t, fluid.get(), bodies));
+  PetscCall(fields_.Write(step, t, fluid.get(), Bodies()));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -239,10 +309,10 @@ PetscErrorCode Simulation::WriteSummary(const std::string &status) {
   PetscFunctionBeginUser;
   PetscMPIInt size;
   PetscCallMPI(MPI_Comm_size(comm, &size));
-  const double wall = MPI_Wtime() - wall_start_, loop = MPI_Wtime() - wall_loop_start_;
+  const double wall_s = MPI_Wtime() - wall_start_, loop = MPI_Wtime() - wall_loop_start_;
   JsonObject s;
   s.Add("case", run.case_name).Add("status", status).Add("git_revision", GitRevision()).Add("ranks", (int)size);
-  s.Add("wall_time_s", wall).Add("loop_time_s", loop).Add("time_per_step_ms", step > 0 ? 1e3 * loop / step : 0.0);
+  s.Add("wall_time_s", wall_s).Add("loop_time_s", loop).Add("time_per_step_ms", step > 0 ? 1e3 * loop / step : 0.0);
   if (grid) {
     const StaggeredGrid &g = *grid;
     JsonObject go;
@@ -268,6 +338,17 @@ PetscErrorCode Simulation::WriteSummary(const std::string &status) {
   }
   fo.Add("field_snapshots", (long long)fields_.Snapshots());
   s.Add("final", fo);
+  if (wall) {
+    JsonObject wo = wall->ToJson();
+    wo.Add("kernel", kernel.Name()).Add("slip_max", wall->slip_max).Add("slip_last", wall->slip_last);
+    if (wall->slip_max_after_first_period >= 0)
+      wo.Add("slip_max_after_first_period", wall->slip_max_after_first_period);
+    else
+      wo.AddNull("slip_max_after_first_period");
+    wo.Add("forcing_residual_last", wall_residual_);
+    s.Add("wall", wo);
+  }
+  if (!probes.Empty()) s.Add("probes", probes.ToJson());
   PetscCall(problem->AddSummary(*this, &s));
   PetscCall(WriteTextFileAtomic(comm, run.output_dir + "/summary.json", s.Dump() + "\n"));
   PetscFunctionReturn(PETSC_SUCCESS);
@@ -278,6 +359,7 @@ PetscErrorCode Simulation::Run() {
   PetscCall(problem->SetInitialCondition(*this));
   PetscCall(UpdateDiagnostics());
   PetscCall(WriteTimeSeriesRow());
+  if (!probes.Empty()) PetscCall(probes.Write(t, fluid->u, fluid->v));
   if (run.initial_fields) PetscCall(WriteFields());
   wall_loop_start_ = wall_last_monitor_ = MPI_Wtime();
   last_monitor_step_ = 0;
@@ -294,6 +376,8 @@ PetscErrorCode Simulation::Run() {
     PetscCall(UpdateDiagnostics());
     ierr = CheckHealth();
     if (ierr) break;
+    PetscCall(problem->AfterStep(*this));
+    if (!probes.Empty()) PetscCall(probes.Write(t, fluid->u, fluid->v));
     const bool last = Finished();
     if (step % run.timeseries_interval == 0 || last) PetscCall(WriteTimeSeriesRow());
     bool snap = run.field_interval > 0 && step % run.field_interval == 0;
@@ -332,7 +416,16 @@ PetscErrorCode Simulation::PrintAllOptions(MPI_Comm comm) {
     c->SetGridDefaults(&spec);
     PetscCall(c->SetFromOptions(comm));
   }
-  PetscCall(PetscPrintf(comm, "\n==== grid and pressure solver\n"));
+  PetscCall(PetscPrintf(comm, "\n==== immersed boundary, wall, probes, grid and pressure solver\n"));
+  {
+    char name[64] = "peskin4";
+    PetscOptionsBegin(comm, nullptr, "Immersed boundary", nullptr);
+    PetscCall(PetscOptionsString("-ib_kernel", "Regularised delta function: peskin4 or roma3", nullptr, name, name,
+                                 sizeof name, nullptr));
+    PetscOptionsEnd();
+    WallOptions wo;
+    PetscCall(wo.SetFromOptions(comm, true));
+  }
   PetscCall(spec.SetFromOptions(comm));
   GridSpec small;
   small.nx = 8;
@@ -340,6 +433,8 @@ PetscErrorCode Simulation::PrintAllOptions(MPI_Comm comm) {
   small.ly = small.y_uniform;
   StaggeredGrid g;
   PetscCall(g.Create(comm, small));
+  Probes pr;
+  PetscCall(pr.SetFromOptions(comm, g));
   PressureSolver ps;
   PetscCall(ps.Create(g));
   PetscFunctionReturn(PETSC_SUCCESS);

@@ -7,10 +7,14 @@
 #include <string>
 #include <vector>
 
+#include "body/wall.hpp"
 #include "cases/case.hpp"
 #include "fluid/fluid_solver.hpp"
+#include "ib/direct_forcing.hpp"
+#include "ib/transfer.hpp"
 #include "io/field_writer.hpp"
 #include "io/files.hpp"
+#include "io/probes.hpp"
 #include "run/run_options.hpp"
 
 namespace rf {
@@ -32,12 +36,19 @@ class Simulation {
   // -help: queries every module's options (of every case) so that PETSc lists them.
   static PetscErrorCode PrintAllOptions(MPI_Comm comm);
 
+  // Builds the moving wall (for a case's Build()): its points, their transfer
+  // weights and the direct forcing that imposes its velocity on the flow.
+  PetscErrorCode CreateWall(const WallOptions &opt, const PhysicalParameters &phys);
+
   MPI_Comm comm;
   RunOptions run;
   std::unique_ptr<Case> problem;
   GridSpec grid_spec;
   std::unique_ptr<StaggeredGrid> grid;  // null for structure-only cases
   std::unique_ptr<FluidSolver> fluid;   // null for structure-only cases
+  DeltaKernel kernel;                   // -ib_kernel
+  std::unique_ptr<Wall> wall;           // the eye wall, when the case has one
+  Probes probes;                        // -probes
 
   // State of the time loop.
   PetscReal t = 0;
@@ -57,12 +68,18 @@ class Simulation {
   PetscErrorCode WriteSummary(const std::string &status);
   PetscErrorCode Monitor(bool force);
   PetscErrorCode CheckUnusedOptions();
+  PetscErrorCode MeasureWallSlip();
+  std::vector<LagrangianSet> Bodies() const;
   PetscErrorCode PrintSetup();
   bool Finished() const;
   PetscReal EndTime() const;
 
   FieldWriter fields_;
   CsvWriter timeseries_;
+  IBTransfer wall_transfer_;
+  DirectForcing wall_forcing_;
+  std::vector<double> wall_xy_, wall_target_, wall_U_;
+  double wall_residual_ = 0;
   PetscLogDouble wall_start_ = 0, wall_loop_start_ = 0, wall_last_monitor_ = 0;
   PetscInt last_monitor_step_ = 0;
   PetscInt next_field_time_index_ = 1;

@@ -14,10 +14,11 @@ import rftest
 a = rftest.parse_args()
 F = rftest.Failures()
 TG = ["-case", "taylor_green", "-run_monitor_interval", "0"]
+ST = ["-case", "stokes_layer", "-dt", "5e-4", "-grid_lx", "6", "-grid_nx", "360", "-run_monitor_interval", "0"]
 
 input_errors = [
     # (name, options, regex the message must match)
-    ("unknown_case", ["-case", "nosuch", "-dt", "0.1"], r"unknown -case 'nosuch'; valid cases: taylor_green"),
+    ("unknown_case", ["-case", "nosuch", "-dt", "0.1"], r"unknown -case 'nosuch'; valid cases: taylor_green, stokes_layer"),
     ("negative_length", TG + ["-dt", "0.1", "-grid_lx", "-1"], r"-grid_lx must be positive"),
     ("zero_height", TG + ["-dt", "0.1", "-grid_ly", "0"], r"-grid_ly must be positive"),
     ("zero_cells", TG + ["-dt", "0.1", "-grid_nx", "0"], r"-grid_nx must be positive"),
@@ -37,9 +38,28 @@ input_errors = [
      r"Unknown option XYZ for -pressure_pc_hypre_boomeramg_coarsen_type"),
     ("missing_options_file", ["-options_file", "/nonexistent/case.opts"],
      r"cannot read the options file '/nonexistent/case.opts'"),
+    # the wall and its buckle (case stokes_layer reads them)
+    ("negative_buckle", ST + ["-buckle_height", "-0.1"], r"-buckle_height must be >= 0"),
+    ("buckle_over_half_circle", ST + ["-buckle_height", "0.5"], r"-buckle_height 0.5 is not below the arc radius"),
+    ("buckle_above_band", ST + ["-buckle_height", "0.1666667", "-grid_y_uniform", "0.3", "-grid_ny_uniform", "12"],
+     r"reach y = .* above the uniform band of the grid \(-grid_y_uniform 0.3\)"),
+    ("buckle_too_long", ["-case", "stokes_layer", "-dt", "5e-4", "-buckle_height", "0.1"],
+     r"the buckle \(length .*\) does not fit the domain"),
+    ("zero_amplitude", ST + ["-alpha_deg", "0"], r"-alpha_deg must be positive"),
+    ("negative_amplitude", ST + ["-alpha_deg", "-8"], r"-alpha_deg must be positive"),
+    ("negative_duration", ST + ["-saccade_duration", "-0.01"], r"-saccade_duration must be positive"),
+    ("zero_duration_law", ST + ["-saccade_law_intercept", "0", "-saccade_law_slope", "0"],
+     r"the saccade duration must be positive"),
+    ("unknown_kernel", ST + ["-ib_kernel", "gauss"], r"unknown kernel 'gauss' for -ib_kernel; valid kernels: peskin4, roma3"),
+    ("wall_too_low", ST + ["-wall_y", "0.04"], r"-wall_y 0.04 is too low"),
+    ("light_flap", ST + ["-flap_density", "900"], r"-flap_density \(900\.?\) must exceed -fluid_density"),
 ]
+# Every input error on 1 rank; a selection also on 2 ranks (the checks are
+# identical on every rank: one error line, no hang).
+on_two_ranks = {"unknown_case", "bad_number", "unused_option", "unknown_amg_choice", "missing_options_file",
+                "buckle_above_band", "unknown_kernel"}
 for name, opts, pattern in input_errors:
-    for ranks in (1, 2):
+    for ranks in ((1, 2) if name in on_two_ranks else (1,)):
         status, out, outdir = rftest.run(a, name, opts, ranks=ranks, expect_ok=False)
         msg = [ln for ln in out.splitlines() if ln.startswith("retinaflaps: error:")]
         F.check(status == 1, "%s (%d rank%s): exit status %d == 1" % (name, ranks, "s" if ranks > 1 else "", status))
@@ -77,4 +97,7 @@ for name, opts, pattern in runtime_errors:
         F.check(len(msg) == 1 and re.search(pattern, msg[0]) is not None,
                 "%s: one error line matching /%s/: %s" % (name, pattern, msg))
         check_consistent_output(name, outdir)
+# A buckle above L/6 runs, with a warning.
+status, out, outdir = rftest.run(a, "tall_buckle", ST + ["-buckle_height", "0.2", "-max_steps", "2"], expect_ok=False)
+F.check(status == 0 and "WARNING: -buckle_height 0.2 exceeds L/6" in out, "H = 0.2 runs and warns (status %d)" % status)
 F.exit()

@@ -1,0 +1,111 @@
+#include "body/wall.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace rf {
+
+PetscErrorCode WallOptions::SetFromOptions(MPI_Comm comm, bool read_buckle) {
+  PetscFunctionBeginUser;
+  PetscOptionsBegin(comm, nullptr, "Eye wall (immersed boundary)", nullptr);
+  PetscCall(PetscOptionsReal("-wall_y", "Height of the flat wall above the bottom of the domain", nullptr, y_wall,
+                             &y_wall, nullptr));
+  PetscCall(PetscOptionsReal("-wall_spacing", "Spacing of the wall's Lagrangian points, in units of dx", nullptr,
+                             spacing, &spacing, nullptr));
+  PetscCall(PetscOptionsInt("-wall_forcing_iterations",
+                            "Direct-forcing iterations per step (each one interpolation and one spreading)", nullptr,
+                            forcing_iterations, &forcing_iterations, nullptr));
+  if (read_buckle) {
+    PetscCall(PetscOptionsReal("-buckle_height", "Buckle height H in units of L (0: flat wall)", nullptr,
+                               buckle_height, &buckle_height, nullptr));
+    PetscCall(PetscOptionsReal("-buckle_radius", "Radius R0 of the buckle's arc (0: Table 1 / chord formula)", nullptr,
+                               buckle_radius, &buckle_radius, nullptr));
+    PetscCall(PetscOptionsReal("-buckle_fillet_ratio", "Fillet radius over R0", nullptr, fillet_ratio,
+                               &fillet_ratio, nullptr));
+    PetscCall(PetscOptionsReal("-buckle_center", "x of the buckle's centre at t = 0 (-1: middle of the domain)",
+                               nullptr, buckle_center, &buckle_center, nullptr));
+  }
+  PetscOptionsEnd();
+  PetscCheck(spacing > 0.2 && spacing <= 2.0, comm, kErrInput,
+             "-wall_spacing must lie in (0.2, 2] grid cells (got %g)", spacing);
+  PetscCheck(forcing_iterations >= 0, comm, kErrInput, "-wall_forcing_iterations must be >= 0 (got %" PetscInt_FMT ")",
+             forcing_iterations);
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+double Wall::Wrap(double xi) const { return xi - lx * std::floor(xi / lx + 0.5); }
+
+PetscErrorCode Wall::Create(MPI_Comm comm, const WallOptions &opt, const PhysicalParameters &phys,
+                            const StaggeredGrid &g, double hw) {
+  PetscFunctionBeginUser;
+  options = opt;
+  phys_ = phys;
+  lx = g.lx;
+  x_c = opt.buckle_center >= 0 ? opt.buckle_center : 0.5 * g.lx;
+  PetscCheck(x_c <= g.lx, comm, kErrInput, "-buckle_center %g lies outside the domain [0, %g]", x_c, (double)g.lx);
+  PetscCall(Buckle::Make(comm, opt.buckle_height, opt.buckle_radius, opt.fillet_ratio, &buckle));
+  if (opt.buckle_height > 1.0 / 6 + 1e-12)
+    PetscCall(PetscPrintf(comm,
+                          "WARNING: -buckle_height %g exceeds L/6: the paper found that the flaps touch the buckle "
+                          "there, and the model has no contact\n",
+                          opt.buckle_height));
+  PetscCheck(buckle.Length() < g.lx, comm, kErrInput, "the buckle (length %g) does not fit the domain (length %g)",
+             buckle.Length(), (double)g.lx);
+  PetscCheck(opt.y_wall - hw * g.dy > 0, comm, kErrInput,
+             "-wall_y %g is too low: the kernel's support (%g cells) would reach the bottom of the domain", opt.y_wall, hw);
+  const double top = opt.y_wall + buckle.H + hw * g.dy;
+  PetscCheck(top <= g.y_uniform, comm, kErrInput,
+             "the wall with its buckle (-wall_y %g + -buckle_height %g) and the kernel's support reach y = %g, above "
+             "the uniform band of the grid (-grid_y_uniform %g)",
+             opt.y_wall, buckle.H, top, (double)g.y_uniform);
+
+  // Arc length of the profile over one period, from a fine table of the exact curve.
+  const int M = 200000;
+  std::vector<double> xi(M + 1), s(M + 1);
+  for (int m = 0; m <= M; ++m) xi[m] = -0.5 * lx + lx * m / M;
+  s[0] = 0;
+  for (int m = 1; m <= M; ++m) {
+    const double dxm = xi[m] - xi[m - 1], dym = buckle.Height(xi[m]) - buckle.Height(xi[m - 1]);
+    s[m] = s[m - 1] + std::sqrt(dxm * dxm + dym * dym);
+  }
+  arc_length = s[M];
+  const PetscInt n = std::max<PetscInt>(4, (PetscInt)std::lround(arc_length / (opt.spacing * g.dx)));
+  const double h = arc_length / n;
+  X0.resize(2 * n);
+  ds.assign(n, h);
+  force.assign(2 * n, 0.0);
+  for (PetscInt k = 0; k < n; ++k) {
+    const double target = (k + 0.5) * h;
+    const int m = (int)(std::upper_bound(s.begin(), s.end(), target) - s.begin());
+    const int m1 = std::min(std::max(m, 1), M);
+    const double f = (target - s[m1 - 1]) / (s[m1] - s[m1 - 1]);
+    const double x = xi[m1 - 1] + f * (xi[m1] - xi[m1 - 1]);
+    X0[2 * k] = x_c + x;
+    X0[2 * k + 1] = opt.y_wall + buckle.Height(x);
+  }
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+void Wall::Positions(double t, std::vector<double> *xy) const {
+  const double xp = Displacement(t);
+  xy->resize(X0.size());
+  for (size_t k = 0; k < X0.size() / 2; ++k) {
+    (*xy)[2 * k] = X0[2 * k] + xp;
+    (*xy)[2 * k + 1] = X0[2 * k + 1];
+  }
+}
+
+double Wall::BumpHeight(double x, double t) const { return buckle.Height(Wrap(x - Displacement(t) - x_c)); }
+
+double Wall::SurfaceHeight(double x, double t) const { return options.y_wall + BumpHeight(x, t); }
+
+JsonObject Wall::ToJson() const {
+  JsonObject o;
+  o.Add("y_wall", options.y_wall).Add("points", (long long)Points()).Add("ds", ds.empty() ? 0.0 : ds[0]);
+  o.Add("arc_length", arc_length).Add("buckle_height", buckle.H).Add("buckle_R0", buckle.R0);
+  o.Add("buckle_fillet_radius", buckle.Rf).Add("buckle_length", buckle.Length()).Add("buckle_center", x_c);
+  o.Add("forcing_iterations", (long long)options.forcing_iterations);
+  return o;
+}
+
+}  // namespace rf

@@ -1,0 +1,54 @@
+// Stokes' second problem: the flat wall alone, oscillating in its plane with
+// velocity cos(omega t), omega = 2 pi / T, under fluid at rest (VALIDATION.md
+// section 3). Above the wall (y' = y - y_w) the periodic state is
+//     u(y', t) = exp(-k y') cos(omega t - k y'),   k = sqrt(omega Re / 2).
+// The flow is one-dimensional, so a narrow periodic strip serves (default
+// lx = 0.1, six cells). The case records the x-averaged u at y' = 0.5/k, 1/k,
+// 2/k (cubic interpolation in y) every step and, at the end, fits amplitude and
+// phase over the last full period by Fourier projection:
+//     u ~ M cos(omega t - phi),  M e^{i phi} = (2/T) int u e^{i omega t} dt,
+// and reports M / M_exact - 1 and phi - phi_exact. Re and T come from the
+// physical parameters (alpha = 8 degrees: Re = 128.0, T = 2.632, k = 12.36).
+// With -buckle_height > 0 (and a domain long enough for the buckle) the case
+// runs the wall with its buckle alone; the exact solution then does not apply.
+#pragma once
+
+#include <deque>
+
+#include "body/wall.hpp"
+#include "cases/case.hpp"
+#include "physics/parameters.hpp"
+
+namespace rf {
+
+class StokesLayerCase : public Case {
+ public:
+  std::string Name() const override { return "stokes_layer"; }
+  void SetGridDefaults(GridSpec *spec) const override;
+  PetscErrorCode SetFromOptions(MPI_Comm comm) override;
+  bool HasImmersedBoundary() const override { return true; }
+  PetscReal Reynolds() const override { return phys_.reynolds; }
+  PetscReal DefaultFinalTime() const override { return periods_ * phys_.period; }
+  PetscErrorCode Build(Simulation &sim) override;
+  JsonObject Parameters() const override;
+  PetscErrorCode SetInitialCondition(Simulation &sim) override;
+  std::vector<std::string> Columns() const override;
+  PetscErrorCode ColumnValues(Simulation &sim, std::vector<double> *values) override;
+  PetscErrorCode AfterStep(Simulation &sim) override;
+  PetscErrorCode AddSummary(Simulation &sim, JsonObject *summary) override;
+
+ private:
+  PetscErrorCode SampleProfile(Simulation &sim, std::vector<double> *u) const;
+  PhysicalParameters phys_;
+  WallOptions wall_opt_;
+  PetscReal periods_ = 4;
+  double k_ = 0, omega_ = 0;
+  std::vector<double> heights_;  // y' of the samples
+  struct Sample {
+    double t;
+    std::vector<double> u;
+  };
+  std::deque<Sample> samples_;  // the last period (and a little more)
+};
+
+}  // namespace rf

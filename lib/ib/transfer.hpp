@@ -1,0 +1,67 @@
+// Immersed-boundary transfer between the staggered grid and Lagrangian points.
+//
+//   interpolation  U(X_k) = sum_ij u_ij phi((x_i - X_k)/dx) phi((y_j - Y_k)/dy),
+//   spreading      f_ij  += sum_k F_k phi((x_i - X_k)/dx) phi((y_j - Y_k)/dy) ds_k / (dx dy),
+// for u at the x-faces and v at the y-faces, with one set of weights computed
+// per call of SetPoints(). They are adjoint:
+//     sum_k U_k . F_k ds_k  ==  sum_ij u_ij . f_ij dx dy    (to round-off),
+// since every point's support must lie in the uniform band of the grid, where
+// the cell areas are dx dy (SetPoints() fails with a clear message otherwise).
+// x is periodic: indices wrap.
+//
+// Lagrangian data are replicated on every rank. Each rank adds the contributions
+// of the grid values it owns and one MPI_Allreduce completes the interpolated
+// values, so that every rank holds the same result; spreading writes only the
+// grid values a rank owns. No ghost exchange is needed.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "grid/staggered_grid.hpp"
+#include "ib/delta_kernel.hpp"
+
+namespace rf {
+
+// A named range of the concatenated point list (for error messages).
+struct PointGroup {
+  std::string name;
+  PetscInt offset = 0, count = 0;
+};
+
+class IBTransfer {
+ public:
+  PetscErrorCode Create(const StaggeredGrid &g, const DeltaKernel &kernel);
+
+  // Computes the weights of every point. xy: 2N interleaved coordinates.
+  PetscErrorCode SetPoints(const std::vector<double> &xy, const std::vector<PointGroup> &groups);
+
+  // U (2N, interleaved) = J (u, v). Collective (one MPI_Allreduce).
+  PetscErrorCode Interpolate(Vec u, Vec v, std::vector<double> *U) const;
+  // Same, for the points [offset, offset + count) only (still one Allreduce).
+  PetscErrorCode InterpolateRange(Vec u, Vec v, PetscInt offset, PetscInt count, std::vector<double> *U) const;
+  // (fx, fy) += S(F) for the points [offset, offset + count): F holds their 2 count
+  // interleaved forces per unit length, ds their count Lagrangian weights.
+  // Not collective (each rank writes the grid values it owns).
+  PetscErrorCode Spread(PetscInt offset, PetscInt count, const double *F, const double *ds, Vec fx, Vec fy) const;
+
+  PetscInt Points() const { return (PetscInt)pts_.size(); }
+  const DeltaKernel &Kernel() const { return kernel_; }
+
+ private:
+  struct Stencil1D {
+    PetscInt start = 0;  // first grid index (unwrapped for x)
+    int n = 0;
+    double w[6] = {0, 0, 0, 0, 0, 0};
+  };
+  struct PointWeights {
+    Stencil1D ux, uy, vx, vy;  // u: x-faces by y-centres; v: x-centres by y-faces
+  };
+  void Stencil(double X, double h, double offset, Stencil1D *s) const;
+
+  const StaggeredGrid *g_ = nullptr;
+  DeltaKernel kernel_;
+  std::vector<PointWeights> pts_;
+};
+
+}  // namespace rf

@@ -1,0 +1,130 @@
+// Interpolation and spreading on the staggered grid (run on 1 and 2 ranks):
+//  * adjoint to round-off: sum_k U_k . F_k ds_k == sum_ij u_ij . f_ij dx dy for
+//    random u, v, F, with points near the periodic seam (x < 0, x ~ 0, x ~ lx,
+//    x > lx) and near the subdomain edges of every rank;
+//  * a constant field interpolates exactly (both kernels);
+//  * a point whose support leaves the uniform band is an error.
+#include <cmath>
+#include <random>
+
+#include "ib/transfer.hpp"
+#include "testing.hpp"
+
+using namespace rf;
+
+static PetscErrorCode TestTransfer() {
+  PetscFunctionBeginUser;
+  GridSpec spec;  // the paper's grid, coarsened in x so that subdomains are small
+  spec.nx = 90;
+  StaggeredGrid g;
+  PetscCall(g.Create(PETSC_COMM_WORLD, spec));
+  // Points: seam, every rank's subdomain edges (in x and y), and random ones.
+  std::vector<double> xy;
+  const double ys[] = {0.1, 0.37, 0.75, 1.2};
+  for (double x : {-0.004, 0.0, 0.003, 3.0, 6.0 - 0.002, 6.0, 6.01}) {
+    for (double y : ys) {
+      xy.push_back(x);
+      xy.push_back(y);
+    }
+  }
+  const PetscInt *lx, *ly;
+  PetscInt m, n;
+  PetscCall(DMDAGetInfo(g.da, nullptr, nullptr, nullptr, nullptr, &m, &n, nullptr, nullptr, nullptr, nullptr, nullptr,
+                        nullptr, nullptr));
+  PetscCall(DMDAGetOwnershipRanges(g.da, &lx, &ly, nullptr));
+  PetscInt acc = 0;
+  for (PetscInt r = 0; r < m; ++r) {
+    acc += lx[r];
+    for (double d : {-0.5, 0.0, 0.3}) {
+      xy.push_back((acc + d) * g.dx);
+      xy.push_back(0.6);
+    }
+  }
+  acc = 0;
+  for (PetscInt r = 0; r < n; ++r) {
+    acc += ly[r];
+    const double y = acc < g.ny_uniform ? (acc + 0.2) * g.dy : 1.0;
+    if (y > 0.06 && y < 1.44) {
+      xy.push_back(2.0);
+      xy.push_back(y);
+    }
+  }
+  std::mt19937 gen(7);
+  std::uniform_real_distribution<double> ux(-1, 7), uy(0.06, 1.44), uf(-1, 1);
+  for (int k = 0; k < 50; ++k) {
+    xy.push_back(ux(gen));
+    xy.push_back(uy(gen));
+  }
+  const PetscInt np = (PetscInt)(xy.size() / 2);
+  std::vector<double> F(2 * np), ds(np);
+  for (PetscInt k = 0; k < np; ++k) {
+    F[2 * k] = uf(gen);
+    F[2 * k + 1] = uf(gen);
+    ds[k] = 0.01 + 0.005 * uf(gen);
+  }
+
+  Vec u, v, fx, fy;
+  PetscCall(DMCreateGlobalVector(g.da, &u));
+  PetscCall(VecDuplicate(u, &v));
+  PetscCall(VecDuplicate(u, &fx));
+  PetscCall(VecDuplicate(u, &fy));
+  PetscRandom rnd;
+  PetscCall(PetscRandomCreate(PETSC_COMM_WORLD, &rnd));
+  PetscCall(PetscRandomSetSeed(rnd, 99));
+  PetscCall(PetscRandomSeed(rnd));
+  for (KernelType type : {KernelType::Peskin4, KernelType::Roma3}) {
+    DeltaKernel kernel;
+    kernel.type = type;
+    IBTransfer T;
+    PetscCall(T.Create(g, kernel));
+    PetscCall(T.SetPoints(xy, {{"test points", 0, np}}));
+    // Adjointness.
+    PetscCall(VecSetRandom(u, rnd));
+    PetscCall(VecSetRandom(v, rnd));
+    std::vector<double> U;
+    PetscCall(T.Interpolate(u, v, &U));
+    PetscCall(VecSet(fx, 0));
+    PetscCall(VecSet(fy, 0));
+    PetscCall(T.Spread(0, np, F.data(), ds.data(), fx, fy));
+    double lag = 0;
+    for (PetscInt k = 0; k < np; ++k) lag += (U[2 * k] * F[2 * k] + U[2 * k + 1] * F[2 * k + 1]) * ds[k];
+    PetscScalar eu, ev;
+    PetscCall(VecDot(u, fx, &eu));
+    PetscCall(VecDot(v, fy, &ev));
+    const double eul = (PetscRealPart(eu) + PetscRealPart(ev)) * g.dx * g.dy;
+    PetscCall(PetscPrintf(PETSC_COMM_WORLD, "%s: <J u, F>_ds = %.15f, <u, S F>_dxdy = %.15f, difference %.2e\n",
+                          kernel.Name(), lag, eul, std::fabs(lag - eul)));
+    RF_CHECK(std::fabs(lag - eul) <= 1e-12 * (1 + std::fabs(lag)));
+    // Constant fields interpolate exactly.
+    PetscCall(VecSet(u, 0.8));
+    PetscCall(VecSet(v, -0.3));
+    {
+      PetscScalar **a;  // v = 0 on the wall row j = 0, as the solver keeps it; no point reaches it
+      PetscCall(DMDAVecGetArray(g.da, v, &a));
+      if (g.ys == 0)
+        for (PetscInt i = g.xs; i < g.xs + g.xm; ++i) a[0][i] = 0;
+      PetscCall(DMDAVecRestoreArray(g.da, v, &a));
+    }
+    PetscCall(T.Interpolate(u, v, &U));
+    double worst = 0;
+    for (PetscInt k = 0; k < np; ++k) worst = std::fmax(worst, std::fmax(std::fabs(U[2 * k] - 0.8), std::fabs(U[2 * k + 1] + 0.3)));
+    PetscCall(PetscPrintf(PETSC_COMM_WORLD, "%s: constant field, max interpolation error %.2e\n", kernel.Name(), worst));
+    RF_CHECK(worst < 1e-14);
+    // Total force is conserved: sum f dx dy = sum F ds.
+    PetscScalar sfx;
+    PetscCall(VecSum(fx, &sfx));
+    double sF = 0;
+    for (PetscInt k = 0; k < np; ++k) sF += F[2 * k] * ds[k];
+    RF_CHECK_NEAR(PetscRealPart(sfx) * g.dx * g.dy, sF, 1e-13);
+    // A point too close to the top of the uniform band.
+    std::vector<double> bad = {1.0, 1.49};
+    PetscErrorCode e = rftest::Quietly([&] { return T.SetPoints(bad, {{"bad", 0, 1}}); });
+    RF_CHECK(e == rf::kErrRuntime);
+  }
+  PetscCall(PetscRandomDestroy(&rnd));
+  Vec *vecs[] = {&u, &v, &fx, &fy};
+  for (Vec *x : vecs) PetscCall(VecDestroy(x));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+RF_TEST_MAIN(TestTransfer)

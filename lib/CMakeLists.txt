@@ -16,9 +16,15 @@ add_library(retinaflaps_lib STATIC
   cases/case.cpp
   cases/taylor_green.cpp
   cases/stokes_layer.cpp
+  cases/flap_options.cpp
+  cases/filament_cases.cpp
+  cases/retina.cpp
   ib/delta_kernel.cpp
   ib/transfer.cpp
   ib/direct_forcing.cpp
+  ib/feedback.cpp
+  structure/filament.cpp
+  structure/filament_system.cpp
   body/buckle.cpp
   body/wall.cpp
   physics/parameters.cpp

@@ -1,5 +1,7 @@
 #include "cases/case.hpp"
 
+#include "cases/filament_cases.hpp"
+#include "cases/retina.hpp"
 #include "cases/stokes_layer.hpp"
 #include "cases/taylor_green.hpp"
 
@@ -7,10 +9,16 @@ namespace rf {
 
 const std::vector<CaseInfo> &CaseRegistry() {
   static const std::vector<CaseInfo> cases = {
+      {"retina", "two retinal flaps clamped to the oscillating eye wall over a scleral buckle (the study)",
+       [] { return std::unique_ptr<Case>(new RetinaCase()); }},
       {"taylor_green", "Taylor-Green vortex between free-slip walls (flow-solver verification)",
        [] { return std::unique_ptr<Case>(new TaylorGreenCase()); }},
       {"stokes_layer", "Stokes' second problem: the flat wall oscillating under fluid at rest (wall IB verification)",
        [] { return std::unique_ptr<Case>(new StokesLayerCase()); }},
+      {"cantilever", "a flap without fluid, clamped horizontally: first-mode vibration, static deflection",
+       [] { return std::unique_ptr<Case>(new FilamentCase(false)); }},
+      {"hanging_chain", "a hinged flap without fluid swinging under gravity (Huang et al. 2007)",
+       [] { return std::unique_ptr<Case>(new FilamentCase(true)); }},
   };
   return cases;
 }

@@ -30,13 +30,21 @@ class Case {
   // Whether the case has immersed boundaries (then -ib_kernel is read).
   virtual bool HasImmersedBoundary() const { return false; }
   virtual PetscReal Reynolds() const = 0;
-  // Run length when the user gave neither -t_final nor -max_steps (0: none).
+  // Run length when the user gave neither -t_final, -periods nor -max_steps (0: none).
   virtual PetscReal DefaultFinalTime() const { return 0; }
+  // Period of the wall motion (0: the case has none). A case with a period runs
+  // with a fixed step adjusted to a whole number of steps per period.
+  virtual PetscReal Period() const { return 0; }
+  // Whether the case asks the run to stop now (e.g. its periodic state was reached).
+  virtual bool RequestsStop() const { return false; }
 
   // Builds what the case adds to the simulation (bodies, probes) and derives the
   // parameters that depend on the grid. Called once the grid and the fluid
   // solver exist, before any output is written. Collective.
   virtual PetscErrorCode Build(Simulation &) { return PETSC_SUCCESS; }
+
+  // Opens the case's own output files, once the output directory exists.
+  virtual PetscErrorCode OpenOutput(Simulation &) { return PETSC_SUCCESS; }
 
   // Derived parameters: printed at start-up and written to summary.json.
   virtual JsonObject Parameters() const = 0;

@@ -18,12 +18,6 @@ PetscErrorCode StokesLayerCase::SetFromOptions(MPI_Comm comm) {
   PetscFunctionBeginUser;
   PetscCall(phys_.SetFromOptions(comm, false));
   PetscCall(wall_opt_.SetFromOptions(comm, true));
-  PetscOptionsBegin(comm, nullptr, "Stokes layer (case stokes_layer)", nullptr);
-  PetscCall(PetscOptionsReal("-stokes_periods", "Run length in periods of the wall motion (when -t_final is not given)",
-                             nullptr, periods_, &periods_, nullptr));
-  PetscOptionsEnd();
-  PetscCheck(periods_ >= 1, comm, kErrInput, "-stokes_periods must be >= 1 (the analysis needs a full period; got %g)",
-             (double)periods_);
   omega_ = 2 * kPi / phys_.period;
   k_ = std::sqrt(omega_ * phys_.reynolds / 2);
   heights_ = {0.5 / k_, 1.0 / k_, 2.0 / k_};

@@ -28,7 +28,8 @@ class StokesLayerCase : public Case {
   PetscErrorCode SetFromOptions(MPI_Comm comm) override;
   bool HasImmersedBoundary() const override { return true; }
   PetscReal Reynolds() const override { return phys_.reynolds; }
-  PetscReal DefaultFinalTime() const override { return periods_ * phys_.period; }
+  PetscReal DefaultFinalTime() const override { return 4 * phys_.period; }
+  PetscReal Period() const override { return phys_.period; }
   PetscErrorCode Build(Simulation &sim) override;
   JsonObject Parameters() const override;
   PetscErrorCode SetInitialCondition(Simulation &sim) override;
@@ -41,7 +42,6 @@ class StokesLayerCase : public Case {
   PetscErrorCode SampleProfile(Simulation &sim, std::vector<double> *u) const;
   PhysicalParameters phys_;
   WallOptions wall_opt_;
-  PetscReal periods_ = 4;
   double k_ = 0, omega_ = 0;
   std::vector<double> heights_;  // y' of the samples
   struct Sample {

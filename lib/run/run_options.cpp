@@ -20,6 +20,8 @@ PetscErrorCode RunOptions::Read(MPI_Comm comm, const std::string &default_case) 
   PetscCall(PetscOptionsReal("-t_final", "End time (0: not set)", nullptr, t_final, &t_final, nullptr));
   PetscCall(PetscOptionsInt("-max_steps", "Largest number of time steps (-1: not set)", nullptr, max_steps, &max_steps,
                             nullptr));
+  PetscCall(PetscOptionsReal("-periods", "Run length in periods of the wall motion (0: not set; cases with a wall)",
+                             nullptr, periods, &periods, nullptr));
   PetscCall(PetscOptionsReal("-run_cfl_target", "CFL number of the adaptive time step (used when -dt is 0)", nullptr,
                              cfl_target, &cfl_target, nullptr));
   PetscCall(PetscOptionsReal("-run_dt_max", "Largest adaptive time step (0: 0.9 x the explicit-diffusion limit)",
@@ -54,6 +56,7 @@ PetscErrorCode RunOptions::Validate(MPI_Comm comm) const {
   PetscCheck(dt_max >= 0, comm, kErrInput, "-run_dt_max must be positive (got %g)", (double)dt_max);
   PetscCheck(cfl_max > 0, comm, kErrInput, "-run_cfl_max must be positive (got %g)", (double)cfl_max);
   PetscCheck(t_final >= 0, comm, kErrInput, "-t_final must be positive (got %g)", (double)t_final);
+  PetscCheck(periods >= 0, comm, kErrInput, "-periods must be positive (got %g)", (double)periods);
   PetscCheck(max_steps >= -1, comm, kErrInput, "-max_steps must be >= 0 (got %" PetscInt_FMT ")", max_steps);
   PetscCheck(monitor_interval >= 0, comm, kErrInput, "-run_monitor_interval must be >= 0");
   PetscCheck(field_interval >= 0, comm, kErrInput, "-io_field_interval must be >= 0");

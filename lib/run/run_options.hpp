@@ -10,7 +10,7 @@
 namespace rf {
 
 struct RunOptions {
-  std::string case_name = "taylor_green";
+  std::string case_name = "retina";
   std::string output_dir;          // default: output/<case>
   PetscReal dt = 0;                // fixed step; 0 = from the CFL target
   PetscReal cfl_target = 0;        // adaptive step: dt = cfl_target / max(|u|/dx + |v|/dy)
@@ -18,6 +18,7 @@ struct RunOptions {
   PetscReal cfl_max = 1.0;         // guard: a larger CFL number stops the run
   PetscReal t_final = 0;           // 0 = not set
   PetscInt max_steps = -1;         // -1 = not set
+  PetscReal periods = 0;           // run length in periods of the wall motion (0 = not set)
   PetscInt monitor_interval = 100; // steps between progress lines (0 = none)
   PetscBool strict_options = PETSC_FALSE;  // unused options are an error (tests)
   PetscInt field_interval = 0;     // steps between field snapshots (0 = none)

@@ -31,12 +31,15 @@ std::string HumanTime(double seconds) {
 
 }  // namespace
 
-Simulation::~Simulation() = default;
+Simulation::~Simulation() {
+  (void)VecDestroy(&flap_fx_);
+  (void)VecDestroy(&flap_fy_);
+}
 
 PetscErrorCode Simulation::Setup() {
   PetscFunctionBeginUser;
   wall_start_ = MPI_Wtime();
-  PetscCall(run.Read(comm, "taylor_green"));
+  PetscCall(run.Read(comm, "retina"));
   PetscCall(CreateCase(comm, run.case_name, &problem));
   PetscCall(run.Validate(comm));
   problem->SetGridDefaults(&grid_spec);
@@ -68,9 +71,33 @@ PetscErrorCode Simulation::Setup() {
   }
   if (fluid) PetscCall(probes.SetFromOptions(comm, *grid));
   PetscCall(problem->Build(*this));
-  t_final_ = run.t_final;
+  if (!fluid)
+    PetscCheck(run.dt > 0, comm, kErrInput, "case '%s' has no flow: give a fixed -dt", run.case_name.c_str());
+  const PetscReal period = problem->Period();
+  if (period > 0) {
+    // A whole number of steps per period, so that period averages are exact.
+    PetscCheck(run.dt > 0, comm, kErrInput,
+               "case '%s' follows the wall's period: give a fixed -dt (it is adjusted to a whole number of steps "
+               "per period), not -run_cfl_target",
+               run.case_name.c_str());
+    const PetscInt per = (PetscInt)std::ceil(period / run.dt - 1e-9);
+    const PetscReal adjusted = period / per;
+    if (std::fabs(adjusted - run.dt) > 1e-12 * run.dt)
+      PetscCall(PetscPrintf(comm, "time step: -dt %g adjusted to %.10g = T / %" PetscInt_FMT " (T = %.10g)\n",
+                            (double)run.dt, (double)adjusted, per, (double)period));
+    run.dt = adjusted;
+  }
+  PetscCheck(!(run.periods > 0 && run.t_final > 0), comm, kErrInput, "give -t_final or -periods, not both");
+  if (run.periods > 0) {
+    PetscCheck(period > 0, comm, kErrInput, "-periods needs a case with a wall motion (case '%s' has none)",
+               run.case_name.c_str());
+    t_final_ = run.periods * period;
+  } else {
+    t_final_ = run.t_final;
+  }
   if (t_final_ == 0 && run.max_steps < 0) t_final_ = problem->DefaultFinalTime();
-  PetscCheck(t_final_ > 0 || run.max_steps >= 0, comm, kErrInput, "no run length: give -t_final or -max_steps");
+  PetscCheck(t_final_ > 0 || run.max_steps >= 0, comm, kErrInput,
+             "no run length: give -t_final, -periods or -max_steps");
 
   PetscCall(CheckUnusedOptions());
 
@@ -91,7 +118,17 @@ PetscErrorCode Simulation::Setup() {
     PetscCall(PetscViewerDestroy(&v));
   }
   PetscCall(fields_.Create(comm, grid.get(), run.output_dir));
-  std::vector<std::string> cols = {"t", "step", "dt", "cfl", "kinetic_energy", "max_div", "pressure_its"};
+  std::vector<std::string> cols = {"t", "step", "dt"};
+  if (fluid) for (const char *c : {"cfl", "kinetic_energy", "max_div", "pressure_its"}) cols.push_back(c);
+  if (flaps) {
+    for (const Filament &f : flaps->flaps) {
+      cols.push_back("tip_x_" + f.name);
+      cols.push_back("tip_y_" + f.name);
+    }
+    cols.push_back("flap_length_error");
+    if (flap_drive.fluid && fluid) cols.push_back("flap_slip");
+    if (flaps->spring.enabled) cols.push_back("tip_distance_ratio");
+  }
   if (wall) {
     cols.push_back("wall_displacement");
     cols.push_back("wall_velocity");
@@ -100,6 +137,7 @@ PetscErrorCode Simulation::Setup() {
   for (const std::string &c : problem->Columns()) cols.push_back(c);
   PetscCall(timeseries_.Open(comm, run.output_dir + "/timeseries.csv", cols));
   if (!probes.Empty()) PetscCall(probes.Open(run.output_dir + "/probes.csv"));
+  PetscCall(problem->OpenOutput(*this));
   PetscCall(PrintSetup());
   PetscFunctionReturn(PETSC_SUCCESS);
 }
@@ -153,6 +191,7 @@ PetscErrorCode Simulation::PrintSetup() {
 }
 
 bool Simulation::Finished() const {
+  if (problem->RequestsStop()) return true;
   if (run.max_steps >= 0 && step >= run.max_steps) return true;
   if (t_final_ > 0 && t >= t_final_ * (1 - 1e-12)) return true;
   return false;
@@ -184,15 +223,117 @@ PetscErrorCode Simulation::CreateWall(const WallOptions &opt, const PhysicalPara
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-// One time step, in order:
-//   1. momentum predictor u* (explicit AB2);
-//   2. the wall at t^{n+1}: its points, their weights, and direct forcing of
+PetscErrorCode Simulation::CreateFlaps(std::unique_ptr<FilamentSystem> system, const FlapDrive &drive) {
+  PetscFunctionBeginUser;
+  flaps = std::move(system);
+  flap_drive = drive;
+  flap_bases0_.clear();
+  flap_ds_.clear();
+  std::vector<PointGroup> groups;
+  PetscInt offset = 0;
+  for (const Filament &f : flaps->flaps) {
+    flap_bases0_.push_back(f.Node(f.X, 0));
+    flap_ds_.push_back(f.Weights());
+    groups.push_back({"flap " + f.name, offset, f.Points()});
+    offset += f.Points();
+  }
+  if (fluid && flap_drive.fluid) {
+    PetscCall(flap_transfer_.Create(*grid, kernel));
+    flap_xy_.clear();
+    for (const Filament &f : flaps->flaps) flap_xy_.insert(flap_xy_.end(), f.X.begin(), f.X.end());
+    PetscCall(flap_transfer_.SetPoints(flap_xy_, groups));  // checks the kernel's support at t = 0
+    PetscCall(DMCreateGlobalVector(grid->da, &flap_fx_));
+    PetscCall(VecDuplicate(flap_fx_, &flap_fy_));
+  }
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+// The flaps' sub-steps: interpolate u^n at their points X^n (one Allreduce),
+// feedback forces F^n, then every flap to t^{n+1} (bases moved with the wall).
+PetscErrorCode Simulation::AdvanceFlaps(PetscReal h) {
+  PetscFunctionBeginUser;
+  const bool coupled = fluid && flap_drive.fluid;
+  if (coupled) {
+    flap_xy_.clear();
+    std::vector<PointGroup> groups;
+    PetscInt offset = 0;
+    for (const Filament &f : flaps->flaps) {
+      flap_xy_.insert(flap_xy_.end(), f.X.begin(), f.X.end());
+      groups.push_back({"flap " + f.name, offset, f.Points()});
+      offset += f.Points();
+    }
+    PetscCall(flap_transfer_.SetPoints(flap_xy_, groups));
+    PetscCall(flap_transfer_.Interpolate(fluid->u, fluid->v, &flap_U_));
+  }
+  PetscCall(PetscLogEventBegin(Events().flap_solve, 0, 0, 0, 0));
+  // Accelerations: the explicit integral term of the feedback -beta1 I^n,
+  // gravity; implicit: the slip term (rate -beta2, towards U_ib) and damping.
+  const double kappa = (coupled ? -flap_drive.gains.beta2 : 0.0) + flap_drive.damping;
+  std::vector<Eigen::Vector2d> bases;
+  std::vector<std::vector<double>> accel, target;
+  flap_slip = 0;
+  PetscInt offset = 0;
+  const double xp = (wall && flap_drive.bases_move_with_wall) ? wall->Displacement(t + h) : 0.0;
+  for (size_t i = 0; i < flaps->flaps.size(); ++i) {
+    Filament &f = flaps->flaps[i];
+    const PetscInt n = f.Points();
+    std::vector<double> a(2 * n, 0.0), u(2 * n, 0.0);
+    if (coupled) {
+      std::copy(flap_U_.begin() + 2 * offset, flap_U_.begin() + 2 * (offset + n), f.U_ib.begin());
+      flap_slip = std::fmax(flap_slip, MaxSlip(f.U_ib.data(), f.V));
+      for (PetscInt k = 0; k < 2 * n; ++k) {
+        a[k] = -flap_drive.gains.beta1 * f.feedback_integral[k];
+        u[k] = kappa > 0 ? -flap_drive.gains.beta2 * f.U_ib[k] / kappa : 0.0;
+      }
+    }
+    for (PetscInt k = 0; k < n; ++k) {
+      a[2 * k] += flap_drive.gravity[0];
+      a[2 * k + 1] += flap_drive.gravity[1];
+    }
+    accel.push_back(a);
+    target.push_back(u);
+    bases.push_back(flap_bases0_[i] + Eigen::Vector2d(xp, 0));
+    offset += n;
+  }
+  if (step > 0) flap_slip_max = std::fmax(flap_slip_max, flap_slip);
+  PetscCall(flaps->Step(comm, h, bases, accel, kappa, target));
+  if (coupled)
+    for (Filament &f : flaps->flaps) UpdateFeedback(flap_drive.gains, h, f.U_ib.data(), f.V, &f.feedback_integral, &f.F);
+  flap_iterations_max = std::max(flap_iterations_max, flaps->last_iterations);
+  PetscCall(PetscLogEventEnd(Events().flap_solve, 0, 0, 0, 0));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+// eps F^n spread from the points X^n (the weights of the interpolation: adjoint)
+// into the body force of this step.
+PetscErrorCode Simulation::SpreadFlapForces(PetscReal h) {
+  PetscFunctionBeginUser;
+  PetscCall(VecSet(flap_fx_, 0.0));
+  PetscCall(VecSet(flap_fy_, 0.0));
+  PetscInt offset = 0;
+  for (size_t i = 0; i < flaps->flaps.size(); ++i) {
+    const Filament &f = flaps->flaps[i];
+    std::vector<double> eF(f.F.size());
+    for (size_t k = 0; k < eF.size(); ++k) eF[k] = flap_drive.eps * f.F[k];
+    PetscCall(flap_transfer_.Spread(offset, f.Points(), eF.data(), flap_ds_[i].data(), flap_fx_, flap_fy_));
+    offset += f.Points();
+  }
+  PetscCall(fluid->AddBodyForce(h, flap_fx_, flap_fy_));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+// One time step, in order (MODEL.md section 6):
+//   1. flaps: interpolate u^n at X^n, feedback forces F^n, flaps to t^{n+1};
+//   2. momentum predictor u* (explicit AB2) plus the spread flap forces eps F^n;
+//   3. the wall at t^{n+1}: its points, their weights, and direct forcing of
 //      its velocity on u*;
-//   3. projection: pressure Poisson solve and correction.
+//   4. projection: pressure Poisson solve and correction.
 PetscErrorCode Simulation::Advance(PetscReal h) {
   PetscFunctionBeginUser;
+  if (flaps) PetscCall(AdvanceFlaps(h));
   if (!fluid) PetscFunctionReturn(PETSC_SUCCESS);
   PetscCall(fluid->Predict(h));
+  if (flaps && flap_drive.fluid) PetscCall(SpreadFlapForces(h));
   if (wall) {
     const PetscInt n = wall->Points();
     wall->Positions(t + h, &wall_xy_);
@@ -222,6 +363,18 @@ PetscErrorCode Simulation::MeasureWallSlip() {
 
 std::vector<LagrangianSet> Simulation::Bodies() const {
   std::vector<LagrangianSet> bodies;
+  if (flaps) {
+    for (const Filament &f : flaps->flaps) {
+      LagrangianSet b;
+      b.name = "flap_" + f.name;
+      b.xy = f.X;
+      b.scalars.emplace_back("tension", f.NodeTension());
+      b.vectors.emplace_back("velocity", f.V);
+      b.vectors.emplace_back("force", f.F);
+      if (flap_drive.fluid && fluid) b.vectors.emplace_back("fluid_velocity", f.U_ib);
+      bodies.push_back(b);
+    }
+  }
   if (wall) {
     LagrangianSet w;
     w.name = "wall";
@@ -245,6 +398,15 @@ PetscErrorCode Simulation::UpdateDiagnostics() {
 
 PetscErrorCode Simulation::CheckHealth() {
   PetscFunctionBeginUser;
+  if (flaps) {
+    double e = 0;
+    for (const Filament &f : flaps->flaps) e = std::fmax(e, f.LengthError());
+    flap_length_error_max = std::fmax(flap_length_error_max, e);
+    PetscCheck(std::isfinite(e) && e <= flap_drive.length_error_max, comm, kErrRuntime,
+               "the flaps diverged at step %" PetscInt_FMT " (t = %g): length error max |X_s.X_s - 1| = %g exceeds "
+               "-flap_length_error_max %g; reduce -dt",
+               step, (double)t, e, flap_drive.length_error_max);
+  }
   if (fluid) {
     PetscCheck(std::isfinite(norms.kinetic_energy) && std::isfinite(norms.cfl_rate), comm, kErrRuntime,
                "the flow diverged at step %" PetscInt_FMT " (t = %g): the velocity is not finite; reduce -dt", step,
@@ -260,13 +422,23 @@ PetscErrorCode Simulation::CheckHealth() {
 PetscErrorCode Simulation::WriteTimeSeriesRow() {
   PetscFunctionBeginUser;
   PetscCall(PetscLogEventBegin(Events().diagnostics, 0, 0, 0, 0));
-  PetscInt its = 0;
+  std::vector<double> row = {(double)t, (double)step, (double)dt};
   if (fluid) {
     PetscCall(fluid->MaxDivergence(&max_div));
-    its = fluid->pressure.last_iterations;
+    row.insert(row.end(), {(double)cfl, (double)norms.kinetic_energy, (double)max_div,
+                           (double)fluid->pressure.last_iterations});
   }
-  std::vector<double> row = {(double)t, (double)step, (double)dt, (double)cfl, (double)norms.kinetic_energy,
-                             (double)max_div, (double)its};
+  if (flaps) {
+    double e = 0;
+    for (const Filament &f : flaps->flaps) {
+      row.push_back(f.Tip()[0]);
+      row.push_back(f.Tip()[1]);
+      e = std::fmax(e, f.LengthError());
+    }
+    row.push_back(e);
+    if (flap_drive.fluid && fluid) row.push_back(flap_slip);
+    if (flaps->spring.enabled) row.push_back(flaps->TipDistance() / flaps->spring.rest);
+  }
   if (wall) {
     PetscCall(MeasureWallSlip());
     row.push_back(wall->Displacement(t));
@@ -295,11 +467,19 @@ PetscErrorCode Simulation::Monitor(bool force) {
   double remaining = INFINITY;
   if (run.max_steps >= 0) remaining = (double)(run.max_steps - step);
   if (t_final_ > 0 && dt > 0) remaining = PetscMin(remaining, (double)((t_final_ - t) / dt));
+  std::string extra;
+  if (flaps) {
+    double e = 0;
+    for (const Filament &f : flaps->flaps) e = std::fmax(e, f.LengthError());
+    extra = Format("  |Xs|-1 %.1e", e);
+    if (flap_drive.fluid && fluid) extra += Format("  slip %.2e", flap_slip);
+  }
   PetscCall(PetscPrintf(comm,
                         "step %7" PetscInt_FMT "  t %10.5f  dt %.3e  CFL %.4f  KE %.6e  KSP %3" PetscInt_FMT
-                        "  %7.3f ms/step  ETA %s\n",
+                        "%s  %7.3f ms/step  ETA %s\n",
                         step, (double)t, (double)dt, (double)cfl, (double)norms.kinetic_energy,
-                        fluid ? fluid->pressure.last_iterations : 0, ms, HumanTime(remaining * ms * 1e-3).c_str()));
+                        fluid ? fluid->pressure.last_iterations : 0, extra.c_str(), ms,
+                        HumanTime(remaining * ms * 1e-3).c_str()));
   wall_last_monitor_ = now;
   last_monitor_step_ = step;
   PetscFunctionReturn(PETSC_SUCCESS);
@@ -349,6 +529,30 @@ PetscErrorCode Simulation::WriteSummary(const std::string &status) {
     s.Add("wall", wo);
   }
   if (!probes.Empty()) s.Add("probes", probes.ToJson());
+  if (flaps) {
+    JsonObject fo2;
+    fo2.Add("count", (long long)flaps->flaps.size()).Add("points", (long long)flaps->flaps[0].Points());
+    fo2.Add("gamma", flaps->flaps[0].gamma);
+    fo2.Add("base", flaps->flaps[0].base == BaseCondition::Clamped ? "clamped" : "hinged");
+    fo2.Add("fluid_coupling", flap_drive.fluid && fluid != nullptr);
+    if (flap_drive.fluid && fluid) {
+      fo2.Add("beta1", flap_drive.gains.beta1).Add("beta2", flap_drive.gains.beta2).Add("eps", flap_drive.eps);
+      fo2.Add("slip_max", flap_slip_max).Add("slip_last", flap_slip);
+    }
+    fo2.Add("length_error_max", flap_length_error_max);
+    fo2.Add("projection_iterations_max", (long long)flap_iterations_max);
+    if (flaps->spring.enabled) {
+      fo2.Add("tip_gap", flaps->spring.rest).Add("tip_spring_stiffness", flaps->spring.stiffness);
+      fo2.Add("tip_spring_max_excess", flaps->spring.max_excess).Add("tip_spring_force_last", flaps->spring.lambda);
+    }
+    std::vector<double> tips;
+    for (const Filament &f : flaps->flaps) {
+      tips.push_back(f.Tip()[0]);
+      tips.push_back(f.Tip()[1]);
+    }
+    fo2.Add("tips_final", tips);
+    s.Add("flaps", fo2);
+  }
   PetscCall(problem->AddSummary(*this, &s));
   PetscCall(WriteTextFileAtomic(comm, run.output_dir + "/summary.json", s.Dump() + "\n"));
   PetscFunctionReturn(PETSC_SUCCESS);
@@ -408,7 +612,7 @@ PetscErrorCode Simulation::Run() {
 PetscErrorCode Simulation::PrintAllOptions(MPI_Comm comm) {
   PetscFunctionBeginUser;
   RunOptions r;
-  PetscCall(r.Read(comm, "taylor_green"));
+  PetscCall(r.Read(comm, "retina"));
   GridSpec spec;
   for (const CaseInfo &info : CaseRegistry()) {
     PetscCall(PetscPrintf(comm, "\n==== case '%s': %s\n", info.name.c_str(), info.description.c_str()));

@@ -11,13 +11,27 @@
 #include "cases/case.hpp"
 #include "fluid/fluid_solver.hpp"
 #include "ib/direct_forcing.hpp"
+#include "ib/feedback.hpp"
 #include "ib/transfer.hpp"
 #include "io/field_writer.hpp"
 #include "io/files.hpp"
 #include "io/probes.hpp"
 #include "run/run_options.hpp"
+#include "structure/filament_system.hpp"
 
 namespace rf {
+
+// How the flaps are driven: by the fluid (feedback forcing), by gravity and a
+// damping (verification cases), and by their bases, fixed or moving with the wall.
+struct FlapDrive {
+  bool fluid = true;                 // feedback coupling to the flow (-flap_coupling)
+  FeedbackGains gains;               // -coupling_beta1, -coupling_beta2
+  double eps = 0.018;                // rho_1 / (rho_f L): filament force -> fluid force density
+  Eigen::Vector2d gravity{0, 0};     // -gravity
+  double damping = 0;                // -flap_damping: acceleration -damping X_t
+  bool bases_move_with_wall = false; // the bases translate with the wall
+  double length_error_max = 1e-3;    // -flap_length_error_max: a larger |X_s.X_s - 1| stops the run
+};
 
 class Simulation {
  public:
@@ -25,6 +39,7 @@ class Simulation {
   Simulation(const Simulation &) = delete;
   Simulation &operator=(const Simulation &) = delete;
   ~Simulation();
+  bool HasFlaps() const { return flaps != nullptr; }
 
   // Reads every option, builds the objects, checks the set-up (unused options,
   // stability limits), then creates the output directory and writes the record
@@ -39,6 +54,9 @@ class Simulation {
   // Builds the moving wall (for a case's Build()): its points, their transfer
   // weights and the direct forcing that imposes its velocity on the flow.
   PetscErrorCode CreateWall(const WallOptions &opt, const PhysicalParameters &phys);
+  // Installs the flaps (for a case's Build()); their bases are the first nodes
+  // of their initial positions.
+  PetscErrorCode CreateFlaps(std::unique_ptr<FilamentSystem> system, const FlapDrive &drive);
 
   MPI_Comm comm;
   RunOptions run;
@@ -49,6 +67,11 @@ class Simulation {
   DeltaKernel kernel;                   // -ib_kernel
   std::unique_ptr<Wall> wall;           // the eye wall, when the case has one
   Probes probes;                        // -probes
+  std::unique_ptr<FilamentSystem> flaps;  // the retinal flaps (filaments), when the case has them
+  FlapDrive flap_drive;
+  double flap_slip = 0, flap_slip_max = 0;  // max |U_ib - X_t| at the start of the last step / over the run
+  double flap_length_error_max = 0;
+  PetscInt flap_iterations_max = 0;
 
   // State of the time loop.
   PetscReal t = 0;
@@ -76,7 +99,13 @@ class Simulation {
 
   FieldWriter fields_;
   CsvWriter timeseries_;
-  IBTransfer wall_transfer_;
+  PetscErrorCode AdvanceFlaps(PetscReal h);
+  PetscErrorCode SpreadFlapForces(PetscReal h);
+  IBTransfer wall_transfer_, flap_transfer_;
+  std::vector<double> flap_xy_, flap_U_;
+  std::vector<Eigen::Vector2d> flap_bases0_;
+  std::vector<std::vector<double>> flap_ds_;
+  Vec flap_fx_ = nullptr, flap_fy_ = nullptr;
   DirectForcing wall_forcing_;
   std::vector<double> wall_xy_, wall_target_, wall_U_;
   double wall_residual_ = 0;

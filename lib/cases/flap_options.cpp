@@ -1,0 +1,34 @@
+#include "cases/flap_options.hpp"
+
+namespace rf {
+
+PetscErrorCode FlapOptions::SetFromOptions(MPI_Comm comm, double gamma_default, Eigen::Vector2d gravity_default) {
+  PetscFunctionBeginUser;
+  gamma = gamma_default;
+  gravity = gravity_default;
+  PetscReal g[2] = {gravity[0], gravity[1]};
+  PetscInt ng = 2;
+  PetscBool gset = PETSC_FALSE;
+  PetscOptionsBegin(comm, nullptr, "Flaps (filaments)", nullptr);
+  PetscCall(PetscOptionsInt("-flap_points", "Lagrangian points per flap", nullptr, points, &points, nullptr));
+  if (gamma_default > 0)
+    PetscCall(PetscOptionsReal("-flap_gamma", "Bending stiffness gamma in the paper's scaling", nullptr, gamma, &gamma,
+                               nullptr));
+  PetscCall(PetscOptionsRealArray("-gravity", "Gravity gx,gy acting on the flaps (verification cases)", nullptr, g, &ng,
+                                  &gset));
+  PetscCall(PetscOptionsReal("-flap_damping", "Damping: acceleration -c X_t on the flaps (verification cases)", nullptr,
+                             damping, &damping, nullptr));
+  PetscCall(PetscOptionsReal("-flap_length_error_max", "A larger max |X_s.X_s - 1| stops the run as diverging",
+                             nullptr, length_error_max, &length_error_max, nullptr));
+  PetscOptionsEnd();
+  PetscCheck(!gset || ng == 2, comm, kErrInput, "-gravity needs two numbers gx,gy (got %d)", (int)ng);
+  gravity = Eigen::Vector2d(g[0], g[1]);
+  PetscCheck(points >= 10, comm, kErrInput, "-flap_points must be >= 10 (got %" PetscInt_FMT ")", points);
+  PetscCheck(points <= 100000, comm, kErrInput, "-flap_points %" PetscInt_FMT " is unreasonably large", points);
+  PetscCheck(gamma_default == 0 || gamma > 0, comm, kErrInput, "-flap_gamma must be positive (got %g)", gamma);
+  PetscCheck(damping >= 0, comm, kErrInput, "-flap_damping must be >= 0 (got %g)", damping);
+  PetscCheck(length_error_max > 0, comm, kErrInput, "-flap_length_error_max must be positive");
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+}  // namespace rf

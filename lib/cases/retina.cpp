@@ -1,0 +1,213 @@
+#include "cases/retina.hpp"
+
+#include <cmath>
+
+#include "run/simulation.hpp"
+
+namespace rf {
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+}
+
+PetscErrorCode RetinaCase::SetFromOptions(MPI_Comm comm) {
+  PetscFunctionBeginUser;
+  PetscCall(phys_.SetFromOptions(comm, true));
+  PetscCall(wall_opt_.SetFromOptions(comm, true));
+  PetscCall(flap_opt_.SetFromOptions(comm, 0.0, Eigen::Vector2d(0, 0)));
+  angle_deg_ = std::acos(5.0 / 6.0) * 180 / kPi;
+  PetscOptionsBegin(comm, nullptr, "Retina case: flaps, tip spring, coupling, periodic state", nullptr);
+  PetscCall(PetscOptionsReal("-flap_angle_deg", "Clamping angle theta from the wall (degrees; default acos(5/6))",
+                             nullptr, angle_deg_, &angle_deg_, nullptr));
+  PetscCall(PetscOptionsReal("-flap_tip_gap", "Initial distance Delta between the tips (rest length of the spring)",
+                             nullptr, gap_, &gap_, nullptr));
+  PetscCall(PetscOptionsReal("-tip_spring_stiffness", "Stiffness k_sigma of the tip spring (0: inextensible string)",
+                             nullptr, spring_k_, &spring_k_, nullptr));
+  PetscCall(PetscOptionsReal("-coupling_beta1", "Feedback gain on the integrated slip (< 0)", nullptr, beta1_, &beta1_,
+                             nullptr));
+  PetscCall(PetscOptionsReal("-coupling_beta2", "Feedback gain on the slip (< 0)", nullptr, beta2_, &beta2_, nullptr));
+  PetscCall(PetscOptionsBool("-flap_coupling", "Couple the flaps to the flow (false: they follow their bases only)",
+                             nullptr, coupling_, &coupling_, nullptr));
+  PetscCall(PetscOptionsBool("-run_until_periodic", "Stop at the first periodic period (at most -periods)", nullptr,
+                             until_periodic_, &until_periodic_, nullptr));
+  PetscCall(PetscOptionsReal("-run_periodic_tol", "Relative change of hhat between periods that counts as periodic",
+                             nullptr, periodic_tol_, &periodic_tol_, nullptr));
+  PetscOptionsEnd();
+  PetscCheck(angle_deg_ > 0 && angle_deg_ < 90, comm, kErrInput, "-flap_angle_deg must lie in (0, 90) (got %g)",
+             angle_deg_);
+  PetscCheck(gap_ > 0, comm, kErrInput, "-flap_tip_gap must be positive (got %g)", gap_);
+  PetscCheck(spring_k_ >= 0, comm, kErrInput, "-tip_spring_stiffness must be >= 0 (got %g)", spring_k_);
+  PetscCheck(beta1_ <= 0 && beta2_ < 0, comm, kErrInput,
+             "the feedback gains must be negative: -coupling_beta1 %g <= 0, -coupling_beta2 %g < 0", beta1_, beta2_);
+  PetscCheck(periodic_tol_ > 0, comm, kErrInput, "-run_periodic_tol must be positive (got %g)", periodic_tol_);
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode RetinaCase::Build(Simulation &sim) {
+  PetscFunctionBeginUser;
+  PetscCall(sim.CreateWall(wall_opt_, phys_));
+  const Wall &w = *sim.wall;
+  const double th = angle_deg_ * kPi / 180, c = std::cos(th), s = std::sin(th);
+  const PetscInt n = flap_opt_.points;
+  const double ds = 1.0 / (n - 1);
+  const double xl = w.x_c - (0.5 * gap_ + c), xr = w.x_c + (0.5 * gap_ + c);
+  PetscCheck(xl >= 0 && xr <= sim.grid->lx, sim.comm, kErrInput,
+             "the flaps' clamps (x = %g and %g) lie outside the domain [0, %g]: change -flap_tip_gap, -flap_angle_deg "
+             "or -buckle_center",
+             xl, xr, (double)sim.grid->lx);
+  auto sys = std::make_unique<FilamentSystem>();
+  sys->flaps.resize(2);
+  const char *names[2] = {"left", "right"};
+  for (int i = 0; i < 2; ++i) {
+    const double x0 = i == 0 ? xl : xr, dir = i == 0 ? 1.0 : -1.0;
+    const Eigen::Vector2d base(x0, w.SurfaceHeight(x0, 0.0)), tau(dir * c, s);
+    std::vector<double> X(2 * n);
+    for (PetscInt k = 0; k < n; ++k) {
+      X[2 * k] = base[0] + k * ds * tau[0];
+      X[2 * k + 1] = base[1] + k * ds * tau[1];
+      if (k > 0)
+        PetscCheck(X[2 * k + 1] > w.SurfaceHeight(X[2 * k], 0.0), sim.comm, kErrInput,
+                   "the %s flap would start inside the buckle (its point %d at (%g, %g) lies below the wall surface "
+                   "%g): lower -buckle_height or raise -flap_angle_deg",
+                   names[i], (int)k, X[2 * k], X[2 * k + 1], w.SurfaceHeight(X[2 * k], 0.0));
+    }
+    PetscCall(sys->flaps[i].Init(sim.comm, names[i], X, phys_.gamma, BaseCondition::Clamped, tau));
+  }
+  PetscCheck(sys->flaps[0].Tip()[0] < sys->flaps[1].Tip()[0], sim.comm, kErrInput,
+             "the flaps would cross each other (tips at x = %g and %g)", sys->flaps[0].Tip()[0], sys->flaps[1].Tip()[0]);
+  sys->spring.enabled = true;
+  sys->spring.rest = (sys->flaps[0].Tip() - sys->flaps[1].Tip()).norm();
+  sys->spring.stiffness = spring_k_;
+  FlapDrive drive;
+  drive.fluid = coupling_;
+  drive.gains.beta1 = beta1_;
+  drive.gains.beta2 = beta2_;
+  drive.eps = phys_.eps;
+  drive.gravity = flap_opt_.gravity;
+  drive.damping = flap_opt_.damping;
+  drive.bases_move_with_wall = true;
+  drive.length_error_max = flap_opt_.length_error_max;
+  PetscCall(sim.CreateFlaps(std::move(sys), drive));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode RetinaCase::OpenOutput(Simulation &sim) {
+  PetscFunctionBeginUser;
+  PetscCall(periods_csv_.Open(sim.comm, sim.run.output_dir + "/periods.csv",
+                              {"period", "t_end", "hhat_left", "hhat_right", "hhat", "hhat_left_normalised",
+                               "hhat_right_normalised", "change_left", "change_right", "periodic", "flap_slip_max",
+                               "tip_excess_max"}));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+JsonObject RetinaCase::Parameters() const {
+  JsonObject o = phys_.ToJson();
+  JsonObject f;
+  f.Add("points", (long long)flap_opt_.points).Add("angle_deg", angle_deg_).Add("tip_gap", gap_);
+  f.Add("tip_spring_stiffness", spring_k_).Add("coupling", (bool)coupling_);
+  f.Add("beta1", beta1_).Add("beta2", beta2_).Add("run_until_periodic", (bool)until_periodic_);
+  f.Add("periodic_tol", periodic_tol_);
+  o.Add("flaps", f);
+  return o;
+}
+
+double RetinaCase::MeanHeight(const Simulation &sim, int i) const {
+  const Filament &f = sim.flaps->flaps[i];
+  double h = 0;
+  for (PetscInt k = 0; k < f.Points(); ++k) h += f.X[2 * k + 1] - sim.wall->SurfaceHeight(f.X[2 * k], sim.t);
+  return h / f.Points();
+}
+
+PetscErrorCode RetinaCase::SetInitialCondition(Simulation &sim) {
+  PetscFunctionBeginUser;
+  PetscCall(VecSet(sim.fluid->u, 0));
+  PetscCall(VecSet(sim.fluid->v, 0));
+  PetscCall(VecSet(sim.fluid->p, 0));
+  for (int i = 0; i < 2; ++i) hbar0_[i] = hbar_[i] = MeanHeight(sim, i);
+  period_steps_ = (PetscInt)std::lround(phys_.period / sim.run.dt);
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+std::vector<std::string> RetinaCase::Columns() const {
+  return {"hbar_left", "hbar_right", "hbar_left_norm", "hbar_right_norm"};
+}
+
+PetscErrorCode RetinaCase::ColumnValues(Simulation &sim, std::vector<double> *values) {
+  PetscFunctionBeginUser;
+  for (int i = 0; i < 2; ++i) values->push_back(hbar_[i]);
+  for (int i = 0; i < 2; ++i) values->push_back(hbar_[i] / hbar0_[i]);
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode RetinaCase::AfterStep(Simulation &sim) {
+  PetscFunctionBeginUser;
+  for (int i = 0; i < 2; ++i) {
+    const double h = MeanHeight(sim, i);
+    integral_[i] += 0.5 * sim.dt * (hbar_[i] + h);
+    hbar_[i] = h;
+  }
+  period_slip_ = std::fmax(period_slip_, sim.flap_slip);
+  period_excess_ = std::fmax(period_excess_, sim.flaps->spring.last_excess);
+  if (++steps_in_period_ < period_steps_) PetscFunctionReturn(PETSC_SUCCESS);
+  // A period is complete.
+  PeriodResult r;
+  for (int i = 0; i < 2; ++i) {
+    r.hhat[i] = integral_[i] / phys_.period;
+    r.change[i] = periods_.empty() ? NAN : std::fabs(r.hhat[i] / periods_.back().hhat[i] - 1);
+    integral_[i] = 0;
+  }
+  r.periodic = !periods_.empty() && r.change[0] < periodic_tol_ && r.change[1] < periodic_tol_;
+  r.slip_max = period_slip_;
+  r.excess_max = period_excess_;
+  periods_.push_back(r);
+  steps_in_period_ = 0;
+  period_slip_ = period_excess_ = 0;
+  const double hh = 0.5 * (r.hhat[0] + r.hhat[1]);
+  PetscCall(periods_csv_.Row({(double)periods_.size(), (double)sim.t, r.hhat[0], r.hhat[1], hh, r.hhat[0] / hbar0_[0],
+                              r.hhat[1] / hbar0_[1], r.change[0], r.change[1], r.periodic ? 1.0 : 0.0, r.slip_max,
+                              r.excess_max}));
+  PetscCall(PetscPrintf(sim.comm,
+                        "period %d: hhat_left %.6f  hhat_right %.6f  (normalised %.5f, %.5f; change %.2e, %.2e)%s  "
+                        "flap slip max %.2e\n",
+                        (int)periods_.size(), r.hhat[0], r.hhat[1], r.hhat[0] / hbar0_[0], r.hhat[1] / hbar0_[1],
+                        r.change[0], r.change[1], r.periodic ? "  periodic" : "", r.slip_max));
+  if (until_periodic_ && r.periodic) stop_ = true;
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode RetinaCase::AddSummary(Simulation &sim, JsonObject *s) {
+  PetscFunctionBeginUser;
+  if (!periods_.empty()) {
+    const PeriodResult &r = periods_.back();
+    s->Add("hhat_left", r.hhat[0]).Add("hhat_right", r.hhat[1]).Add("hhat", 0.5 * (r.hhat[0] + r.hhat[1]));
+    s->Add("hhat_left_normalised", r.hhat[0] / hbar0_[0]).Add("hhat_right_normalised", r.hhat[1] / hbar0_[1]);
+    s->Add("hhat_normalised", 0.5 * (r.hhat[0] / hbar0_[0] + r.hhat[1] / hbar0_[1]));
+    s->Add("left_right_difference", std::fabs(r.hhat[0] / r.hhat[1] - 1));
+  } else {
+    for (const char *k : {"hhat_left", "hhat_right", "hhat", "hhat_left_normalised", "hhat_right_normalised"})
+      s->AddNull(k);
+  }
+  s->Add("periods", (long long)periods_.size());
+  s->Add("periodic", !periods_.empty() && periods_.back().periodic);
+  PetscInt first = -1;
+  for (size_t k = 0; k < periods_.size(); ++k)
+    if (periods_[k].periodic) {
+      first = (PetscInt)k + 1;
+      break;
+    }
+  s->Add("first_periodic_period", (long long)first);
+  s->Add("hbar_left0", hbar0_[0]).Add("hbar_right0", hbar0_[1]);
+  s->Add("steps_per_period", (long long)period_steps_);
+  if (!periods_.empty()) {
+    s->Add("flap_slip_max_last_period", periods_.back().slip_max);
+    s->Add("tip_excess_max_last_period", periods_.back().excess_max);
+  }
+  std::vector<double> hl, hr;
+  for (const PeriodResult &r : periods_) {
+    hl.push_back(r.hhat[0]);
+    hr.push_back(r.hhat[1]);
+  }
+  s->Add("hhat_left_history", hl).Add("hhat_right_history", hr);
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+}  // namespace rf

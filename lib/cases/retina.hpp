@@ -1,0 +1,76 @@
+// The retina problem (Kheirandish et al. 2022; MODEL.md): two inextensible
+// flaps clamped at angle theta to the eye wall, which oscillates in its plane
+// as X_p = A sin(2 pi t / T), over a scleral buckle of height H; their tips
+// joined by a spring that acts only when stretched; fluid at rest at t = 0.
+//
+// Geometry (MODEL.md section 5): the left flap is clamped at x_c - (Delta/2 +
+// cos theta), the right one at x_c + (Delta/2 + cos theta), on the wall surface,
+// rising towards each other at angle theta; the tips start Delta apart.
+//
+// Diagnostics (paper Eqs. 6-7): h_n = Y_n - y_wall(X_n, t) (the wall beneath,
+// moving with it), hbar_i(t) = mean_n h_n, hbar_i0 = hbar_i(0); per completed
+// period hhat_i = (1/T) int hbar_i dt (trapezoidal over the period's steps: the
+// step is adjusted to a whole number per period), hhat = (hhat_L + hhat_R) / 2.
+// A period counts as periodic when both hhat_i changed by less than
+// -run_periodic_tol (relative) from the previous one; -run_until_periodic stops
+// the run there (with -periods as the maximum).
+#pragma once
+
+#include "body/wall.hpp"
+#include "cases/case.hpp"
+#include "cases/flap_options.hpp"
+#include "io/files.hpp"
+#include "physics/parameters.hpp"
+
+namespace rf {
+
+class RetinaCase : public Case {
+ public:
+  std::string Name() const override { return "retina"; }
+  PetscErrorCode SetFromOptions(MPI_Comm comm) override;
+  bool HasImmersedBoundary() const override { return true; }
+  PetscReal Reynolds() const override { return phys_.reynolds; }
+  PetscReal Period() const override { return phys_.period; }
+  PetscReal DefaultFinalTime() const override { return 10 * phys_.period; }
+  bool RequestsStop() const override { return stop_; }
+  PetscErrorCode Build(Simulation &sim) override;
+  PetscErrorCode OpenOutput(Simulation &sim) override;
+  JsonObject Parameters() const override;
+  PetscErrorCode SetInitialCondition(Simulation &sim) override;
+  std::vector<std::string> Columns() const override;
+  PetscErrorCode ColumnValues(Simulation &sim, std::vector<double> *values) override;
+  PetscErrorCode AfterStep(Simulation &sim) override;
+  PetscErrorCode AddSummary(Simulation &sim, JsonObject *summary) override;
+
+  // Mean height of flap i above the wall beneath it at time t.
+  double MeanHeight(const Simulation &sim, int i) const;
+
+ private:
+  PhysicalParameters phys_;
+  WallOptions wall_opt_;
+  FlapOptions flap_opt_;
+  double angle_deg_ = 0;        // theta (default acos(5/6))
+  double gap_ = 1.0 / 3;        // Delta
+  double spring_k_ = 1e5;
+  double beta1_ = -10, beta2_ = -100;
+  PetscBool coupling_ = PETSC_TRUE;
+  PetscBool until_periodic_ = PETSC_FALSE;
+  double periodic_tol_ = 0.01;
+
+  // Diagnostics state.
+  double hbar0_[2] = {0, 0}, hbar_[2] = {0, 0};
+  double integral_[2] = {0, 0};
+  PetscInt steps_in_period_ = 0, period_steps_ = 0;
+  struct PeriodResult {
+    double hhat[2];
+    double change[2];  // relative to the previous period (NaN for the first)
+    bool periodic;
+    double slip_max, excess_max;
+  };
+  std::vector<PeriodResult> periods_;
+  double period_slip_ = 0, period_excess_ = 0;
+  bool stop_ = false;
+  CsvWriter periods_csv_;
+};
+
+}  // namespace rf

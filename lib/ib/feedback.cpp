@@ -1,0 +1,23 @@
+#include "ib/feedback.hpp"
+
+#include <cmath>
+
+namespace rf {
+
+void UpdateFeedback(const FeedbackGains &g, double dt, const double *U_ib, const std::vector<double> &X_t,
+                    std::vector<double> *integral, std::vector<double> *F) {
+  for (size_t m = 0; m < X_t.size(); ++m) {
+    const double slip = U_ib[m] - X_t[m];
+    (*F)[m] = g.beta1 * (*integral)[m] + g.beta2 * slip;
+    (*integral)[m] += dt * slip;
+  }
+}
+
+double MaxSlip(const double *U_ib, const std::vector<double> &X_t) {
+  double s = 0;
+  for (size_t k = 0; k < X_t.size() / 2; ++k)
+    s = std::fmax(s, std::hypot(U_ib[2 * k] - X_t[2 * k], U_ib[2 * k + 1] - X_t[2 * k + 1]));
+  return s;
+}
+
+}  // namespace rf

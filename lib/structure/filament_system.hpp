@@ -1,0 +1,53 @@
+// One or two filaments advanced together, with the tip spring of the retina
+// case (MODEL.md section 3): the tips of two flaps joined by a spring of rest
+// length Delta that acts only when stretched,
+//     F_tip,left = -k (|d| - Delta)_+ d / |d|,  F_tip,right = -F_tip,left,  d = X_left(1) - X_right(1).
+// The spring enters the constraint projection of the step (structure/filament.hpp)
+// in compliance form: its force lambda >= 0 is an unknown with
+//     |d| - Delta - lambda / k = 0   while the spring is stretched (lambda = 0 otherwise),
+// solved with both flaps' edge constraints as one bordered tridiagonal system
+// (Schur complement on lambda). It is therefore unconditionally stable for any
+// stiffness k (k = 0 means an inextensible string between the tips); the tip
+// distance exceeds Delta by lambda / k at most.
+#pragma once
+
+#include <vector>
+
+#include "structure/filament.hpp"
+
+namespace rf {
+
+struct TipSpring {
+  bool enabled = false;
+  double rest = 1.0 / 3;    // Delta
+  double stiffness = 1e6;   // k_sigma (0: inextensible string)
+  double lambda = 0;        // current force (>= 0)
+  bool active = false;
+  double max_excess = 0;    // max over the run of |d| / Delta - 1
+  double last_excess = 0;
+};
+
+class FilamentSystem {
+ public:
+  std::vector<Filament> flaps;
+  TipSpring spring;
+  PetscInt last_iterations = 0;  // projection iterations of the last step
+  PetscInt max_iterations = 50;
+  double tolerance = 1e-12;      // on | |E_e|^2 / ds^2 - 1 | and on the spring's equation
+
+  // Advances every flap by dt: bases[i] is flap i's base position at t^{n+1},
+  // f[i] its 2n explicit accelerations, kappa and U_target[i] the implicit
+  // relaxation of its velocity (Filament::Predict).
+  PetscErrorCode Step(MPI_Comm comm, double dt, const std::vector<Eigen::Vector2d> &bases,
+                      const std::vector<std::vector<double>> &f, double kappa,
+                      const std::vector<std::vector<double>> &U_target);
+  // Tip distance |d| (two flaps).
+  double TipDistance() const;
+  Eigen::Vector2d TipForce(int flap) const;  // the spring's force on flap's tip
+
+ private:
+  static void Thomas(const std::vector<double> &lo, const std::vector<double> &di, const std::vector<double> &up,
+                     std::vector<double> rhs, std::vector<double> *x);
+};
+
+}  // namespace rf

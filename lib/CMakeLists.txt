@@ -23,6 +23,7 @@ add_library(retinaflaps_lib STATIC
   ib/transfer.cpp
   ib/direct_forcing.cpp
   ib/feedback.cpp
+  ib/penalty_forcing.cpp
   structure/filament.cpp
   structure/filament_system.cpp
   body/buckle.cpp

@@ -25,6 +25,10 @@ PetscErrorCode RetinaCase::SetFromOptions(MPI_Comm comm) {
   PetscCall(PetscOptionsReal("-coupling_beta1", "Feedback gain on the integrated slip (< 0)", nullptr, beta1_, &beta1_,
                              nullptr));
   PetscCall(PetscOptionsReal("-coupling_beta2", "Feedback gain on the slip (< 0)", nullptr, beta2_, &beta2_, nullptr));
+  PetscCall(PetscOptionsInt("-coupling_iterations", "Iterations of the implicit fluid-side coupling force", nullptr,
+                            coupling_iterations_, &coupling_iterations_, nullptr));
+  PetscCall(PetscOptionsReal("-coupling_rtol", "Relative tolerance of the implicit fluid-side coupling force",
+                             nullptr, coupling_rtol_, &coupling_rtol_, nullptr));
   PetscCall(PetscOptionsBool("-flap_coupling", "Couple the flaps to the flow (false: they follow their bases only)",
                              nullptr, coupling_, &coupling_, nullptr));
   PetscCall(PetscOptionsBool("-run_until_periodic", "Stop at the first periodic period (at most -periods)", nullptr,
@@ -38,6 +42,8 @@ PetscErrorCode RetinaCase::SetFromOptions(MPI_Comm comm) {
   PetscCheck(spring_k_ >= 0, comm, kErrInput, "-tip_spring_stiffness must be >= 0 (got %g)", spring_k_);
   PetscCheck(beta1_ <= 0 && beta2_ < 0, comm, kErrInput,
              "the feedback gains must be negative: -coupling_beta1 %g <= 0, -coupling_beta2 %g < 0", beta1_, beta2_);
+  PetscCheck(coupling_iterations_ >= 0, comm, kErrInput, "-coupling_iterations must be >= 0");
+  PetscCheck(coupling_rtol_ > 0, comm, kErrInput, "-coupling_rtol must be positive");
   PetscCheck(periodic_tol_ > 0, comm, kErrInput, "-run_periodic_tol must be positive (got %g)", periodic_tol_);
   PetscFunctionReturn(PETSC_SUCCESS);
 }
@@ -86,6 +92,8 @@ PetscErrorCode RetinaCase::Build(Simulation &sim) {
   drive.damping = flap_opt_.damping;
   drive.bases_move_with_wall = true;
   drive.length_error_max = flap_opt_.length_error_max;
+  drive.coupling_iterations = coupling_iterations_;
+  drive.coupling_rtol = coupling_rtol_;
   PetscCall(sim.CreateFlaps(std::move(sys), drive));
   PetscFunctionReturn(PETSC_SUCCESS);
 }

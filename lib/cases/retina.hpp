@@ -51,8 +51,10 @@ class RetinaCase : public Case {
   FlapOptions flap_opt_;
   double angle_deg_ = 0;        // theta (default acos(5/6))
   double gap_ = 1.0 / 3;        // Delta
-  double spring_k_ = 1e5;
-  double beta1_ = -10, beta2_ = -100;
+  double spring_k_ = 1e6;
+  double beta1_ = -1000, beta2_ = -10000;
+  PetscInt coupling_iterations_ = 6;
+  double coupling_rtol_ = 1e-3;
   PetscBool coupling_ = PETSC_TRUE;
   PetscBool until_periodic_ = PETSC_FALSE;
   double periodic_tol_ = 0.01;

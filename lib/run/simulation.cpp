@@ -244,6 +244,9 @@ PetscErrorCode Simulation::CreateFlaps(std::unique_ptr<FilamentSystem> system, c
     PetscCall(flap_transfer_.SetPoints(flap_xy_, groups));  // checks the kernel's support at t = 0
     PetscCall(DMCreateGlobalVector(grid->da, &flap_fx_));
     PetscCall(VecDuplicate(flap_fx_, &flap_fy_));
+    PetscCall(flap_forcing_.Create(*grid));
+    flap_dsall_.clear();
+    for (const auto &w : flap_ds_) flap_dsall_.insert(flap_dsall_.end(), w.begin(), w.end());
   }
   PetscFunctionReturn(PETSC_SUCCESS);
 }
@@ -297,28 +300,33 @@ PetscErrorCode Simulation::AdvanceFlaps(PetscReal h) {
   }
   if (step > 0) flap_slip_max = std::fmax(flap_slip_max, flap_slip);
   PetscCall(flaps->Step(comm, h, bases, accel, kappa, target));
-  if (coupled)
-    for (Filament &f : flaps->flaps) UpdateFeedback(flap_drive.gains, h, f.U_ib.data(), f.V, &f.feedback_integral, &f.F);
   flap_iterations_max = std::max(flap_iterations_max, flaps->last_iterations);
   PetscCall(PetscLogEventEnd(Events().flap_solve, 0, 0, 0, 0));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-// eps F^n spread from the points X^n (the weights of the interpolation: adjoint)
-// into the body force of this step.
+// The flaps' force on the fluid, implicit in the fluid velocity
+// (ib/penalty_forcing.hpp), spread from the points X^n (the weights of the
+// interpolation: adjoint); then the flaps' F = G / eps and their integrated slip.
 PetscErrorCode Simulation::SpreadFlapForces(PetscReal h) {
   PetscFunctionBeginUser;
-  PetscCall(VecSet(flap_fx_, 0.0));
-  PetscCall(VecSet(flap_fy_, 0.0));
+  flap_V_.clear();
+  flap_I_.clear();
+  for (const Filament &f : flaps->flaps) {
+    flap_V_.insert(flap_V_.end(), f.V.begin(), f.V.end());
+    flap_I_.insert(flap_I_.end(), f.feedback_integral.begin(), f.feedback_integral.end());
+  }
+  PetscCall(flap_forcing_.Apply(flap_transfer_, flap_dsall_, flap_V_, flap_I_, flap_drive.eps,
+                                flap_drive.gains.beta1, flap_drive.gains.beta2, h, flap_drive.coupling_iterations,
+                                flap_drive.coupling_rtol, fluid->u_star, fluid->v_star, &flap_G_, &flap_W_));
   PetscInt offset = 0;
-  for (size_t i = 0; i < flaps->flaps.size(); ++i) {
-    const Filament &f = flaps->flaps[i];
-    std::vector<double> eF(f.F.size());
-    for (size_t k = 0; k < eF.size(); ++k) eF[k] = flap_drive.eps * f.F[k];
-    PetscCall(flap_transfer_.Spread(offset, f.Points(), eF.data(), flap_ds_[i].data(), flap_fx_, flap_fy_));
+  for (Filament &f : flaps->flaps) {
+    for (PetscInt m = 0; m < 2 * f.Points(); ++m) {
+      f.F[m] = flap_G_[2 * offset + m] / flap_drive.eps;
+      f.feedback_integral[m] += h * (flap_W_[2 * offset + m] - f.V[m]);
+    }
     offset += f.Points();
   }
-  PetscCall(fluid->AddBodyForce(h, flap_fx_, flap_fy_));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -333,7 +341,7 @@ PetscErrorCode Simulation::Advance(PetscReal h) {
   if (flaps) PetscCall(AdvanceFlaps(h));
   if (!fluid) PetscFunctionReturn(PETSC_SUCCESS);
   PetscCall(fluid->Predict(h));
-  if (flaps && flap_drive.fluid) PetscCall(SpreadFlapForces(h));
+  if (flaps && flap_drive.fluid) PetscCall(SpreadFlapForces(h));  // u* += dt S G
   if (wall) {
     const PetscInt n = wall->Points();
     wall->Positions(t + h, &wall_xy_);

@@ -12,6 +12,7 @@
 #include "fluid/fluid_solver.hpp"
 #include "ib/direct_forcing.hpp"
 #include "ib/feedback.hpp"
+#include "ib/penalty_forcing.hpp"
 #include "ib/transfer.hpp"
 #include "io/field_writer.hpp"
 #include "io/files.hpp"
@@ -31,6 +32,8 @@ struct FlapDrive {
   double damping = 0;                // -flap_damping: acceleration -damping X_t
   bool bases_move_with_wall = false; // the bases translate with the wall
   double length_error_max = 1e-3;    // -flap_length_error_max: a larger |X_s.X_s - 1| stops the run
+  PetscInt coupling_iterations = 6;  // -coupling_iterations: of the implicit fluid-side forcing
+  double coupling_rtol = 1e-3;       // -coupling_rtol
 };
 
 class Simulation {
@@ -102,7 +105,8 @@ class Simulation {
   PetscErrorCode AdvanceFlaps(PetscReal h);
   PetscErrorCode SpreadFlapForces(PetscReal h);
   IBTransfer wall_transfer_, flap_transfer_;
-  std::vector<double> flap_xy_, flap_U_;
+  std::vector<double> flap_xy_, flap_U_, flap_V_, flap_I_, flap_dsall_, flap_G_, flap_W_;
+  PenaltyForcing flap_forcing_;
   std::vector<Eigen::Vector2d> flap_bases0_;
   std::vector<std::vector<double>> flap_ds_;
   Vec flap_fx_ = nullptr, flap_fy_ = nullptr;

@@ -50,6 +50,8 @@ PetscErrorCode FilamentSystem::Step(MPI_Comm comm, double dt, const std::vector<
       dT(flaps.size());
   double residual = 0;
   PetscInt it = 0;
+  Eigen::Vector2d dn(1, 0);
+  if (coupled) dn = (flaps[0].Tip() - flaps[1].Tip()).normalized();
   for (; it < max_iterations; ++it) {
     residual = 0;
     for (Filament &fl : flaps) residual = std::fmax(residual, fl.ConstraintResidual());
@@ -58,7 +60,7 @@ PetscErrorCode FilamentSystem::Step(MPI_Comm comm, double dt, const std::vector<
     if (coupled) {
       d = flaps[0].Node(flaps[0].Y, flaps[0].Points() - 1) - flaps[1].Node(flaps[1].Y, flaps[1].Points() - 1);
       dist = d.norm();
-      dh = d / dist;
+      dh = dn;  // the spring's force acts along the tips' line at t^n (as the tension)
       if (!spring.active && dist > spring.rest) spring.active = true;
       const double compliance = spring.stiffness > 0 ? 1.0 / spring.stiffness : 0.0;
       g = dist - spring.rest - spring.lambda * compliance;
@@ -79,7 +81,7 @@ PetscErrorCode FilamentSystem::Step(MPI_Comm comm, double dt, const std::vector<
         const Eigen::Vector2d E = fl.Node(fl.Y, n - 1) - fl.Node(fl.Y, n - 2);
         const double sign = (i == 0) ? -1.0 : 1.0;  // tip displacement per dlambda: sign * 2c/ds * dh
         b_last[i] = 2.0 * E.dot(sign * 2.0 * c / ds * dh);
-        s_coef[i] = (i == 0 ? 1.0 : -1.0) * (2.0 * c / ds) * (-(dh.dot(E / ds)));
+        s_coef[i] = (i == 0 ? 1.0 : -1.0) * (2.0 * c / ds) * (-(dh.dot(fl.EdgeDirection(e))));
         std::vector<double> unit(n - 1, 0.0);
         unit[e] = b_last[i];
         Thomas(lo[i], di[i], up[i], rhs[i], &x[i]);

@@ -14,11 +14,12 @@ import rftest
 a = rftest.parse_args()
 F = rftest.Failures()
 TG = ["-case", "taylor_green", "-run_monitor_interval", "0"]
+RE = ["-case", "retina", "-dt", "5e-4", "-max_steps", "2", "-run_monitor_interval", "0"]
 ST = ["-case", "stokes_layer", "-dt", "5e-4", "-grid_lx", "6", "-grid_nx", "360", "-run_monitor_interval", "0"]
 
 input_errors = [
     # (name, options, regex the message must match)
-    ("unknown_case", ["-case", "nosuch", "-dt", "0.1"], r"unknown -case 'nosuch'; valid cases: taylor_green, stokes_layer"),
+    ("unknown_case", ["-case", "nosuch", "-dt", "0.1"], r"unknown -case 'nosuch'; valid cases: retina, taylor_green, stokes_layer, cantilever, hanging_chain"),
     ("negative_length", TG + ["-dt", "0.1", "-grid_lx", "-1"], r"-grid_lx must be positive"),
     ("zero_height", TG + ["-dt", "0.1", "-grid_ly", "0"], r"-grid_ly must be positive"),
     ("zero_cells", TG + ["-dt", "0.1", "-grid_nx", "0"], r"-grid_nx must be positive"),
@@ -53,6 +54,19 @@ input_errors = [
     ("unknown_kernel", ST + ["-ib_kernel", "gauss"], r"unknown kernel 'gauss' for -ib_kernel; valid kernels: peskin4, roma3"),
     ("wall_too_low", ST + ["-wall_y", "0.04"], r"-wall_y 0.04 is too low"),
     ("light_flap", ST + ["-flap_density", "900"], r"-flap_density \(900\.?\) must exceed -fluid_density"),
+    # flaps and run length
+    ("flap_in_buckle", RE + ["-buckle_height", "0.1666667", "-flap_angle_deg", "5"],
+     r"the left flap would start inside the buckle"),
+    ("zero_gap", RE + ["-flap_tip_gap", "0"], r"-flap_tip_gap must be positive"),
+    ("negative_gap", RE + ["-flap_tip_gap", "-0.2"], r"-flap_tip_gap must be positive"),
+    ("few_points", RE + ["-flap_points", "5"], r"-flap_points must be >= 10"),
+    ("bad_angle", RE + ["-flap_angle_deg", "95"], r"-flap_angle_deg must lie in \(0, 90\)"),
+    ("positive_gain", RE + ["-coupling_beta2", "100"], r"the feedback gains must be negative"),
+    ("gravity_one_number", ["-case", "cantilever", "-dt", "0.01", "-gravity", "1"], r"-gravity needs two numbers"),
+    ("structure_without_dt", ["-case", "cantilever", "-run_cfl_target", "0.5"], r"case 'cantilever' has no flow: give a fixed -dt"),
+    ("periodic_without_dt", ["-case", "retina", "-run_cfl_target", "0.2"], r"follows the wall's period: give a fixed -dt"),
+    ("periods_without_wall", TG + ["-dt", "0.1", "-periods", "2"], r"-periods needs a case with a wall motion"),
+    ("periods_and_t_final", RE + ["-periods", "2", "-t_final", "3"], r"give -t_final or -periods, not both"),
 ]
 # Every input error on 1 rank; a selection also on 2 ranks (the checks are
 # identical on every rank: one error line, no hang).
@@ -78,7 +92,7 @@ def check_consistent_output(name, outdir):
     for f in os.listdir(outdir):
         if f.endswith(".h5"):
             with h5py.File(os.path.join(outdir, f), "r") as h:
-                F.check("time" in h.attrs and "u" in h, "%s: snapshot %s complete" % (name, f))
+                F.check("time" in h.attrs and ("u" in h or "bodies" in h), "%s: snapshot %s complete" % (name, f))
 
 
 runtime_errors = [
@@ -88,6 +102,8 @@ runtime_errors = [
      r"pressure Poisson solve of step 1 did not converge: DIVERGED_ITS"),
     ("nan", TG + ["-reynolds", "1e8", "-dt", "3", "-run_cfl_max", "1e300", "-max_steps", "100"],
      r"flow diverged at step \d+: the pressure Poisson problem is not finite"),
+    ("flaps_diverge", ["-case", "hanging_chain", "-dt", "0.05", "-run_monitor_interval", "0"],
+     r"the flaps diverged: the inextensibility projection did not converge"),
 ]
 for name, opts, pattern in runtime_errors:
     for ranks in (1, 2):

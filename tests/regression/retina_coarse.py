@@ -1,0 +1,47 @@
+"""Regression: a short retina run on a coarse grid against stored numbers.
+
+H = 1/12, alpha = 8 deg, grid refined by 0.75 (270 x 57 cells), 120 points per
+flap, 200 steps of dt = 5e-4 (t = 0.1), Poisson rtol 1e-10, 2 ranks. The stored
+values (regression/retina_coarse.json) come from the same command; they are
+compared with a tolerance of 1e-7 absolute on positions and heights, 1e-6
+relative on the kinetic energy (the pressure solve's tolerance and the order of
+parallel sums allow differences well below that). Regenerate with --update
+after a deliberate change of the numerics, and say why in the commit.
+"""
+import json
+import os
+import sys
+
+import rftest
+
+
+def extra(p):
+    p.add_argument("--update", action="store_true")
+
+
+a = rftest.parse_args(extra)
+F = rftest.Failures()
+ref_path = os.path.join(os.path.dirname(os.path.abspath(__file__)), "retina_coarse.json")
+opts = ["-case", "retina", "-alpha_deg", "8", "-buckle_height", "0.08333333333333333", "-grid_refine", "0.75",
+        "-dt", "5e-4", "-max_steps", "200", "-pressure_ksp_rtol", "1e-10", "-run_monitor_interval", "0",
+        "-io_initial_fields", "0", "-io_final_fields", "0"]
+_, _, out = rftest.run(a, "retina", opts, ranks=2)
+s = rftest.summary(out)
+header, rows = rftest.read_csv(out + "/timeseries.csv")
+last = dict(zip(header, rows[-1]))
+got = {k: last[k] for k in ("t", "tip_x_left", "tip_y_left", "tip_x_right", "tip_y_right", "hbar_left", "hbar_right",
+                            "kinetic_energy")}
+if a.update:
+    with open(ref_path, "w") as f:
+        json.dump(got, f, indent=1, sort_keys=True)
+    print("stored", got)
+    sys.exit(0)
+with open(ref_path) as f:
+    ref = json.load(f)
+for k, v in ref.items():
+    if k == "kinetic_energy":
+        F.check(abs(got[k] / v - 1) <= 1e-6, "%s: %.12g vs stored %.12g (relative 1e-6)" % (k, got[k], v))
+    else:
+        F.check(abs(got[k] - v) <= 1e-7, "%s: %.12g vs stored %.12g (absolute 1e-7)" % (k, got[k], v))
+F.check(s["flaps"]["tip_spring_max_excess"] < 0.01, "tip spring excess %.2e < 1 %%" % s["flaps"]["tip_spring_max_excess"])
+F.exit()

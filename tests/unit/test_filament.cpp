@@ -1,0 +1,110 @@
+// The filament solver without fluid, against exact answers:
+//  * a chain hanging at rest under gravity g: the tension is T(s) = g (1 - s)
+//    exactly (the discrete masses below each edge add up to 1 - s_{e+1/2}) and
+//    the chain does not move;
+//  * after a step from an arbitrary bent shape, every edge keeps its length to
+//    round-off (the constraint projection);
+//  * two hanging chains whose tips are pulled apart: the tip spring holds them
+//    with |d| - Delta = lambda / k, lambda > 0, for a stiff and a rigid (k = 0)
+//    spring; pushed together, it does not act (lambda = 0).
+#include <cmath>
+
+#include "structure/filament_system.hpp"
+#include "testing.hpp"
+
+using namespace rf;
+
+static std::vector<double> Straight(PetscInt n, Eigen::Vector2d base, Eigen::Vector2d dir) {
+  std::vector<double> X(2 * n);
+  for (PetscInt k = 0; k < n; ++k) {
+    X[2 * k] = base[0] + k * dir[0] / (n - 1);
+    X[2 * k + 1] = base[1] + k * dir[1] / (n - 1);
+  }
+  return X;
+}
+
+static PetscErrorCode TestFilament() {
+  PetscFunctionBeginUser;
+  const PetscInt n = 60;
+  // Hanging chain at rest.
+  {
+    FilamentSystem sys;
+    sys.flaps.resize(1);
+    // (gamma tiny: the bending reaction to the predictor's kink at the hinge, an
+    // O(dt gamma) splitting effect, would otherwise show in the first edges)
+    PetscCall(sys.flaps[0].Init(PETSC_COMM_WORLD, "chain", Straight(n, {0, 0}, {0, -1}), 1e-9, BaseCondition::Hinged,
+                                {0, -1}));
+    const double g = 10;
+    std::vector<std::vector<double>> f(1, std::vector<double>(2 * n, 0.0));
+    for (PetscInt k = 0; k < n; ++k) f[0][2 * k + 1] = -g;
+    for (int s = 0; s < 5; ++s) PetscCall(sys.Step(PETSC_COMM_WORLD, 1e-3, {Eigen::Vector2d(0, 0)}, f, 0.0, {}));
+    const Filament &c = sys.flaps[0];
+    double terr = 0, xerr = 0;
+    for (PetscInt e = 0; e < n - 1; ++e) terr = std::fmax(terr, std::fabs(c.T[e] - g * (1 - (e + 0.5) / (n - 1))));
+    const std::vector<double> X0 = Straight(n, {0, 0}, {0, -1});
+    for (PetscInt k = 0; k < 2 * n; ++k) xerr = std::fmax(xerr, std::fabs(c.X[k] - X0[k]));
+    PetscCall(PetscPrintf(PETSC_COMM_WORLD, "hanging chain at rest: |T - g(1-s)| = %.2e, displacement %.2e\n", terr, xerr));
+    RF_CHECK(terr < 1e-8);  // relative 1e-9: the projection converges to |E|^2/ds^2 - 1 < 1e-12
+    RF_CHECK(xerr < 1e-12);
+  }
+  // A bent cantilever: edges keep their length.
+  {
+    FilamentSystem sys;
+    sys.flaps.resize(1);
+    std::vector<double> X(2 * n, 0.0);
+    for (PetscInt e = 0; e < n - 1; ++e) {
+      const double th = 0.8 * std::sin(3.0 * e / (n - 1));
+      X[2 * e + 2] = X[2 * e] + std::cos(th) / (n - 1);
+      X[2 * e + 3] = X[2 * e + 1] + std::sin(th) / (n - 1);
+    }
+    PetscCall(sys.flaps[0].Init(PETSC_COMM_WORLD, "bent", X, 0.05, BaseCondition::Clamped, {1, 0}));
+    std::vector<std::vector<double>> f(1, std::vector<double>(2 * n, 0.0));
+    for (PetscInt k = 0; k < n; ++k) f[0][2 * k] = 3.0 * std::sin(7.0 * k / n);
+    double worst = 0;
+    for (int s = 0; s < 50; ++s) {
+      PetscCall(sys.Step(PETSC_COMM_WORLD, 2e-3, {Eigen::Vector2d(0.01 * s * 2e-3, 0)}, f, 0.0, {}));
+      worst = std::fmax(worst, sys.flaps[0].LengthError());
+    }
+    PetscCall(PetscPrintf(PETSC_COMM_WORLD, "bent cantilever, 50 steps: max |X_s.X_s - 1| = %.2e (projection %d iterations)\n",
+                          worst, (int)sys.last_iterations));
+    RF_CHECK(worst < 1e-10);
+  }
+  // Tip spring: two vertical chains, tips pulled apart, then pushed together.
+  for (double k : {1e4, 0.0}) {
+    for (double push : {1.0, -1.0}) {
+      FilamentSystem sys;
+      sys.flaps.resize(2);
+      PetscCall(sys.flaps[0].Init(PETSC_COMM_WORLD, "left", Straight(n, {0, 0}, {0, -1}), 1e-2, BaseCondition::Hinged,
+                                  {0, -1}));
+      PetscCall(sys.flaps[1].Init(PETSC_COMM_WORLD, "right", Straight(n, {0.5, 0}, {0, -1}), 1e-2,
+                                  BaseCondition::Hinged, {0, -1}));
+      sys.spring.enabled = true;
+      sys.spring.rest = 0.5;
+      sys.spring.stiffness = k;
+      std::vector<std::vector<double>> f(2, std::vector<double>(2 * n, 0.0));
+      for (PetscInt m = 0; m < n; ++m) {
+        f[0][2 * m] = -push;  // push = 1: apart
+        f[1][2 * m] = push;
+        f[0][2 * m + 1] = f[1][2 * m + 1] = -1.0;
+      }
+      // Pulled apart: 2000 damped steps reach the static state. Pushed together:
+      // 100 steps, before the chains (without contact) pass through each other.
+      for (int s = 0; s < (push > 0 ? 2000 : 100); ++s)
+        PetscCall(sys.Step(PETSC_COMM_WORLD, 5e-3, {Eigen::Vector2d(0, 0), Eigen::Vector2d(0.5, 0)}, f, 2.0, {}));
+      const double d = sys.TipDistance(), lam = sys.spring.lambda;
+      PetscCall(PetscPrintf(PETSC_COMM_WORLD, "tip spring k = %g, %s: |d| - Delta = %.3e, lambda = %.4f, lambda/k = %.3e\n",
+                            k, push > 0 ? "pulled apart" : "pushed together", d - 0.5, lam, k > 0 ? lam / k : 0.0));
+      if (push > 0) {
+        RF_CHECK(lam > 0);
+        if (k > 0) RF_CHECK_NEAR(d - 0.5, lam / k, 1e-10);
+        else RF_CHECK_NEAR(d, 0.5, 1e-10);
+      } else {
+        RF_CHECK(lam == 0.0);
+        RF_CHECK(d < 0.5);
+      }
+    }
+  }
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+RF_TEST_MAIN(TestFilament)

@@ -1,0 +1,34 @@
+"""The filament solver without fluid (VALIDATION.md section 4).
+
+  * cantilever, gamma = 0.0516 (the 8-degree retina value), unit inertia, started
+    in its first mode with a 1 % tip deflection: omega_1 = 1.8751^2 sqrt(gamma)
+    = 0.7987 (period 7.867) within 1 %, at two time steps (dt = 0.01 and 0.002,
+    i.e. 20 and 100 times the explicit bending limit ~1e-4 of this ds);
+  * static cantilever under a uniform load q = 0.008 (gravity, with damping):
+    tip deflection q / (8 gamma) = 0.01938 (1.9 % of L) within 2 %;
+  * hanging chain, gamma = 1e-3, g = 10, started straight at 0.1 pi from the
+    vertical: period 4 pi / (2.4048 sqrt(g)) = 1.652 within 2 %;
+  * inextensibility: max |X_s . X_s - 1| below 1e-4 in every run.
+"""
+import rftest
+
+a = rftest.parse_args()
+F = rftest.Failures()
+runs = [
+    ("cantilever_dt0.01", ["-case", "cantilever", "-dt", "0.01"], "cantilever", "period_rel_error", 0.01),
+    ("cantilever_dt0.002", ["-case", "cantilever", "-dt", "0.002"], "cantilever", "period_rel_error", 0.01),
+    ("static", ["-case", "cantilever", "-dt", "0.005", "-gravity", "0,-0.008", "-flap_damping", "2",
+                "-cantilever_deflection", "0", "-t_final", "40"], "cantilever", "static_rel_error", 0.02),
+    ("chain", ["-case", "hanging_chain", "-dt", "0.001", "-flap_gamma", "1e-3", "-gravity", "0,-10"],
+     "hanging_chain", "period_rel_error", 0.02),
+]
+for name, opts, key, err, tol in runs:
+    _, _, out = rftest.run(a, name, opts + ["-run_monitor_interval", "0", "-io_initial_fields", "0",
+                                            "-io_final_fields", "0", "-io_timeseries_interval", "10"])
+    s = rftest.summary(out)
+    e = s[key][err]
+    print("%s: %s" % (name, {k: v for k, v in s[key].items()}))
+    F.check(e is not None and abs(e) <= tol, "%s: |%s| = %.3e <= %g" % (name, err, abs(e) if e is not None else -1, tol))
+    le = s["flaps"]["length_error_max"]
+    F.check(le < 1e-4, "%s: inextensibility error %.2e < 1e-4" % (name, le))
+F.exit()

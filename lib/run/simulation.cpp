@@ -127,7 +127,10 @@ PetscErrorCode Simulation::Setup() {
     }
     cols.push_back("flap_length_error");
     if (flap_drive.fluid && fluid) cols.push_back("flap_slip");
-    if (flaps->spring.enabled) cols.push_back("tip_distance_ratio");
+    if (flaps->spring.enabled) {
+      cols.push_back("tip_distance_ratio");
+      cols.push_back("tip_spring_force");
+    }
   }
   if (wall) {
     cols.push_back("wall_displacement");
@@ -445,7 +448,10 @@ PetscErrorCode Simulation::WriteTimeSeriesRow() {
     }
     row.push_back(e);
     if (flap_drive.fluid && fluid) row.push_back(flap_slip);
-    if (flaps->spring.enabled) row.push_back(flaps->TipDistance() / flaps->spring.rest);
+    if (flaps->spring.enabled) {
+      row.push_back(flaps->TipDistance() / flaps->spring.rest);
+      row.push_back(flaps->spring.lambda);
+    }
   }
   if (wall) {
     PetscCall(MeasureWallSlip());

@@ -124,14 +124,6 @@ PetscErrorCode Filament::Predict(double dt, const Eigen::Vector2d &base_new, con
     }
   }
   std::fill(T.begin(), T.end(), 0.0);  // the projection accumulates T^{n+1}
-  // The constraint forces act along the edges of X^n (as in SHAKE, Ryckaert et
-  // al. 1977): T is then exactly the multiplier of the force T q^n.
-  for (PetscInt e = 0; e < n_ - 1; ++e) {
-    const double ex = X[2 * e + 2] - X[2 * e], ey = X[2 * e + 3] - X[2 * e + 1];
-    const double len = std::hypot(ex, ey);
-    q_[2 * e] = ex / len;
-    q_[2 * e + 1] = ey / len;
-  }
   const double s = c_ * gamma / std::pow(ds_, 4);
   const Eigen::Vector2d dtau = ds_ * tangent0;
   for (PetscInt k = 0; k < m; ++k)
@@ -159,6 +151,8 @@ void Filament::ConstraintRows(std::vector<double> *lo, std::vector<double> *di, 
     E[2 * e] = Y[2 * e + 2] - Y[2 * e];
     E[2 * e + 1] = Y[2 * e + 3] - Y[2 * e + 1];
   }
+  // Gauss-Newton: the constraint forces act along the edges of the iterate.
+  for (PetscInt e = 0; e < 2 * ne; ++e) q_[e] = E[e] / ds_;
   const double C = 2.0 * c_proj_ / ds_;
   for (PetscInt e = 0; e < ne; ++e) {
     const double we = Weight(e), we1 = Weight(e + 1);

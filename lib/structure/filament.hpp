@@ -19,12 +19,14 @@
 //       (I + dt^2 gamma D4) Y = X* + dt^2 f,   X* = 2X^n - X^{n-1},  Y_0 = base(t^{n+1});
 //     the matrix is constant: factored once per dt (Eigen SparseLU).
 //  2. the tension T^{n+1} (and the tip spring's force) as the Lagrange
-//     multipliers of the inextensibility constraint at t^{n+1}: Newton-like
-//     iteration on |Y_{e+1} - Y_e|^2 = ds^2 for every edge, Y += dt^2 D_T(dT),
-//     T += dT, from T = 0, with the forces along the edges of X^n (SHAKE,
-//     Ryckaert, Ciccotti & Berendsen 1977, doi:10.1016/0021-9991(77)90098-5),
-//     each iteration one tridiagonal solve (with the tip spring, a bordered
-//     system; filament_system.hpp). The constraint holds
+//     multipliers of the inextensibility constraint at t^{n+1}: Gauss-Newton on
+//     |Y_{e+1} - Y_e|^2 = ds^2 for every edge, Y += dt^2 D_T(dT), T += dT, from
+//     T = 0, the forces along the edges of the iterate (a fast projection,
+//     Goldenthal et al. 2007, ACM Trans. Graph. 26, 49), with backtracking; each
+//     iteration one tridiagonal solve (with the tip spring, a bordered system;
+//     filament_system.hpp). Forces along the edges of X^n instead (SHAKE) would
+//     make T exactly the multiplier of T q^n, but stalled in the retina case
+//     where the first edges turn quickly; here T is the multiplier to O(dt^2). The constraint holds
 //     to round-off, so no drift correction is needed; the prescribed position of
 //     node 0 at t^{n+1} brings the base's acceleration into the tension of the
 //     first edge (the discrete form of the paper's Eq. 5). Constraint forces
@@ -76,7 +78,7 @@ class Filament {
   // The displacement per unit constraint force in the projection: c / (1 + c kappa a).
   double StepFactor() const { return c_proj_; }
   double ConstraintResidual() const;  // max | |E_e|^2 / ds^2 - 1 | at Y
-  Eigen::Vector2d EdgeDirection(PetscInt e) const { return {q_[2 * e], q_[2 * e + 1]}; }  // of X^n
+  Eigen::Vector2d EdgeDirection(PetscInt e) const { return {q_[2 * e], q_[2 * e + 1]}; }  // of the iterate
 
   PetscInt Points() const { return n_; }
   double Ds() const { return ds_; }
@@ -115,7 +117,7 @@ class Filament {
 
   PetscInt n_ = 0;
   double ds_ = 0, c_factored_ = -1, diag_factored_ = -1, c_ = 0, c_proj_ = 0, dt_old_ = 0;
-  std::vector<double> q_;  // unit edge directions of X^n: the directions of the tension forces
+  std::vector<double> q_;  // edge directions of the iterate (over ds): the directions of the tension forces
   Eigen::SparseMatrix<double> D4_;  // over the unknowns, times ds^4
   Eigen::MatrixXd D4const_;         // (n-1) x 2: coefficient rows of X_0 and ds tau0 (times ds^4)
   std::unique_ptr<Eigen::SparseLU<Eigen::SparseMatrix<double>>> lu_;  // (held by pointer: movable)

@@ -1,6 +1,7 @@
 #include "structure/filament_system.hpp"
 
 #include <cmath>
+#include <functional>
 
 namespace rf {
 
@@ -35,6 +36,84 @@ Eigen::Vector2d FilamentSystem::TipForce(int flap) const {
   return (flap == 0 ? -spring.lambda : spring.lambda) * d;
 }
 
+// The Newton iteration of the projection with the spring's state fixed.
+PetscErrorCode FilamentSystem::Project(double *residual, PetscInt *total,
+                                       const std::function<Eigen::Vector2d()> &tip_vector,
+                                       const std::function<double()> &residual_of, double compliance, bool coupled) {
+  PetscFunctionBeginUser;
+  std::vector<std::vector<double>> lo(flaps.size()), di(flaps.size()), up(flaps.size()), rhs(flaps.size()),
+      dT(flaps.size());
+  for (PetscInt it = 0; it < max_iterations; ++it, ++*total) {
+    *residual = residual_of();
+    if (*residual < tolerance && it > 0) break;
+    for (size_t i = 0; i < flaps.size(); ++i) flaps[i].ConstraintRows(&lo[i], &di[i], &up[i], &rhs[i]);
+    // The Newton direction: dT for each flap, dlambda for the spring.
+    double dlambda = 0;
+    std::vector<Eigen::Vector2d> tip_disp(flaps.size(), Eigen::Vector2d(0, 0));
+    if (coupled && spring.active) {
+      // Bordered system: each flap's last edge row couples to dlambda, and the
+      // spring's row couples to both flaps' last tension unknowns. The spring's
+      // force acts along the tips' line at the iterate (as the tension).
+      const Eigen::Vector2d dcur = tip_vector();
+      const double dist = dcur.norm();
+      const Eigen::Vector2d dh = dcur / dist;
+      const double g = dist - spring.rest - spring.lambda * compliance;
+      std::vector<double> x[2], y[2];
+      double s_coef[2];
+      for (int i = 0; i < 2; ++i) {
+        Filament &fl = flaps[i];
+        const PetscInt n = fl.Points(), e = n - 2;
+        const double c = fl.StepFactor(), ds = fl.Ds();
+        const Eigen::Vector2d E = fl.Node(fl.Y, n - 1) - fl.Node(fl.Y, n - 2);
+        const double sign = (i == 0) ? -1.0 : 1.0;  // tip displacement per dlambda: sign * 2c/ds * dh
+        std::vector<double> unit(n - 1, 0.0);
+        unit[e] = 2.0 * E.dot(sign * 2.0 * c / ds * dh);
+        s_coef[i] = (i == 0 ? 1.0 : -1.0) * (2.0 * c / ds) * (-(dh.dot(fl.EdgeDirection(e))));
+        Thomas(lo[i], di[i], up[i], rhs[i], &x[i]);
+        Thomas(lo[i], di[i], up[i], unit, &y[i]);
+      }
+      const double s_lambda =
+          -(2.0 * flaps[0].StepFactor() / flaps[0].Ds() + 2.0 * flaps[1].StepFactor() / flaps[1].Ds()) - compliance;
+      const PetscInt e0 = flaps[0].Points() - 2, e1 = flaps[1].Points() - 2;
+      dlambda = (-g - s_coef[0] * x[0][e0] - s_coef[1] * x[1][e1]) /
+                (s_lambda - s_coef[0] * y[0][e0] - s_coef[1] * y[1][e1]);
+      for (int i = 0; i < 2; ++i) {
+        dT[i].resize(x[i].size());
+        for (size_t k = 0; k < x[i].size(); ++k) dT[i][k] = x[i][k] - y[i][k] * dlambda;
+        const double sign = (i == 0) ? -1.0 : 1.0;
+        tip_disp[i] = sign * 2.0 * flaps[i].StepFactor() / flaps[i].Ds() * dlambda * dh;
+      }
+    } else {
+      for (size_t i = 0; i < flaps.size(); ++i) Thomas(lo[i], di[i], up[i], rhs[i], &dT[i]);
+    }
+    // Backtracking: halve the step while it does not reduce the residual (the
+    // constraints are quadratic in the step; far from the solution a full step
+    // can overshoot).
+    std::vector<std::vector<double>> Y0(flaps.size()), T0(flaps.size());
+    for (size_t i = 0; i < flaps.size(); ++i) {
+      Y0[i] = flaps[i].Y;
+      T0[i] = flaps[i].T;
+    }
+    const double lambda0 = spring.lambda;
+    double a = 1.0;
+    for (int ls = 0;; ++ls) {
+      for (size_t i = 0; i < flaps.size(); ++i) {
+        std::vector<double> step(dT[i].size());
+        for (size_t k = 0; k < step.size(); ++k) step[k] = a * dT[i][k];
+        flaps[i].ApplyTension(step, a * tip_disp[i]);
+      }
+      spring.lambda = lambda0 + a * dlambda;
+      if (residual_of() < *residual || ls == 10) break;
+      for (size_t i = 0; i < flaps.size(); ++i) {
+        flaps[i].Y = Y0[i];
+        flaps[i].T = T0[i];
+      }
+      a *= 0.5;
+    }
+  }
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
 PetscErrorCode FilamentSystem::Step(MPI_Comm comm, double dt, const std::vector<Eigen::Vector2d> &bases,
                                     const std::vector<std::vector<double>> &f, double kappa,
                                     const std::vector<std::vector<double>> &U_target) {
@@ -43,78 +122,53 @@ PetscErrorCode FilamentSystem::Step(MPI_Comm comm, double dt, const std::vector<
   for (size_t i = 0; i < flaps.size(); ++i)
     PetscCall(flaps[i].Predict(dt, bases[i], f[i], kappa, U_target.empty() ? std::vector<double>() : U_target[i],
                                Eigen::Vector2d(0, 0)));
+  const double compliance = spring.stiffness > 0 ? 1.0 / spring.stiffness : 0.0;
+  auto tip_vector = [&]() {
+    return Eigen::Vector2d(flaps[0].Node(flaps[0].Y, flaps[0].Points() - 1) -
+                           flaps[1].Node(flaps[1].Y, flaps[1].Points() - 1));
+  };
+  // Residual of the whole system: the edges, and the spring's equation while it is stretched.
+  auto residual_of = [&]() {
+    double r = 0;
+    for (Filament &fl : flaps) r = std::fmax(r, fl.ConstraintResidual());
+    if (coupled && spring.active)
+      r = std::fmax(r, std::fabs(tip_vector().norm() - spring.rest - spring.lambda * compliance) / spring.rest);
+    return r;
+  };
+  // Active set of the spring: the Newton iteration runs with the spring either
+  // stretched (its equation enforced, lambda free in sign) or slack (lambda = 0);
+  // at convergence a negative lambda or a stretched slack spring switches the
+  // state and the iteration runs again from the predicted positions (toggling
+  // inside the iteration would stall it at the kink |d| = Delta).
   spring.lambda = 0;  // found again by the projection, with the tension
-  spring.active = false;
-
-  std::vector<std::vector<double>> lo(flaps.size()), di(flaps.size()), up(flaps.size()), rhs(flaps.size()),
-      dT(flaps.size());
+  spring.active = coupled && tip_vector().norm() > spring.rest;
+  std::vector<std::vector<double>> Ystart(flaps.size());
+  for (size_t i = 0; i < flaps.size(); ++i) Ystart[i] = flaps[i].Y;
   double residual = 0;
-  PetscInt it = 0;
-  Eigen::Vector2d dn(1, 0);
-  if (coupled) dn = (flaps[0].Tip() - flaps[1].Tip()).normalized();
-  for (; it < max_iterations; ++it) {
-    residual = 0;
-    for (Filament &fl : flaps) residual = std::fmax(residual, fl.ConstraintResidual());
-    Eigen::Vector2d d(0, 0), dh(0, 0);
-    double dist = 0, g = 0;
-    if (coupled) {
-      d = flaps[0].Node(flaps[0].Y, flaps[0].Points() - 1) - flaps[1].Node(flaps[1].Y, flaps[1].Points() - 1);
-      dist = d.norm();
-      dh = dn;  // the spring's force acts along the tips' line at t^n (as the tension)
-      if (!spring.active && dist > spring.rest) spring.active = true;
-      const double compliance = spring.stiffness > 0 ? 1.0 / spring.stiffness : 0.0;
-      g = dist - spring.rest - spring.lambda * compliance;
-      if (spring.active) residual = std::fmax(residual, std::fabs(g) / spring.rest);
-    }
-    if (residual < tolerance && it > 0) break;
-    for (size_t i = 0; i < flaps.size(); ++i) flaps[i].ConstraintRows(&lo[i], &di[i], &up[i], &rhs[i]);
-    if (coupled && spring.active) {
-      // Bordered system: each flap's last edge row couples to dlambda, and the
-      // spring's row couples to both flaps' last tension unknowns.
-      const double compliance = spring.stiffness > 0 ? 1.0 / spring.stiffness : 0.0;
-      std::vector<double> x[2], y[2];
-      double b_last[2], s_coef[2];
-      for (int i = 0; i < 2; ++i) {
-        Filament &fl = flaps[i];
-        const PetscInt n = fl.Points(), e = n - 2;
-        const double c = fl.StepFactor(), ds = fl.Ds();
-        const Eigen::Vector2d E = fl.Node(fl.Y, n - 1) - fl.Node(fl.Y, n - 2);
-        const double sign = (i == 0) ? -1.0 : 1.0;  // tip displacement per dlambda: sign * 2c/ds * dh
-        b_last[i] = 2.0 * E.dot(sign * 2.0 * c / ds * dh);
-        s_coef[i] = (i == 0 ? 1.0 : -1.0) * (2.0 * c / ds) * (-(dh.dot(fl.EdgeDirection(e))));
-        std::vector<double> unit(n - 1, 0.0);
-        unit[e] = b_last[i];
-        Thomas(lo[i], di[i], up[i], rhs[i], &x[i]);
-        Thomas(lo[i], di[i], up[i], unit, &y[i]);
-      }
-      const double c0 = flaps[0].StepFactor(), ds0 = flaps[0].Ds(), c1 = flaps[1].StepFactor(), ds1 = flaps[1].Ds();
-      const double s_lambda = -(2.0 * c0 / ds0 + 2.0 * c1 / ds1) - compliance;
-      const PetscInt e0 = flaps[0].Points() - 2, e1 = flaps[1].Points() - 2;
-      const double dlambda = (-g - s_coef[0] * x[0][e0] - s_coef[1] * x[1][e1]) /
-                             (s_lambda - s_coef[0] * y[0][e0] - s_coef[1] * y[1][e1]);
-      for (int i = 0; i < 2; ++i) {
-        dT[i].resize(x[i].size());
-        for (size_t k = 0; k < x[i].size(); ++k) dT[i][k] = x[i][k] - y[i][k] * dlambda;
-        const double sign = (i == 0) ? -1.0 : 1.0;
-        flaps[i].ApplyTension(dT[i], sign * 2.0 * flaps[i].StepFactor() / flaps[i].Ds() * dlambda * dh);
-      }
-      spring.lambda += dlambda;
-      if (spring.lambda < 0) {  // the spring would push: it is slack
-        spring.lambda = 0;
-        spring.active = false;
-      }
-    } else {
-      for (size_t i = 0; i < flaps.size(); ++i) {
-        Thomas(lo[i], di[i], up[i], rhs[i], &dT[i]);
-        flaps[i].ApplyTension(dT[i], Eigen::Vector2d(0, 0));
-      }
+  PetscInt total = 0;
+  for (int pass = 0; pass < 4; ++pass) {
+    PetscCall(Project(&residual, &total, tip_vector, residual_of, compliance, coupled));
+    if (!coupled) break;
+    const bool switch_off = spring.active && spring.lambda < 0;
+    const bool switch_on = !spring.active && tip_vector().norm() > spring.rest * (1 + tolerance);
+    if (!switch_off && !switch_on) break;
+    spring.active = switch_on;
+    spring.lambda = 0;
+    for (size_t i = 0; i < flaps.size(); ++i) {
+      flaps[i].Y = Ystart[i];
+      std::fill(flaps[i].T.begin(), flaps[i].T.end(), 0.0);
     }
   }
-  last_iterations = it;
-  PetscCheck(std::isfinite(residual) && residual < 1e3 * tolerance, comm, kErrRuntime,
-             "the flaps diverged: the inextensibility projection did not converge (residual %g after %d "
-             "iterations); reduce -dt",
-             residual, (int)it);
+  last_iterations = total;
+  residual = residual_of();
+  if (!(std::isfinite(residual) && residual < 1e3 * tolerance)) {
+    std::string who;
+    for (const Filament &fl : flaps) who += Format(" %s: %g;", fl.name.c_str(), fl.ConstraintResidual());
+    SETERRQ(comm, kErrRuntime,
+            "the flaps diverged: the inextensibility projection did not converge (residual %g after %d iterations;"
+            "%s tip spring %s, force %g); reduce -dt",
+            residual, (int)total, who.c_str(), spring.active ? "stretched" : "slack", spring.lambda);
+  }
   for (Filament &fl : flaps) fl.Commit(dt);
   if (coupled) {
     spring.last_excess = TipDistance() / spring.rest - 1.0;

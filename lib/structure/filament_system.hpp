@@ -11,6 +11,7 @@
 // distance exceeds Delta by lambda / k at most.
 #pragma once
 
+#include <functional>
 #include <vector>
 
 #include "structure/filament.hpp"
@@ -46,6 +47,8 @@ class FilamentSystem {
   Eigen::Vector2d TipForce(int flap) const;  // the spring's force on flap's tip
 
  private:
+  PetscErrorCode Project(double *residual, PetscInt *total, const std::function<Eigen::Vector2d()> &tip_vector,
+                         const std::function<double()> &residual_of, double compliance, bool coupled);
   static void Thomas(const std::vector<double> &lo, const std::vector<double> &di, const std::vector<double> &up,
                      std::vector<double> rhs, std::vector<double> *x);
 };

@@ -1,7 +1,7 @@
 // The filament solver without fluid, against exact answers:
-//  * a chain hanging at rest under gravity g: the tension is T(s) = g (1 - s)
-//    exactly (the discrete masses below each edge add up to 1 - s_{e+1/2}) and
-//    the chain does not move;
+//  * a chain hanging at rest under gravity g: the tension tends to T(s) = g (1 - s)
+//    at second order in dt (the discrete masses below each edge add up to
+//    1 - s_{e+1/2}) and the chain does not move;
 //  * after a step from an arbitrary bent shape, every edge keeps its length to
 //    round-off (the constraint projection);
 //  * two hanging chains whose tips are pulled apart: the tip spring holds them
@@ -26,26 +26,34 @@ static std::vector<double> Straight(PetscInt n, Eigen::Vector2d base, Eigen::Vec
 static PetscErrorCode TestFilament() {
   PetscFunctionBeginUser;
   const PetscInt n = 60;
-  // Hanging chain at rest.
+  // Hanging chain at rest: T -> g (1 - s) as dt -> 0 (the Gauss-Newton
+  // projection applies its tension increments along edges that move within the
+  // iteration, an O(dt^2) effect), and the chain does not move.
   {
-    FilamentSystem sys;
-    sys.flaps.resize(1);
-    // (gamma tiny: the bending reaction to the predictor's kink at the hinge, an
-    // O(dt gamma) splitting effect, would otherwise show in the first edges)
-    PetscCall(sys.flaps[0].Init(PETSC_COMM_WORLD, "chain", Straight(n, {0, 0}, {0, -1}), 1e-9, BaseCondition::Hinged,
-                                {0, -1}));
-    const double g = 10;
-    std::vector<std::vector<double>> f(1, std::vector<double>(2 * n, 0.0));
-    for (PetscInt k = 0; k < n; ++k) f[0][2 * k + 1] = -g;
-    for (int s = 0; s < 5; ++s) PetscCall(sys.Step(PETSC_COMM_WORLD, 1e-3, {Eigen::Vector2d(0, 0)}, f, 0.0, {}));
-    const Filament &c = sys.flaps[0];
-    double terr = 0, xerr = 0;
-    for (PetscInt e = 0; e < n - 1; ++e) terr = std::fmax(terr, std::fabs(c.T[e] - g * (1 - (e + 0.5) / (n - 1))));
-    const std::vector<double> X0 = Straight(n, {0, 0}, {0, -1});
-    for (PetscInt k = 0; k < 2 * n; ++k) xerr = std::fmax(xerr, std::fabs(c.X[k] - X0[k]));
-    PetscCall(PetscPrintf(PETSC_COMM_WORLD, "hanging chain at rest: |T - g(1-s)| = %.2e, displacement %.2e\n", terr, xerr));
-    RF_CHECK(terr < 1e-8);  // relative 1e-9: the projection converges to |E|^2/ds^2 - 1 < 1e-12
-    RF_CHECK(xerr < 1e-12);
+    std::vector<double> errs;
+    for (double dt : {2e-3, 1e-3, 5e-4}) {
+      FilamentSystem sys;
+      sys.flaps.resize(1);
+      PetscCall(sys.flaps[0].Init(PETSC_COMM_WORLD, "chain", Straight(n, {0, 0}, {0, -1}), 1e-9,
+                                  BaseCondition::Hinged, {0, -1}));
+      const double g = 10;
+      std::vector<std::vector<double>> f(1, std::vector<double>(2 * n, 0.0));
+      for (PetscInt k = 0; k < n; ++k) f[0][2 * k + 1] = -g;
+      for (int s = 0; s < 5; ++s) PetscCall(sys.Step(PETSC_COMM_WORLD, dt, {Eigen::Vector2d(0, 0)}, f, 0.0, {}));
+      const Filament &c = sys.flaps[0];
+      double terr = 0, xerr = 0;
+      for (PetscInt e = 0; e < n - 1; ++e) terr = std::fmax(terr, std::fabs(c.T[e] - g * (1 - (e + 0.5) / (n - 1))));
+      const std::vector<double> X0 = Straight(n, {0, 0}, {0, -1});
+      for (PetscInt k = 0; k < 2 * n; ++k) xerr = std::fmax(xerr, std::fabs(c.X[k] - X0[k]));
+      PetscCall(PetscPrintf(PETSC_COMM_WORLD, "hanging chain at rest, dt = %g: |T - g(1-s)| = %.3e, displacement %.2e\n",
+                            dt, terr, xerr));
+      RF_CHECK(xerr < 1e-12);
+      errs.push_back(terr);
+    }
+    const auto p = rftest::Orders(errs, 2);
+    PetscCall(PetscPrintf(PETSC_COMM_WORLD, "  observed order of the tension error in dt: %.2f, %.2f\n", p[0], p[1]));
+    RF_CHECK_GE(p[1], 1.8);
+    RF_CHECK(errs[1] < 1e-3 * 10);  // below 0.1 % of g at dt = 1e-3
   }
   // A bent cantilever: edges keep their length.
   {

@@ -7,6 +7,7 @@ add_library(retinaflaps_lib STATIC
   grid/staggered_grid.cpp
   fluid/operators.cpp
   fluid/pressure_solver.cpp
+  fluid/fft_poisson.cpp
   fluid/fluid_solver.cpp
   io/json.cpp
   io/files.cpp

@@ -35,6 +35,10 @@ PetscErrorCode RetinaCase::SetFromOptions(MPI_Comm comm) {
                              until_periodic_, &until_periodic_, nullptr));
   PetscCall(PetscOptionsReal("-run_periodic_tol", "Relative change of hhat between periods that counts as periodic",
                              nullptr, periodic_tol_, &periodic_tol_, nullptr));
+  PetscCall(PetscOptionsInt("-run_periodic_cycles", "Consecutive periods below -run_periodic_tol for a periodic state",
+                            nullptr, periodic_cycles_, &periodic_cycles_, nullptr));
+  PetscCall(PetscOptionsInt("-run_average_periods", "Periods averaged in summary.json (the first excluded)", nullptr,
+                            average_periods_, &average_periods_, nullptr));
   PetscOptionsEnd();
   PetscCheck(angle_deg_ > 0 && angle_deg_ < 90, comm, kErrInput, "-flap_angle_deg must lie in (0, 90) (got %g)",
              angle_deg_);
@@ -45,6 +49,10 @@ PetscErrorCode RetinaCase::SetFromOptions(MPI_Comm comm) {
   PetscCheck(coupling_iterations_ >= 0, comm, kErrInput, "-coupling_iterations must be >= 0");
   PetscCheck(coupling_rtol_ > 0, comm, kErrInput, "-coupling_rtol must be positive");
   PetscCheck(periodic_tol_ > 0, comm, kErrInput, "-run_periodic_tol must be positive (got %g)", periodic_tol_);
+  PetscCheck(periodic_cycles_ >= 1, comm, kErrInput, "-run_periodic_cycles must be >= 1 (got %" PetscInt_FMT ")",
+             periodic_cycles_);
+  PetscCheck(average_periods_ >= 1, comm, kErrInput, "-run_average_periods must be >= 1 (got %" PetscInt_FMT ")",
+             average_periods_);
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -163,7 +171,10 @@ PetscErrorCode RetinaCase::AfterStep(Simulation &sim) {
     r.change[i] = periods_.empty() ? NAN : std::fabs(r.hhat[i] / periods_.back().hhat[i] - 1);
     integral_[i] = 0;
   }
-  r.periodic = !periods_.empty() && r.change[0] < periodic_tol_ && r.change[1] < periodic_tol_;
+  r.below = !periods_.empty() && r.change[0] < periodic_tol_ && r.change[1] < periodic_tol_;
+  r.periodic = r.below;
+  for (PetscInt q = 1; q < periodic_cycles_ && r.periodic; ++q)
+    r.periodic = (PetscInt)periods_.size() >= q && periods_[periods_.size() - q].below;
   r.slip_max = period_slip_;
   r.excess_max = period_excess_;
   periods_.push_back(r);
@@ -203,6 +214,23 @@ PetscErrorCode RetinaCase::AddSummary(Simulation &sim, JsonObject *s) {
       break;
     }
   s->Add("first_periodic_period", (long long)first);
+  s->Add("periodic_tol", periodic_tol_).Add("periodic_cycles", (long long)periodic_cycles_);
+  // Mean and standard deviation over the last periods (the first excluded).
+  {
+    const size_t n = periods_.size() > 1 ? std::min<size_t>(average_periods_, periods_.size() - 1) : 0;
+    double mean[2] = {0, 0}, var[2] = {0, 0};
+    for (size_t q = periods_.size() - n; q < periods_.size(); ++q)
+      for (int i = 0; i < 2; ++i) mean[i] += periods_[q].hhat[i] / n;
+    for (size_t q = periods_.size() - n; q < periods_.size(); ++q)
+      for (int i = 0; i < 2; ++i) var[i] += std::pow(periods_[q].hhat[i] - mean[i], 2) / std::max<size_t>(1, n - 1);
+    s->Add("average_periods", (long long)n);
+    if (n > 0) {
+      s->Add("hhat_left_mean", mean[0]).Add("hhat_right_mean", mean[1]).Add("hhat_mean", 0.5 * (mean[0] + mean[1]));
+      s->Add("hhat_left_std", std::sqrt(var[0])).Add("hhat_right_std", std::sqrt(var[1]));
+      s->Add("hhat_left_mean_normalised", mean[0] / hbar0_[0]).Add("hhat_right_mean_normalised", mean[1] / hbar0_[1]);
+      s->Add("hhat_mean_normalised", 0.5 * (mean[0] / hbar0_[0] + mean[1] / hbar0_[1]));
+    }
+  }
   s->Add("hbar_left0", hbar0_[0]).Add("hbar_right0", hbar0_[1]);
   s->Add("steps_per_period", (long long)period_steps_);
   if (!periods_.empty()) {

@@ -11,9 +11,13 @@
 // moving with it), hbar_i(t) = mean_n h_n, hbar_i0 = hbar_i(0); per completed
 // period hhat_i = (1/T) int hbar_i dt (trapezoidal over the period's steps: the
 // step is adjusted to a whole number per period), hhat = (hhat_L + hhat_R) / 2.
-// A period counts as periodic when both hhat_i changed by less than
-// -run_periodic_tol (relative) from the previous one; -run_until_periodic stops
-// the run there (with -periods as the maximum).
+// The state counts as periodic when both hhat_i changed by less than
+// -run_periodic_tol (relative) from the previous period in each of the last
+// -run_periodic_cycles periods; -run_until_periodic stops the run there (with
+// -periods as the maximum). A single period below the tolerance can be chance:
+// the flaps' dynamics leave period-to-period changes of a few percent.
+// summary.json also gives the mean and standard deviation of hhat over the
+// last -run_average_periods periods (the first period excluded).
 #pragma once
 
 #include "body/wall.hpp"
@@ -58,6 +62,8 @@ class RetinaCase : public Case {
   PetscBool coupling_ = PETSC_TRUE;
   PetscBool until_periodic_ = PETSC_FALSE;
   double periodic_tol_ = 0.01;
+  PetscInt periodic_cycles_ = 2;   // consecutive periods below the tolerance
+  PetscInt average_periods_ = 4;   // periods averaged in the summary (the first excluded)
 
   // Diagnostics state.
   double hbar0_[2] = {0, 0}, hbar_[2] = {0, 0};
@@ -66,7 +72,8 @@ class RetinaCase : public Case {
   struct PeriodResult {
     double hhat[2];
     double change[2];  // relative to the previous period (NaN for the first)
-    bool periodic;
+    bool below;     // both changes below the tolerance
+    bool periodic;  // below for -run_periodic_cycles periods in a row
     double slip_max, excess_max;
   };
   std::vector<PeriodResult> periods_;

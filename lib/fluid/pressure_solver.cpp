@@ -68,7 +68,35 @@ PetscErrorCode PressureSolver::Create(const StaggeredGrid &g) {
   PetscCall(KSPSetTolerances(ksp, 1e-8, 1e-12, PETSC_DEFAULT, 200));
   PetscCall(KSPSetInitialGuessNonzero(ksp, PETSC_TRUE));
   PetscCall(KSPSetFromOptions(ksp));
+  PetscBool use_fft = PETSC_FALSE;
+  PetscOptionsBegin(g.comm, nullptr, "Pressure Poisson solver", nullptr);
+  PetscCall(PetscOptionsBool("-pressure_fft",
+                             "Precondition with the exact FFT (x) + tridiagonal (y) solver instead of -pressure_pc_type",
+                             nullptr, use_fft, &use_fft, nullptr));
+  PetscOptionsEnd();
+  fft = use_fft;
+  if (fft) {
+    Vec model;
+    PetscCall(DMGetGlobalVector(g.da, &model));
+    fft_ = std::make_unique<FFTPoisson>();
+    PetscCall(fft_->Create(g, model));
+    PetscCall(DMRestoreGlobalVector(g.da, &model));
+    PC pc2;
+    PetscCall(KSPGetPC(ksp, &pc2));
+    PetscCall(PCSetType(pc2, PCSHELL));
+    PetscCall(PCShellSetContext(pc2, this));
+    PetscCall(PCShellSetApply(pc2, ApplyFFT));
+    PetscCall(PCShellSetName(pc2, "retinaflaps FFT (x) + tridiagonal (y) exact solver"));
+  }
   PetscCall(KSPSetUp(ksp));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode PressureSolver::ApplyFFT(PC pc, Vec b, Vec x) {
+  PetscFunctionBeginUser;
+  void *ctx;
+  PetscCall(PCShellGetContext(pc, &ctx));
+  PetscCall(static_cast<PressureSolver *>(ctx)->fft_->Solve(b, x));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 

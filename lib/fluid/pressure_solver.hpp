@@ -5,11 +5,16 @@
 // positive semi-definite with the constants as null space; it is assembled
 // once. Solved by KSP with the options prefix -pressure_ (defaults: CG with
 // hypre BoomerAMG, petsc-options/pressure.opts), warm-started from the
-// previous solution. Every solve checks the convergence reason.
+// previous solution. Every solve checks the convergence reason. With
+// -pressure_fft the preconditioner is the exact FFT-tridiagonal solver of
+// fluid/fft_poisson.hpp (the KSP then converges in one iteration).
 #pragma once
 
 #include <petscksp.h>
 
+#include <memory>
+
+#include "fluid/fft_poisson.hpp"
 #include "grid/staggered_grid.hpp"
 
 namespace rf {
@@ -38,9 +43,12 @@ class PressureSolver {
   PetscInt total_iterations = 0;
   PetscInt solves = 0;
   PetscReal last_residual = 0;  // preconditioned or unpreconditioned norm, as the KSP reports
+  bool fft = false;             // -pressure_fft: the exact FFT-tridiagonal solver as preconditioner
 
  private:
+  static PetscErrorCode ApplyFFT(PC pc, Vec b, Vec x);
   const StaggeredGrid *g_ = nullptr;
+  std::unique_ptr<FFTPoisson> fft_;
 };
 
 // Assembles -V D G into A (a matrix of g.da), for tests and the solver.

@@ -25,14 +25,8 @@ PetscErrorCode DirectForcing::Apply(const IBTransfer &T, PetscInt offset, PetscI
   PetscCall(PetscLogEventBegin(Events().wall_forcing, 0, 0, 0, 0));
   F->assign(2 * count, 0.0);
   *residual = 0;
-  if (iterations > 0) {
-    // Row sums of J S: spread a unit force, interpolate it back.
-    dF_.assign(2 * count, 1.0);
-    PetscCall(VecSet(fx_, 0.0));
-    PetscCall(VecSet(fy_, 0.0));
-    PetscCall(T.Spread(offset, count, dF_.data(), ds.data(), fx_, fy_));
-    PetscCall(T.InterpolateRange(fx_, fy_, offset, count, &rowsum_));
-  }
+  dF_.assign(2 * count, 0.0);
+  if (iterations > 0) PetscCall(T.RowSums(offset, count, ds.data(), fx_, fy_, &rowsum_));
   for (PetscInt it = 0; it < iterations; ++it) {
     PetscCall(T.InterpolateRange(ustar, vstar, offset, count, &U_));
     double res = 0;

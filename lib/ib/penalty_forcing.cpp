@@ -26,12 +26,8 @@ PetscErrorCode PenaltyForcing::Apply(const IBTransfer &T, const std::vector<doub
   PetscCall(PetscLogEventBegin(Events().spread, 0, 0, 0, 0));
   const PetscInt n = T.Points();
   const double alpha = -dt * eps * beta2;  // > 0
-  // Row sums r of J S (unit force spread and interpolated back).
-  dG_.assign(2 * n, 1.0);
-  PetscCall(VecSet(fx_, 0.0));
-  PetscCall(VecSet(fy_, 0.0));
-  PetscCall(T.Spread(0, n, dG_.data(), ds.data(), fx_, fy_));
-  PetscCall(T.InterpolateRange(fx_, fy_, 0, n, &r_));
+  PetscCall(T.RowSums(0, n, ds.data(), fx_, fy_, &r_));
+  dG_.assign(2 * n, 0.0);
   // c0 = eps [beta1 I + beta2 (J u* - V)], the explicit force.
   PetscCall(T.Interpolate(ustar, vstar, W));
   c0_.resize(2 * n);

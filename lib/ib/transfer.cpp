@@ -50,6 +50,17 @@ PetscErrorCode IBTransfer::SetPoints(const std::vector<double> &xy, const std::v
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
+PetscErrorCode IBTransfer::RowSums(PetscInt offset, PetscInt count, const double *ds, Vec fx, Vec fy,
+                                   std::vector<double> *r) const {
+  PetscFunctionBeginUser;
+  const std::vector<double> ones(2 * count, 1.0);
+  PetscCall(VecSet(fx, 0.0));
+  PetscCall(VecSet(fy, 0.0));
+  PetscCall(Spread(offset, count, ones.data(), ds, fx, fy));
+  PetscCall(InterpolateRange(fx, fy, offset, count, r));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
 PetscErrorCode IBTransfer::Interpolate(Vec u, Vec v, std::vector<double> *U) const {
   PetscFunctionBeginUser;
   PetscCall(InterpolateRange(u, v, 0, Points(), U));

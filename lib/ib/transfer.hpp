@@ -45,6 +45,13 @@ class IBTransfer {
   // Not collective (each rank writes the grid values it owns).
   PetscErrorCode Spread(PetscInt offset, PetscInt count, const double *F, const double *ds, Vec fx, Vec fy) const;
 
+  // Row sums r = (J S) 1 of the points [offset, offset + count) (2 count values):
+  // a unit force spread with the weights ds and interpolated back. fx, fy are
+  // work vectors of the grid. Collective. The preconditioner of the iterative
+  // forcings (ib/direct_forcing.hpp, ib/penalty_forcing.hpp).
+  PetscErrorCode RowSums(PetscInt offset, PetscInt count, const double *ds, Vec fx, Vec fy,
+                         std::vector<double> *r) const;
+
   PetscInt Points() const { return (PetscInt)pts_.size(); }
   const DeltaKernel &Kernel() const { return kernel_; }
 

@@ -12,14 +12,23 @@ const LogEvents &Events() {
     (void)PetscLogEventRegister("RF_FlapSolve", cls, &ev.flap_solve);
     (void)PetscLogEventRegister("RF_Spread", cls, &ev.spread);
     (void)PetscLogEventRegister("RF_WallForcing", cls, &ev.wall_forcing);
+    (void)PetscLogEventRegister("RF_FlapForcing", cls, &ev.flap_forcing);
     (void)PetscLogEventRegister("RF_Momentum", cls, &ev.momentum);
     (void)PetscLogEventRegister("RF_Poisson", cls, &ev.poisson);
     (void)PetscLogEventRegister("RF_Projection", cls, &ev.projection);
     (void)PetscLogEventRegister("RF_Diagnostics", cls, &ev.diagnostics);
     (void)PetscLogEventRegister("RF_Output", cls, &ev.output);
+    (void)PetscLogStageRegister("Timed steps", &ev.timed);
     registered = true;
   }
   return ev;
+}
+
+std::vector<Phase> TopLevelPhases() {
+  const LogEvents &e = Events();
+  return {{"flap_solve", e.flap_solve},     {"momentum", e.momentum},     {"flap_forcing", e.flap_forcing},
+          {"wall_forcing", e.wall_forcing}, {"poisson", e.poisson},       {"projection", e.projection},
+          {"diagnostics", e.diagnostics},   {"output", e.output}};
 }
 
 }  // namespace rf

@@ -4,6 +4,8 @@
 
 #include <petsclog.h>
 
+#include <vector>
+
 namespace rf {
 
 struct LogEvents {
@@ -11,12 +13,22 @@ struct LogEvents {
   PetscLogEvent flap_solve = 0;   // filament dynamics
   PetscLogEvent spread = 0;       // Lagrangian forces -> grid (IB)
   PetscLogEvent wall_forcing = 0; // direct forcing of the wall velocity
+  PetscLogEvent flap_forcing = 0; // the flaps' implicit force on the fluid
   PetscLogEvent momentum = 0;     // advection, diffusion, predictor
   PetscLogEvent poisson = 0;      // pressure Poisson solve
   PetscLogEvent projection = 0;   // divergence and velocity correction
   PetscLogEvent diagnostics = 0;  // monitors, time series
   PetscLogEvent output = 0;       // HDF5, XDMF, CSV
+  PetscLogStage timed = 0;        // the steps after -run_warmup_steps
 };
+
+// The top-level phases of a step (they do not nest; interpolation and spreading
+// are nested in flap_solve, flap_forcing, wall_forcing and diagnostics).
+struct Phase {
+  const char *name;
+  PetscLogEvent event;
+};
+std::vector<Phase> TopLevelPhases();
 
 // The registered events (registers them on first call).
 const LogEvents &Events();

@@ -5,7 +5,7 @@
 namespace rf {
 
 FluidSolver::~FluidSolver() {
-  Vec *vecs[] = {&u, &v, &p, &u_star, &v_star, &ul, &vl, &ru_, &rv_, &ru_old_, &rv_old_, &rhs_, &pl_};
+  Vec *vecs[] = {&u, &v, &p, &u_star, &v_star, &ul, &vl, &ru_, &rv_, &ru_old_, &rv_old_, &rhs_, &pl_, &p_old_};
   for (Vec *x : vecs) (void)VecDestroy(x);
 }
 
@@ -16,7 +16,7 @@ PetscErrorCode FluidSolver::Create(const StaggeredGrid &g, PetscReal re) {
   PetscCheck(re > 0, g.comm, kErrInput, "the Reynolds number must be positive (got %g)", (double)re);
   PetscCall(DMCreateGlobalVector(g.da, &u));
   PetscCall(PetscObjectSetName((PetscObject)u, "u"));
-  Vec *globals[] = {&v, &p, &u_star, &v_star, &ru_, &rv_, &ru_old_, &rv_old_, &rhs_};
+  Vec *globals[] = {&v, &p, &u_star, &v_star, &ru_, &rv_, &ru_old_, &rv_old_, &rhs_, &p_old_};
   for (Vec *x : globals) PetscCall(VecDuplicate(u, x));
   PetscCall(PetscObjectSetName((PetscObject)v, "v"));
   PetscCall(PetscObjectSetName((PetscObject)p, "p"));
@@ -24,6 +24,10 @@ PetscErrorCode FluidSolver::Create(const StaggeredGrid &g, PetscReal re) {
   PetscCall(VecDuplicate(ul, &vl));
   PetscCall(VecDuplicate(ul, &pl_));
   PetscCall(pressure.Create(g));
+  PetscOptionsBegin(g.comm, nullptr, "Pressure Poisson solver", nullptr);
+  PetscCall(PetscOptionsBool("-pressure_extrapolate", "Start the solve from 2 p^n - p^{n-1} (else from p^n)", nullptr,
+                             extrapolate_, &extrapolate_, nullptr));
+  PetscOptionsEnd();
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -81,6 +85,13 @@ PetscErrorCode FluidSolver::Project(PetscReal dt) {
   PetscCall(PetscLogEventEnd(Events().projection, 0, 0, 0, 0));
 
   PetscCall(PetscLogEventBegin(Events().poisson, 0, 0, 0, 0));
+  if (extrapolate_ && steps >= 2) {
+    // p <- 2 p^n - p^{n-1} as the initial guess; p_old <- p^n
+    PetscCall(VecAXPBY(p_old_, 2.0, -1.0, p));  // p_old = 2 p - p_old
+    PetscCall(VecSwap(p, p_old_));               // p = guess, p_old = p^n
+  } else {
+    PetscCall(VecCopy(p, p_old_));
+  }
   PetscCall(pressure.Solve(rhs_, p, steps + 1));
   PetscCall(PetscLogEventEnd(Events().poisson, 0, 0, 0, 0));
 

@@ -16,7 +16,11 @@
 //
 // The body force f (an Eulerian density, e.g. spread from an immersed boundary)
 // is added by the caller between Predict() and Project(), so that a direct-forcing
-// method can see u* first (see coupling/).
+// method can see u* first (run/simulation.cpp).
+//
+// The Poisson solve starts from the linear extrapolation 2 p^n - p^{n-1} of the
+// last two pressures (-pressure_extrapolate; saves about one iteration of the
+// iterative solvers), or from p^n.
 #pragma once
 
 #include "fluid/operators.hpp"
@@ -58,6 +62,8 @@ class FluidSolver {
  private:
   Vec ru_ = nullptr, rv_ = nullptr, ru_old_ = nullptr, rv_old_ = nullptr;
   Vec rhs_ = nullptr, pl_ = nullptr;
+  Vec p_old_ = nullptr;          // the pressure of the previous step (extrapolated initial guess)
+  PetscBool extrapolate_ = PETSC_TRUE;
   PetscReal dt_old_ = 0;
   bool have_old_ = false;
 };

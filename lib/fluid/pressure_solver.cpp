@@ -87,6 +87,9 @@ PetscErrorCode PressureSolver::Create(const StaggeredGrid &g) {
     PetscCall(PCShellSetContext(pc2, this));
     PetscCall(PCShellSetApply(pc2, ApplyFFT));
     PetscCall(PCShellSetName(pc2, "retinaflaps FFT (x) + tridiagonal (y) exact solver"));
+    // The preconditioner is the exact inverse: one application is the solve.
+    PetscCall(KSPSetType(ksp, KSPPREONLY));
+    PetscCall(KSPSetInitialGuessNonzero(ksp, PETSC_FALSE));
   }
   PetscCall(KSPSetUp(ksp));
   PetscFunctionReturn(PETSC_SUCCESS);

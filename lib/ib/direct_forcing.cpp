@@ -37,11 +37,7 @@ PetscErrorCode DirectForcing::Apply(const IBTransfer &T, PetscInt offset, PetscI
       (*F)[m] += dF_[m];
     }
     *residual = res;
-    PetscCall(VecSet(fx_, 0.0));
-    PetscCall(VecSet(fy_, 0.0));
-    PetscCall(T.Spread(offset, count, dF_.data(), ds.data(), fx_, fy_));
-    PetscCall(VecAXPY(ustar, dt, fx_));
-    PetscCall(VecAXPY(vstar, dt, fy_));
+    PetscCall(T.Spread(offset, count, dF_.data(), ds.data(), ustar, vstar, dt));  // u* += dt S(dF)
   }
   PetscCall(PetscLogEventEnd(Events().wall_forcing, 0, 0, 0, 0));
   PetscFunctionReturn(PETSC_SUCCESS);

@@ -23,7 +23,7 @@ PetscErrorCode PenaltyForcing::Apply(const IBTransfer &T, const std::vector<doub
                                      PetscInt max_iterations, double rtol, Vec ustar, Vec vstar,
                                      std::vector<double> *G, std::vector<double> *W) {
   PetscFunctionBeginUser;
-  PetscCall(PetscLogEventBegin(Events().spread, 0, 0, 0, 0));
+  PetscCall(PetscLogEventBegin(Events().flap_forcing, 0, 0, 0, 0));
   const PetscInt n = T.Points();
   const double alpha = -dt * eps * beta2;  // > 0
   PetscCall(T.RowSums(0, n, ds.data(), fx_, fy_, &r_));
@@ -53,15 +53,11 @@ PetscErrorCode PenaltyForcing::Apply(const IBTransfer &T, const std::vector<doub
       dG_[m] /= 1.0 + alpha * r_[m];
       (*G)[m] += dG_[m];
     }
-    PetscCall(VecSet(fx_, 0.0));
-    PetscCall(VecSet(fy_, 0.0));
-    PetscCall(T.Spread(0, n, dG_.data(), ds.data(), fx_, fy_));
-    PetscCall(VecAXPY(ustar, dt, fx_));
-    PetscCall(VecAXPY(vstar, dt, fy_));
+    PetscCall(T.Spread(0, n, dG_.data(), ds.data(), ustar, vstar, dt));  // u* += dt S(dG)
     PetscCall(T.Interpolate(ustar, vstar, W));
     last_iterations = it + 1;
   }
-  PetscCall(PetscLogEventEnd(Events().spread, 0, 0, 0, 0));
+  PetscCall(PetscLogEventEnd(Events().flap_forcing, 0, 0, 0, 0));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 

@@ -23,13 +23,28 @@ void IBTransfer::Stencil(double X, double h, double offset, Stencil1D *s) const 
   for (; (double)i < xi + hw && s->n < 6; ++i) s->w[s->n++] = kernel_((double)i - xi);
 }
 
+void IBTransfer::AddEntries(const Stencil1D &sx, const Stencil1D &sy, std::vector<Entry> *out) const {
+  const StaggeredGrid &g = *g_;
+  for (int jj = 0; jj < sy.n; ++jj) {
+    const PetscInt j = sy.start + jj;
+    if (j < g.ys || j >= g.ys + g.ym) continue;
+    for (int ii = 0; ii < sx.n; ++ii) {
+      const PetscInt i = ((sx.start + ii) % g.nx + g.nx) % g.nx;
+      if (i >= g.xs && i < g.xs + g.xm) out->push_back({(j - g.ys) * g.xm + (i - g.xs), sx.w[ii] * sy.w[jj]});
+    }
+  }
+}
+
 PetscErrorCode IBTransfer::SetPoints(const std::vector<double> &xy, const std::vector<PointGroup> &groups) {
   PetscFunctionBeginUser;
   const StaggeredGrid &g = *g_;
-  const PetscInt n = (PetscInt)(xy.size() / 2);
-  pts_.resize(n);
+  npoints_ = (PetscInt)(xy.size() / 2);
   const double hw = kernel_.HalfWidth();
-  for (PetscInt k = 0; k < n; ++k) {
+  entries_u_.clear();
+  entries_v_.clear();
+  first_u_.assign(npoints_ + 1, 0);
+  first_v_.assign(npoints_ + 1, 0);
+  for (PetscInt k = 0; k < npoints_; ++k) {
     const double X = xy[2 * k], Y = xy[2 * k + 1];
     if (!(Y - hw * g.dy >= 0.0 && Y + hw * g.dy <= g.y_uniform) || !std::isfinite(X)) {
       std::string who = "a Lagrangian point";
@@ -41,11 +56,15 @@ PetscErrorCode IBTransfer::SetPoints(const std::vector<double> &xy, const std::v
               "the grid (raise -grid_y_uniform, or the body left the region it was set up in)",
               who.c_str(), X, Y, kernel_.Name(), Y - hw * g.dy, Y + hw * g.dy, (double)g.y_uniform);
     }
-    PointWeights &p = pts_[k];
-    Stencil(X, g.dx, 0.0, &p.ux);  // u: x-faces ...
-    Stencil(Y, g.dy, 0.5, &p.uy);  //    ... at y-centres
-    Stencil(X, g.dx, 0.5, &p.vx);  // v: x-centres ...
-    Stencil(Y, g.dy, 0.0, &p.vy);  //    ... at y-faces
+    Stencil1D ux, uy, vx, vy;
+    Stencil(X, g.dx, 0.0, &ux);  // u: x-faces ...
+    Stencil(Y, g.dy, 0.5, &uy);  //    ... at y-centres
+    Stencil(X, g.dx, 0.5, &vx);  // v: x-centres ...
+    Stencil(Y, g.dy, 0.0, &vy);  //    ... at y-faces
+    AddEntries(ux, uy, &entries_u_);
+    AddEntries(vx, vy, &entries_v_);
+    first_u_[k + 1] = (PetscInt)entries_u_.size();
+    first_v_[k + 1] = (PetscInt)entries_v_.size();
   }
   PetscFunctionReturn(PETSC_SUCCESS);
 }
@@ -71,74 +90,43 @@ PetscErrorCode IBTransfer::InterpolateRange(Vec u, Vec v, PetscInt offset, Petsc
                                             std::vector<double> *U) const {
   PetscFunctionBeginUser;
   PetscCall(PetscLogEventBegin(Events().interpolate, 0, 0, 0, 0));
-  const StaggeredGrid &g = *g_;
   std::vector<double> part(2 * count, 0.0);
-  const PetscScalar **a, **b;
-  PetscCall(DMDAVecGetArrayRead(g.da, u, &a));
-  PetscCall(DMDAVecGetArrayRead(g.da, v, &b));
-  const PetscInt xe = g.xs + g.xm, ye = g.ys + g.ym, nx = g.nx;
-  for (PetscInt k = 0; k < count; ++k) {
-    const PointWeights &p = pts_[offset + k];
+  const PetscScalar *a, *b;
+  PetscCall(VecGetArrayRead(u, &a));
+  PetscCall(VecGetArrayRead(v, &b));
+  for (PetscInt m = 0; m < count; ++m) {
+    const PetscInt k = offset + m;
     double su = 0, sv = 0;
-    for (int jj = 0; jj < p.uy.n; ++jj) {
-      const PetscInt j = p.uy.start + jj;
-      if (j < g.ys || j >= ye) continue;
-      for (int ii = 0; ii < p.ux.n; ++ii) {
-        const PetscInt i = ((p.ux.start + ii) % nx + nx) % nx;
-        if (i >= g.xs && i < xe) su += p.ux.w[ii] * p.uy.w[jj] * PetscRealPart(a[j][i]);
-      }
-    }
-    for (int jj = 0; jj < p.vy.n; ++jj) {
-      const PetscInt j = p.vy.start + jj;
-      if (j < g.ys || j >= ye) continue;
-      for (int ii = 0; ii < p.vx.n; ++ii) {
-        const PetscInt i = ((p.vx.start + ii) % nx + nx) % nx;
-        if (i >= g.xs && i < xe) sv += p.vx.w[ii] * p.vy.w[jj] * PetscRealPart(b[j][i]);
-      }
-    }
-    part[2 * k] = su;
-    part[2 * k + 1] = sv;
+    for (PetscInt e = first_u_[k]; e < first_u_[k + 1]; ++e) su += entries_u_[e].w * PetscRealPart(a[entries_u_[e].index]);
+    for (PetscInt e = first_v_[k]; e < first_v_[k + 1]; ++e) sv += entries_v_[e].w * PetscRealPart(b[entries_v_[e].index]);
+    part[2 * m] = su;
+    part[2 * m + 1] = sv;
   }
-  PetscCall(DMDAVecRestoreArrayRead(g.da, u, &a));
-  PetscCall(DMDAVecRestoreArrayRead(g.da, v, &b));
+  PetscCall(VecRestoreArrayRead(u, &a));
+  PetscCall(VecRestoreArrayRead(v, &b));
   U->assign(2 * count, 0.0);
-  PetscCallMPI(MPI_Allreduce(part.data(), U->data(), (int)(2 * count), MPI_DOUBLE, MPI_SUM, g.comm));
+  PetscCallMPI(MPI_Allreduce(part.data(), U->data(), (int)(2 * count), MPI_DOUBLE, MPI_SUM, g_->comm));
   PetscCall(PetscLogEventEnd(Events().interpolate, 0, 0, 0, 0));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
 PetscErrorCode IBTransfer::Spread(PetscInt offset, PetscInt count, const double *F, const double *ds, Vec fx,
-                                  Vec fy) const {
+                                  Vec fy, double scale) const {
   PetscFunctionBeginUser;
   PetscCall(PetscLogEventBegin(Events().spread, 0, 0, 0, 0));
   const StaggeredGrid &g = *g_;
-  PetscScalar **a, **b;
-  PetscCall(DMDAVecGetArray(g.da, fx, &a));
-  PetscCall(DMDAVecGetArray(g.da, fy, &b));
-  const PetscInt xe = g.xs + g.xm, ye = g.ys + g.ym, nx = g.nx;
-  const double inv_area = 1.0 / (g.dx * g.dy);
+  PetscScalar *a, *b;
+  PetscCall(VecGetArray(fx, &a));
+  PetscCall(VecGetArray(fy, &b));
+  const double c0 = scale / (g.dx * g.dy);
   for (PetscInt m = 0; m < count; ++m) {
-    const PointWeights &p = pts_[offset + m];
-    const double cu = F[2 * m] * ds[m] * inv_area, cv = F[2 * m + 1] * ds[m] * inv_area;
-    for (int jj = 0; jj < p.uy.n; ++jj) {
-      const PetscInt j = p.uy.start + jj;
-      if (j < g.ys || j >= ye) continue;
-      for (int ii = 0; ii < p.ux.n; ++ii) {
-        const PetscInt i = ((p.ux.start + ii) % nx + nx) % nx;
-        if (i >= g.xs && i < xe) a[j][i] += cu * p.ux.w[ii] * p.uy.w[jj];
-      }
-    }
-    for (int jj = 0; jj < p.vy.n; ++jj) {
-      const PetscInt j = p.vy.start + jj;
-      if (j < g.ys || j >= ye) continue;
-      for (int ii = 0; ii < p.vx.n; ++ii) {
-        const PetscInt i = ((p.vx.start + ii) % nx + nx) % nx;
-        if (i >= g.xs && i < xe) b[j][i] += cv * p.vx.w[ii] * p.vy.w[jj];
-      }
-    }
+    const PetscInt k = offset + m;
+    const double cu = F[2 * m] * ds[m] * c0, cv = F[2 * m + 1] * ds[m] * c0;
+    for (PetscInt e = first_u_[k]; e < first_u_[k + 1]; ++e) a[entries_u_[e].index] += cu * entries_u_[e].w;
+    for (PetscInt e = first_v_[k]; e < first_v_[k + 1]; ++e) b[entries_v_[e].index] += cv * entries_v_[e].w;
   }
-  PetscCall(DMDAVecRestoreArray(g.da, fx, &a));
-  PetscCall(DMDAVecRestoreArray(g.da, fy, &b));
+  PetscCall(VecRestoreArray(fx, &a));
+  PetscCall(VecRestoreArray(fy, &b));
   PetscCall(PetscLogEventEnd(Events().spread, 0, 0, 0, 0));
   PetscFunctionReturn(PETSC_SUCCESS);
 }

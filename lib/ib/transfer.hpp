@@ -40,10 +40,12 @@ class IBTransfer {
   PetscErrorCode Interpolate(Vec u, Vec v, std::vector<double> *U) const;
   // Same, for the points [offset, offset + count) only (still one Allreduce).
   PetscErrorCode InterpolateRange(Vec u, Vec v, PetscInt offset, PetscInt count, std::vector<double> *U) const;
-  // (fx, fy) += S(F) for the points [offset, offset + count): F holds their 2 count
-  // interleaved forces per unit length, ds their count Lagrangian weights.
-  // Not collective (each rank writes the grid values it owns).
-  PetscErrorCode Spread(PetscInt offset, PetscInt count, const double *F, const double *ds, Vec fx, Vec fy) const;
+  // (fx, fy) += scale S(F) for the points [offset, offset + count): F holds their
+  // 2 count interleaved forces per unit length, ds their count Lagrangian weights.
+  // (With scale = dt and (fx, fy) the velocity, this adds the impulse of the
+  // force directly.) Not collective (each rank writes the grid values it owns).
+  PetscErrorCode Spread(PetscInt offset, PetscInt count, const double *F, const double *ds, Vec fx, Vec fy,
+                        double scale = 1.0) const;
 
   // Row sums r = (J S) 1 of the points [offset, offset + count) (2 count values):
   // a unit force spread with the weights ds and interpolated back. fx, fy are
@@ -52,7 +54,7 @@ class IBTransfer {
   PetscErrorCode RowSums(PetscInt offset, PetscInt count, const double *ds, Vec fx, Vec fy,
                          std::vector<double> *r) const;
 
-  PetscInt Points() const { return (PetscInt)pts_.size(); }
+  PetscInt Points() const { return npoints_; }
   const DeltaKernel &Kernel() const { return kernel_; }
 
  private:
@@ -61,14 +63,21 @@ class IBTransfer {
     int n = 0;
     double w[6] = {0, 0, 0, 0, 0, 0};
   };
-  struct PointWeights {
-    Stencil1D ux, uy, vx, vy;  // u: x-faces by y-centres; v: x-centres by y-faces
-  };
   void Stencil(double X, double h, double offset, Stencil1D *s) const;
+  // The weights of the grid values this rank owns, as (position in the local
+  // array of the vector, weight) pairs: point k's u-entries are
+  // entries_[first_u_[k] .. first_u_[k + 1]), its v-entries likewise.
+  struct Entry {
+    PetscInt index;
+    double w;
+  };
+  void AddEntries(const Stencil1D &sx, const Stencil1D &sy, std::vector<Entry> *out) const;
 
   const StaggeredGrid *g_ = nullptr;
   DeltaKernel kernel_;
-  std::vector<PointWeights> pts_;
+  PetscInt npoints_ = 0;
+  std::vector<Entry> entries_u_, entries_v_;
+  std::vector<PetscInt> first_u_, first_v_;
 };
 
 }  // namespace rf

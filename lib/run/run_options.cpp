@@ -32,6 +32,10 @@ PetscErrorCode RunOptions::Read(MPI_Comm comm, const std::string &default_case) 
                             monitor_interval, &monitor_interval, nullptr));
   PetscCall(PetscOptionsBool("-run_strict_options", "Treat options that were given but never used as an error",
                              nullptr, strict_options, &strict_options, nullptr));
+  PetscCall(PetscOptionsBool("-run_timing", "Time every phase (PETSc logging) and report it in summary.json", nullptr,
+                             timing, &timing, nullptr));
+  PetscCall(PetscOptionsInt("-run_warmup_steps", "Steps excluded from the timings of summary.json", nullptr,
+                            warmup_steps, &warmup_steps, nullptr));
   PetscCall(PetscOptionsInt("-io_field_interval", "Steps between HDF5 field snapshots (0: none)", nullptr,
                             field_interval, &field_interval, nullptr));
   PetscCall(PetscOptionsReal("-io_field_dt", "Time between HDF5 field snapshots (0: none)", nullptr, field_dt,
@@ -58,6 +62,7 @@ PetscErrorCode RunOptions::Validate(MPI_Comm comm) const {
   PetscCheck(t_final >= 0, comm, kErrInput, "-t_final must be positive (got %g)", (double)t_final);
   PetscCheck(periods >= 0, comm, kErrInput, "-periods must be positive (got %g)", (double)periods);
   PetscCheck(max_steps >= -1, comm, kErrInput, "-max_steps must be >= 0 (got %" PetscInt_FMT ")", max_steps);
+  PetscCheck(warmup_steps >= 0, comm, kErrInput, "-run_warmup_steps must be >= 0");
   PetscCheck(monitor_interval >= 0, comm, kErrInput, "-run_monitor_interval must be >= 0");
   PetscCheck(field_interval >= 0, comm, kErrInput, "-io_field_interval must be >= 0");
   PetscCheck(field_dt >= 0, comm, kErrInput, "-io_field_dt must be >= 0");

@@ -21,6 +21,8 @@ struct RunOptions {
   PetscReal periods = 0;           // run length in periods of the wall motion (0 = not set)
   PetscInt monitor_interval = 100; // steps between progress lines (0 = none)
   PetscBool strict_options = PETSC_FALSE;  // unused options are an error (tests)
+  PetscInt warmup_steps = 0;       // steps excluded from the timing block of summary.json
+  PetscBool timing = PETSC_FALSE;  // phase timings (PETSc logging) in summary.json
   PetscInt field_interval = 0;     // steps between field snapshots (0 = none)
   PetscReal field_dt = 0;          // time between field snapshots (0 = none)
   PetscBool initial_fields = PETSC_TRUE;

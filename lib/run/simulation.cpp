@@ -2,6 +2,9 @@
 
 #include <petscviewer.h>
 
+#include <sys/resource.h>
+
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <ctime>
@@ -42,6 +45,8 @@ PetscErrorCode Simulation::Setup() {
   PetscCall(run.Read(comm, "retina"));
   PetscCall(CreateCase(comm, run.case_name, &problem));
   PetscCall(run.Validate(comm));
+  if (run.timing) PetscCall(PetscLogDefaultBegin());
+  (void)Events();
   problem->SetGridDefaults(&grid_spec);
   PetscCall(problem->SetFromOptions(comm));
 
@@ -258,6 +263,7 @@ PetscErrorCode Simulation::CreateFlaps(std::unique_ptr<FilamentSystem> system, c
 // feedback forces F^n, then every flap to t^{n+1} (bases moved with the wall).
 PetscErrorCode Simulation::AdvanceFlaps(PetscReal h) {
   PetscFunctionBeginUser;
+  PetscCall(PetscLogEventBegin(Events().flap_solve, 0, 0, 0, 0));
   const bool coupled = fluid && flap_drive.fluid;
   if (coupled) {
     flap_xy_.clear();
@@ -271,7 +277,6 @@ PetscErrorCode Simulation::AdvanceFlaps(PetscReal h) {
     PetscCall(flap_transfer_.SetPoints(flap_xy_, groups));
     PetscCall(flap_transfer_.Interpolate(fluid->u, fluid->v, &flap_U_));
   }
-  PetscCall(PetscLogEventBegin(Events().flap_solve, 0, 0, 0, 0));
   // Accelerations: the explicit integral term of the feedback -beta1 I^n,
   // gravity; implicit: the slip term (rate -beta2, towards U_ib) and damping.
   const double kappa = (coupled ? -flap_drive.gains.beta2 : 0.0) + flap_drive.damping;
@@ -543,6 +548,11 @@ PetscErrorCode Simulation::WriteSummary(const std::string &status) {
     s.Add("wall", wo);
   }
   if (!probes.Empty()) s.Add("probes", probes.ToJson());
+  if (run.timing) {
+    JsonObject to;
+    PetscCall(TimingSummary(&to));
+    s.Add("timing", to);
+  }
   if (flaps) {
     JsonObject fo2;
     fo2.Add("count", (long long)flaps->flaps.size()).Add("points", (long long)flaps->flaps[0].Points());
@@ -572,6 +582,52 @@ PetscErrorCode Simulation::WriteSummary(const std::string &status) {
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
+// Phase timings of the steps after the warm-up (the PETSc log stage "Timed
+// steps"), per step, max over ranks; step-time percentiles; peak memory.
+PetscErrorCode Simulation::TimingSummary(JsonObject *o) {
+  PetscFunctionBeginUser;
+  const PetscInt n = (PetscInt)step_times_.size();
+  PetscInt nmin = n;
+  PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &nmin, 1, MPIU_INT, MPI_MIN, comm));
+  o->Add("warmup_steps", (long long)run.warmup_steps).Add("timed_steps", (long long)nmin);
+  if (nmin > 0) {
+    std::vector<double> st = step_times_;
+    std::sort(st.begin(), st.end());
+    double total = 0;
+    for (double x : st) total += x;
+    auto pct = [&](double q) { return 1e3 * st[std::min<size_t>(st.size() - 1, (size_t)(q * st.size()))]; };
+    o->Add("ms_per_step_mean", 1e3 * total / n).Add("ms_per_step_median", pct(0.5));
+    o->Add("ms_per_step_p10", pct(0.1)).Add("ms_per_step_p90", pct(0.9));
+    JsonObject ph;
+    double sum = 0;
+    for (const Phase &p : TopLevelPhases()) {
+      PetscEventPerfInfo info;
+      PetscCall(PetscLogEventGetPerfInfo(Events().timed, p.event, &info));
+      double tmax = info.time;
+      PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &tmax, 1, MPI_DOUBLE, MPI_MAX, comm));
+      ph.Add(p.name, 1e3 * tmax / nmin);
+      sum += tmax;
+    }
+    ph.Add("other", 1e3 * (total - sum) / nmin);
+    for (const auto &p : {std::make_pair("interpolate (nested)", Events().interpolate),
+                          std::make_pair("spread (nested)", Events().spread)}) {
+      PetscEventPerfInfo info;
+      PetscCall(PetscLogEventGetPerfInfo(Events().timed, p.second, &info));
+      double tmax = info.time;
+      PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &tmax, 1, MPI_DOUBLE, MPI_MAX, comm));
+      ph.Add(p.first, 1e3 * tmax / nmin);
+    }
+    o->Add("phases_ms_per_step", ph);
+  }
+  struct rusage ru;
+  getrusage(RUSAGE_SELF, &ru);
+  double rss = ru.ru_maxrss / 1024.0, rmax = rss, rsum = rss;  // MB (ru_maxrss is in kB on Linux)
+  PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &rmax, 1, MPI_DOUBLE, MPI_MAX, comm));
+  PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &rsum, 1, MPI_DOUBLE, MPI_SUM, comm));
+  o->Add("peak_rss_mb_max_rank", rmax).Add("peak_rss_mb_all_ranks", rsum);
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
 PetscErrorCode Simulation::Run() {
   PetscFunctionBeginUser;
   PetscCall(problem->SetInitialCondition(*this));
@@ -584,6 +640,11 @@ PetscErrorCode Simulation::Run() {
 
   PetscErrorCode ierr = PETSC_SUCCESS;
   while (!Finished()) {
+    if (run.timing && step == run.warmup_steps && !timed_stage_) {
+      PetscCall(PetscLogStagePush(Events().timed));
+      timed_stage_ = true;
+    }
+    const double step_start = MPI_Wtime();
     PetscReal h;
     PetscCall(ChooseTimeStep(&h));
     ierr = Advance(h);
@@ -605,6 +666,11 @@ PetscErrorCode Simulation::Run() {
     }
     if (snap && !(last && run.final_fields)) PetscCall(WriteFields());
     PetscCall(Monitor(last));
+    if (timed_stage_) step_times_.push_back(MPI_Wtime() - step_start);
+  }
+  if (timed_stage_) {
+    PetscCall(PetscLogStagePop());
+    timed_stage_ = false;
   }
   if (ierr) {
     // The error handler has printed the cause; leave a summary that records it.

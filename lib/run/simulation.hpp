@@ -115,6 +115,9 @@ class Simulation {
   double wall_residual_ = 0;
   PetscLogDouble wall_start_ = 0, wall_loop_start_ = 0, wall_last_monitor_ = 0;
   PetscInt last_monitor_step_ = 0;
+  std::vector<double> step_times_;  // wall time of each timed step (after the warm-up)
+  bool timed_stage_ = false;
+  PetscErrorCode TimingSummary(JsonObject *o);
   PetscInt next_field_time_index_ = 1;
   PetscReal t_final_ = 0;  // effective end time (0: none)
 };

@@ -1,0 +1,103 @@
+#!/usr/bin/python3
+"""Benchmark of the retina case on the paper's grid (docs/PERFORMANCE.md).
+
+Runs the H = 1/12, alpha = 8 deg case for a fixed number of steps after a
+warm-up, on 1 and 2 ranks, with each pressure solver, repeated; prints the wall
+time per step (median and spread over the repeats), the share of each phase
+(PETSc log events of the steps after the warm-up), pressure iterations per
+step, peak memory per rank, and the derived cost of one period and of the whole
+H x alpha sweep. It prints figures and asserts nothing.
+
+  /usr/bin/python3 tests/bench/benchmark.py [--steps 1000] [--warmup 300] [--repeats 3]
+      [--ranks 1,2] [--solvers boomeramg,fft] [--dt 5e-4] [--periods 10]
+"""
+import argparse
+import json
+import os
+import shutil
+import statistics
+import subprocess
+import sys
+import tempfile
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(os.path.dirname(HERE))
+ENV = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1",
+           OMPI_MCA_rmaps_base_oversubscribe="1", OMP_NUM_THREADS="1")
+SOLVERS = {"boomeramg": [], "fft": ["-pressure_fft"]}
+# Steps per period of the three saccade amplitudes at dt (T = 2 pi A / L).
+PERIOD = {8: 2.6318945069571624, 12: 3.9478417604357434, 15: 4.934802200544679}
+
+
+def main():
+    p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    p.add_argument("--app", default=os.path.join(ROOT, "build", "app", "retinaflaps"))
+    p.add_argument("--steps", type=int, default=1000)
+    p.add_argument("--warmup", type=int, default=300)
+    p.add_argument("--repeats", type=int, default=3)
+    p.add_argument("--ranks", default="1,2")
+    p.add_argument("--solvers", default="boomeramg,fft")
+    p.add_argument("--dt", type=float, default=5e-4)
+    p.add_argument("--periods", type=int, default=10, help="periods per case in the sweep estimate")
+    p.add_argument("--json", help="also write the raw results here")
+    a = p.parse_args()
+    work = tempfile.mkdtemp(prefix="rf-bench-")
+    results = []
+    try:
+        for solver in a.solvers.split(","):
+            for ranks in [int(r) for r in a.ranks.split(",")]:
+                runs = []
+                for rep in range(a.repeats):
+                    out = os.path.join(work, "%s_%d_%d" % (solver, ranks, rep))
+                    cmd = ["mpirun", "-n", str(ranks), a.app, "-options_file", "petsc-options/retina_H12_a8.opts",
+                           "-dt", str(a.dt), "-periods", "0", "-max_steps", str(a.warmup + a.steps),
+                           "-run_timing", "-run_warmup_steps", str(a.warmup), "-io_field_dt", "0",
+                           "-io_initial_fields", "0", "-io_final_fields", "0", "-run_monitor_interval", "0",
+                           "-output_dir", out] + SOLVERS[solver]
+                    r = subprocess.run(cmd, cwd=ROOT, env=ENV, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+                    if r.returncode != 0:
+                        print(r.stdout[-2000:])
+                        sys.exit("benchmark run failed: " + " ".join(cmd))
+                    s = json.load(open(os.path.join(out, "summary.json")))
+                    runs.append(s)
+                    print("  %-9s %d rank(s), repeat %d: %.3f ms/step" % (solver, ranks, rep + 1,
+                                                                       s["timing"]["ms_per_step_mean"]), flush=True)
+                results.append((solver, ranks, runs))
+    finally:
+        shutil.rmtree(work, ignore_errors=True)
+
+    print("\nretina H = 1/12, alpha = 8 deg, paper's grid 360 x 76, dt = %g, %d steps after %d warm-up steps, "
+          "%d repeats" % (a.dt, a.steps, a.warmup, a.repeats))
+    print("%-10s %5s %10s %18s %10s %10s %12s %12s" % ("solver", "ranks", "ms/step", "spread (min-max)",
+                                                   "p-its/step", "RSS/rank", "period (s)", "sweep (h)"))
+    base = {}
+    for solver, ranks, runs in results:
+        ms = [r["timing"]["ms_per_step_mean"] for r in runs]
+        med = statistics.median(ms)
+        its = statistics.median(r["final"]["pressure_iterations_mean"] for r in runs)
+        rss = max(r["timing"]["peak_rss_mb_max_rank"] for r in runs)
+        per = PERIOD[8] / a.dt * med / 1e3
+        sweep = sum(5 * a.periods * PERIOD[al] / a.dt for al in (8, 12, 15)) * med / 1e3 / 3600
+        base.setdefault(solver, {})[ranks] = med
+        print("%-10s %5d %10.3f %8.3f - %-7.3f %10.2f %8.1f MB %12.1f %12.2f" % (solver, ranks, med, min(ms), max(ms),
+                                                                                 its, rss, per, sweep))
+    print("\n(sweep: 15 cases x %d periods, one case after another at the per-step cost above)" % a.periods)
+    for solver, by in base.items():
+        if 1 in by and 2 in by:
+            print("%s: parallel efficiency on 2 ranks %.0f %%" % (solver, 100 * by[1] / (2 * by[2])))
+    print("\nphase shares (ms per step, median over repeats; interpolate/spread are nested in the phases):")
+    names = list(results[0][2][0]["timing"]["phases_ms_per_step"].keys())
+    print("%-22s" % "phase" + "".join("%14s" % ("%s/%d" % (s, r)) for s, r, _ in results))
+    for n in names:
+        row = "%-22s" % n
+        for _, _, runs in results:
+            row += "%14.3f" % statistics.median(r["timing"]["phases_ms_per_step"][n] for r in runs)
+        print(row)
+    if a.json:
+        with open(a.json, "w") as f:
+            json.dump([{"solver": s, "ranks": r, "timing": [x["timing"] for x in runs]} for s, r, runs in results], f,
+                      indent=1)
+
+
+if __name__ == "__main__":
+    main()

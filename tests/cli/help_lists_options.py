@@ -20,6 +20,10 @@ listed = {o for o in listed if not o.startswith(("-pressure_", "-mat_", "-vec_",
 doc = open("docs/OPTIONS.md").read()
 documented = set(re.findall(r"^\| `(-[a-z][a-z0-9_]*)`", doc, re.M))
 documented.discard("-run_traceback")  # read before the options blocks, not listed by -help
+# The application's own -pressure_ options are documented with PETSc's; check they are listed.
+for name in sorted(o for o in documented if o.startswith("-pressure_")):
+    F.check(re.search(r"^\s+" + name + r"\b", p.stdout, re.M) is not None, "%s is listed by -help" % name)
+documented = {o for o in documented if not o.startswith("-pressure_")}
 F.check(len(listed) > 20, "-help lists the application's options (%d found)" % len(listed))
 for name in sorted(listed - documented):
     F.check(False, "%s is listed by -help but not documented in docs/OPTIONS.md" % name)

@@ -24,10 +24,6 @@ PetscErrorCode FluidSolver::Create(const StaggeredGrid &g, PetscReal re) {
   PetscCall(VecDuplicate(ul, &vl));
   PetscCall(VecDuplicate(ul, &pl_));
   PetscCall(pressure.Create(g));
-  PetscOptionsBegin(g.comm, nullptr, "Pressure Poisson solver", nullptr);
-  PetscCall(PetscOptionsBool("-pressure_extrapolate", "Start the solve from 2 p^n - p^{n-1} (else from p^n)", nullptr,
-                             extrapolate_, &extrapolate_, nullptr));
-  PetscOptionsEnd();
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -85,7 +81,7 @@ PetscErrorCode FluidSolver::Project(PetscReal dt) {
   PetscCall(PetscLogEventEnd(Events().projection, 0, 0, 0, 0));
 
   PetscCall(PetscLogEventBegin(Events().poisson, 0, 0, 0, 0));
-  if (extrapolate_ && steps >= 2) {
+  if (pressure.extrapolate && steps >= 2) {
     // p <- 2 p^n - p^{n-1} as the initial guess; p_old <- p^n
     PetscCall(VecAXPBY(p_old_, 2.0, -1.0, p));  // p_old = 2 p - p_old
     PetscCall(VecSwap(p, p_old_));               // p = guess, p_old = p^n

@@ -63,7 +63,6 @@ class FluidSolver {
   Vec ru_ = nullptr, rv_ = nullptr, ru_old_ = nullptr, rv_old_ = nullptr;
   Vec rhs_ = nullptr, pl_ = nullptr;
   Vec p_old_ = nullptr;          // the pressure of the previous step (extrapolated initial guess)
-  PetscBool extrapolate_ = PETSC_TRUE;
   PetscReal dt_old_ = 0;
   bool have_old_ = false;
 };

@@ -73,6 +73,8 @@ PetscErrorCode PressureSolver::Create(const StaggeredGrid &g) {
   PetscCall(PetscOptionsBool("-pressure_fft",
                              "Precondition with the exact FFT (x) + tridiagonal (y) solver instead of -pressure_pc_type",
                              nullptr, use_fft, &use_fft, nullptr));
+  PetscCall(PetscOptionsBool("-pressure_extrapolate", "Start the solve from 2 p^n - p^{n-1} (else from p^n)", nullptr,
+                             extrapolate, &extrapolate, nullptr));
   PetscOptionsEnd();
   fft = use_fft;
   if (fft) {

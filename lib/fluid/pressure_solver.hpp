@@ -44,6 +44,7 @@ class PressureSolver {
   PetscInt solves = 0;
   PetscReal last_residual = 0;  // preconditioned or unpreconditioned norm, as the KSP reports
   bool fft = false;             // -pressure_fft: the exact FFT-tridiagonal solver as preconditioner
+  PetscBool extrapolate = PETSC_TRUE;  // -pressure_extrapolate: initial guess 2 p^n - p^{n-1} (FluidSolver)
 
  private:
   static PetscErrorCode ApplyFFT(PC pc, Vec b, Vec x);

@@ -15,7 +15,7 @@ static const char help[] =
     "Run from the project's top directory (case files include petsc-options/common.opts).\n"
     "Documentation: README.md, docs/OPTIONS.md, docs/OUTPUT.md.\n\n";
 
-static PetscErrorCode RunApplication(MPI_Comm comm) {
+static PetscErrorCode RunApplication(MPI_Comm comm, bool *interrupted) {
   PetscBool help_requested = PETSC_FALSE;
   PetscFunctionBeginUser;
   PetscCall(PetscOptionsHasHelp(nullptr, &help_requested));
@@ -26,6 +26,7 @@ static PetscErrorCode RunApplication(MPI_Comm comm) {
   rf::Simulation sim(comm);
   PetscCall(sim.Setup());
   PetscCall(sim.Run());
+  *interrupted = sim.Interrupted();
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -33,7 +34,8 @@ int main(int argc, char **argv) {
   if (rf::CheckOptionsFiles(argc, argv)) return rf::kExitInput;
   PetscCall(PetscInitialize(&argc, &argv, nullptr, help));
   PetscCall(rf::PushErrorHandler());
-  const PetscErrorCode ierr = RunApplication(PETSC_COMM_WORLD);
+  bool interrupted = false;
+  const PetscErrorCode ierr = RunApplication(PETSC_COMM_WORLD, &interrupted);
   PetscCall(PetscFinalize());
-  return rf::ExitStatusFor(ierr);
+  return ierr ? rf::ExitStatusFor(ierr) : (interrupted ? rf::kExitInterrupted : rf::kExitOk);
 }

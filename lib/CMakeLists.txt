@@ -3,6 +3,7 @@ add_library(retinaflaps_lib STATIC
   core/errors.cpp
   core/log_events.cpp
   core/options_files.cpp
+  core/signals.cpp
   core/petsc_util.cpp
   grid/staggered_grid.cpp
   fluid/operators.cpp
@@ -31,6 +32,7 @@ add_library(retinaflaps_lib STATIC
   body/wall.cpp
   physics/parameters.cpp
   io/probes.cpp
+  io/checkpoint.cpp
   ${CMAKE_BINARY_DIR}/generated/git_revision.cpp
 )
 set_source_files_properties(${CMAKE_BINARY_DIR}/generated/git_revision.cpp PROPERTIES GENERATED TRUE)

@@ -99,6 +99,24 @@ double Wall::BumpHeight(double x, double t) const { return buckle.Height(Wrap(x 
 
 double Wall::SurfaceHeight(double x, double t) const { return options.y_wall + BumpHeight(x, t); }
 
+void Wall::SaveState(StateBag *bag) const {
+  bag->Put("wall.force", force);
+  bag->Put("wall.slip", {slip_last, slip_max, slip_max_after_first_period});
+}
+
+PetscErrorCode Wall::LoadState(MPI_Comm comm, const StateBag &bag) {
+  PetscFunctionBeginUser;
+  PetscCall(bag.Get(comm, "wall.force", &force));
+  PetscCheck(force.size() == X0.size(), comm, kErrInput, "the checkpoint's wall has %d points; the options give %d",
+             (int)(force.size() / 2), (int)Points());
+  std::vector<double> s;
+  PetscCall(bag.Get(comm, "wall.slip", &s));
+  slip_last = s[0];
+  slip_max = s[1];
+  slip_max_after_first_period = s[2];
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
 JsonObject Wall::ToJson() const {
   JsonObject o;
   o.Add("y_wall", options.y_wall).Add("points", (long long)Points()).Add("ds", ds.empty() ? 0.0 : ds[0]);

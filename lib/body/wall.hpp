@@ -11,6 +11,7 @@
 
 #include "body/buckle.hpp"
 #include "grid/staggered_grid.hpp"
+#include "io/checkpoint.hpp"
 #include "io/json.hpp"
 #include "physics/parameters.hpp"
 
@@ -46,6 +47,8 @@ class Wall {
   // Height of the surface above the flat wall level under x at time t (the bump).
   double BumpHeight(double x, double t) const;
   JsonObject ToJson() const;
+  void SaveState(StateBag *bag) const;
+  PetscErrorCode LoadState(MPI_Comm comm, const StateBag &bag);
 
   WallOptions options;
   Buckle buckle;

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "grid/staggered_grid.hpp"
+#include "io/checkpoint.hpp"
 #include "io/json.hpp"
 
 namespace rf {
@@ -59,6 +60,13 @@ class Case {
   // Called after every completed step (after the diagnostics), e.g. to record
   // samples for the case's own analysis.
   virtual PetscErrorCode AfterStep(Simulation &) { return PETSC_SUCCESS; }
+
+  // Checkpoint of the case's own state (its diagnostics' accumulators).
+  virtual void SaveState(StateBag *) const {}
+  virtual PetscErrorCode LoadState(MPI_Comm, const StateBag &) { return PETSC_SUCCESS; }
+  // Re-opens the case's own output files after a restart, truncated to their
+  // length at the checkpoint (the bag holds it).
+  virtual PetscErrorCode ReopenOutput(Simulation &, const StateBag &) { return PETSC_SUCCESS; }
 
   // Case-specific keys of summary.json (top level), at the end of the run.
   virtual PetscErrorCode AddSummary(Simulation &, JsonObject *) { return PETSC_SUCCESS; }

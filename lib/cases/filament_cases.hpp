@@ -34,6 +34,16 @@ class FilamentCase : public Case {
   PetscErrorCode SetInitialCondition(Simulation &) override { return PETSC_SUCCESS; }
   PetscErrorCode AfterStep(Simulation &sim) override;
   PetscErrorCode AddSummary(Simulation &sim, JsonObject *summary) override;
+  void SaveState(StateBag *bag) const override {
+    bag->Put("filament_case.t", t_);
+    bag->Put("filament_case.signal", signal_);
+  }
+  PetscErrorCode LoadState(MPI_Comm comm, const StateBag &bag) override {
+    PetscFunctionBeginUser;
+    PetscCall(bag.Get(comm, "filament_case.t", &t_));
+    PetscCall(bag.Get(comm, "filament_case.signal", &signal_));
+    PetscFunctionReturn(PETSC_SUCCESS);
+  }
 
   double ExactPeriod() const;
 

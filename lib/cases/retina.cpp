@@ -193,6 +193,50 @@ PetscErrorCode RetinaCase::AfterStep(Simulation &sim) {
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
+void RetinaCase::SaveState(StateBag *bag) const {
+  bag->Put("retina.hbar", {hbar0_[0], hbar0_[1], hbar_[0], hbar_[1], integral_[0], integral_[1]});
+  bag->Put("retina.counters", {(double)steps_in_period_, (double)period_steps_, period_slip_, period_excess_,
+                               stop_ ? 1.0 : 0.0});
+  std::vector<double> p;
+  for (const PeriodResult &r : periods_)
+    p.insert(p.end(), {r.hhat[0], r.hhat[1], r.change[0], r.change[1], r.below ? 1.0 : 0.0, r.periodic ? 1.0 : 0.0,
+                       r.slip_max, r.excess_max});
+  bag->Put("retina.periods", p);
+  double bytes = 0;
+  (void)periods_csv_.Bytes(&bytes);
+  bag->Put("retina.periods_csv_bytes", bytes);
+}
+
+PetscErrorCode RetinaCase::LoadState(MPI_Comm comm, const StateBag &bag) {
+  PetscFunctionBeginUser;
+  std::vector<double> h, c, p;
+  PetscCall(bag.Get(comm, "retina.hbar", &h));
+  PetscCall(bag.Get(comm, "retina.counters", &c));
+  PetscCall(bag.Get(comm, "retina.periods", &p));
+  for (int i = 0; i < 2; ++i) {
+    hbar0_[i] = h[i];
+    hbar_[i] = h[2 + i];
+    integral_[i] = h[4 + i];
+  }
+  steps_in_period_ = (PetscInt)c[0];
+  period_steps_ = (PetscInt)c[1];
+  period_slip_ = c[2];
+  period_excess_ = c[3];
+  stop_ = c[4] != 0;
+  periods_.clear();
+  for (size_t k = 0; k + 8 <= p.size(); k += 8)
+    periods_.push_back({{p[k], p[k + 1]}, {p[k + 2], p[k + 3]}, p[k + 4] != 0, p[k + 5] != 0, p[k + 6], p[k + 7]});
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode RetinaCase::ReopenOutput(Simulation &sim, const StateBag &bag) {
+  PetscFunctionBeginUser;
+  double bytes;
+  PetscCall(bag.Get(sim.comm, "retina.periods_csv_bytes", &bytes));
+  PetscCall(periods_csv_.Reopen(sim.comm, sim.run.output_dir + "/periods.csv", 12, bytes));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
 PetscErrorCode RetinaCase::AddSummary(Simulation &sim, JsonObject *s) {
   PetscFunctionBeginUser;
   if (!periods_.empty()) {

@@ -45,6 +45,9 @@ class RetinaCase : public Case {
   PetscErrorCode ColumnValues(Simulation &sim, std::vector<double> *values) override;
   PetscErrorCode AfterStep(Simulation &sim) override;
   PetscErrorCode AddSummary(Simulation &sim, JsonObject *summary) override;
+  void SaveState(StateBag *bag) const override;
+  PetscErrorCode LoadState(MPI_Comm comm, const StateBag &bag) override;
+  PetscErrorCode ReopenOutput(Simulation &sim, const StateBag &bag) override;
 
   // Mean height of flap i above the wall beneath it at time t.
   double MeanHeight(const Simulation &sim, int i) const;

@@ -97,6 +97,26 @@ PetscErrorCode StokesLayerCase::AfterStep(Simulation &sim) {
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
+void StokesLayerCase::SaveState(StateBag *bag) const {
+  std::vector<double> flat;
+  for (const Sample &s : samples_) {
+    flat.push_back(s.t);
+    flat.insert(flat.end(), s.u.begin(), s.u.end());
+  }
+  bag->Put("stokes.samples", flat);
+}
+
+PetscErrorCode StokesLayerCase::LoadState(MPI_Comm comm, const StateBag &bag) {
+  PetscFunctionBeginUser;
+  std::vector<double> flat;
+  PetscCall(bag.Get(comm, "stokes.samples", &flat));
+  const size_t w = 1 + heights_.size();
+  samples_.clear();
+  for (size_t k = 0; k + w <= flat.size(); k += w)
+    samples_.push_back({flat[k], std::vector<double>(flat.begin() + k + 1, flat.begin() + k + w)});
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
 PetscErrorCode StokesLayerCase::AddSummary(Simulation &sim, JsonObject *summary) {
   PetscFunctionBeginUser;
   JsonObject o;

@@ -37,6 +37,8 @@ class StokesLayerCase : public Case {
   PetscErrorCode ColumnValues(Simulation &sim, std::vector<double> *values) override;
   PetscErrorCode AfterStep(Simulation &sim) override;
   PetscErrorCode AddSummary(Simulation &sim, JsonObject *summary) override;
+  void SaveState(StateBag *bag) const override;
+  PetscErrorCode LoadState(MPI_Comm comm, const StateBag &bag) override;
 
  private:
   PetscErrorCode SampleProfile(Simulation &sim, std::vector<double> *u) const;

@@ -29,6 +29,10 @@ class TaylorGreenCase : public Case {
   std::vector<std::string> Columns() const override;
   PetscErrorCode ColumnValues(Simulation &sim, std::vector<double> *values) override;
   PetscErrorCode AddSummary(Simulation &sim, JsonObject *summary) override;
+  void SaveState(StateBag *bag) const override { bag->Put("taylor_green.ke0", ke0_); }
+  PetscErrorCode LoadState(MPI_Comm comm, const StateBag &bag) override {
+    return bag.Get(comm, "taylor_green.ke0", &ke0_);
+  }
 
   // Errors of the velocity against the exact solution at time t.
   struct Errors {

@@ -1,9 +1,12 @@
 #include "core/options_files.hpp"
 
+#include <sys/stat.h>
+
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <iterator>
 #include <sstream>
 #include <string>
 
@@ -20,7 +23,12 @@ bool FirstRank() {
 }
 
 int CheckFile(const std::string &path, const std::string &from, int depth) {
-  std::ifstream in(path);
+  struct stat st;
+  if (stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode)) {
+    if (FirstRank()) std::fprintf(stderr, "retinaflaps: error: the options file '%s' is a directory\n", path.c_str());
+    return 1;
+  }
+  std::ifstream in(path, std::ios::binary);
   if (!in) {
     if (FirstRank())
       std::fprintf(stderr, "retinaflaps: error: cannot read the options file '%s'%s (run from the project's top "
@@ -31,6 +39,20 @@ int CheckFile(const std::string &path, const std::string &from, int depth) {
   if (depth > 16) {
     if (FirstRank()) std::fprintf(stderr, "retinaflaps: error: options files nest too deeply at '%s'\n", path.c_str());
     return 1;
+  }
+  // Options files are text: control characters other than tab and line breaks
+  // mean a binary or corrupted file.
+  {
+    std::string all((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    for (unsigned char c : all)
+      if ((c < 0x20 && c != '\t' && c != '\n' && c != '\r') || c == 0x7f) {
+        if (FirstRank())
+          std::fprintf(stderr, "retinaflaps: error: the options file '%s' is not a text file (byte 0x%02x)\n",
+                       path.c_str(), (unsigned)c);
+        return 1;
+      }
+    in.clear();
+    in.seekg(0);
   }
   std::string line;
   while (std::getline(in, line)) {

@@ -24,6 +24,7 @@ constexpr PetscErrorCode kErrRuntime = PETSC_ERR_NOT_CONVERGED;
 constexpr int kExitOk = 0;
 constexpr int kExitInput = 1;
 constexpr int kExitRuntime = 2;
+constexpr int kExitInterrupted = 3;  // stopped by a signal after writing a checkpoint
 
 // The git revision of the source tree the binary was built from.
 const char *GitRevision();

@@ -102,6 +102,33 @@ PetscErrorCode FluidSolver::Project(PetscReal dt) {
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
+std::vector<std::pair<std::string, Vec>> FluidSolver::CheckpointVecs() {
+  return {{"u", u}, {"v", v}, {"p", p}, {"p_old", p_old_}, {"rhs_u_old", ru_old_}, {"rhs_v_old", rv_old_}};
+}
+
+void FluidSolver::SaveState(StateBag *bag) const {
+  bag->Put("fluid.steps", (double)steps);
+  bag->Put("fluid.dt_old", dt_old_);
+  bag->Put("fluid.have_old", have_old_ ? 1.0 : 0.0);
+  bag->Put("pressure.stats", {(double)pressure.total_iterations, (double)pressure.solves,
+                              (double)pressure.last_iterations});
+}
+
+PetscErrorCode FluidSolver::LoadState(MPI_Comm comm, const StateBag &bag) {
+  PetscFunctionBeginUser;
+  double h;
+  PetscCall(bag.GetAs(comm, "fluid.steps", &steps));
+  PetscCall(bag.Get(comm, "fluid.dt_old", &dt_old_));
+  PetscCall(bag.Get(comm, "fluid.have_old", &h));
+  have_old_ = h != 0;
+  std::vector<double> st;
+  PetscCall(bag.Get(comm, "pressure.stats", &st));
+  pressure.total_iterations = (PetscInt)st[0];
+  pressure.solves = (PetscInt)st[1];
+  pressure.last_iterations = (PetscInt)st[2];
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
 PetscErrorCode FluidSolver::MaxDivergence(PetscReal *maxdiv) {
   PetscFunctionBeginUser;
   PetscCall(FillVelocityGhosts(*grid, u, v, ul, vl));

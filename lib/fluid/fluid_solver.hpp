@@ -23,7 +23,12 @@
 // iterative solvers), or from p^n.
 #pragma once
 
+#include <string>
+#include <utility>
+#include <vector>
+
 #include "fluid/operators.hpp"
+#include "io/checkpoint.hpp"
 #include "fluid/pressure_solver.hpp"
 
 namespace rf {
@@ -50,6 +55,12 @@ class FluidSolver {
   PetscReal DiffusionDtLimit() const;
   // max |D u| over the cells (the divergence of the current velocity).
   PetscErrorCode MaxDivergence(PetscReal *maxdiv);
+
+  // Checkpoint: the grid vectors of the state (velocity, pressure, the previous
+  // pressure and the AB2 history) and the scalars.
+  std::vector<std::pair<std::string, Vec>> CheckpointVecs();
+  void SaveState(StateBag *bag) const;
+  PetscErrorCode LoadState(MPI_Comm comm, const StateBag &bag);
 
   const StaggeredGrid *grid = nullptr;
   PetscReal reynolds = 0;

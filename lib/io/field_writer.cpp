@@ -43,6 +43,49 @@ PetscErrorCode FieldWriter::Create(MPI_Comm comm, const StaggeredGrid *grid, con
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
+void FieldWriter::SaveState(StateBag *bag) const {
+  std::vector<double> st;
+  for (const Entry &e : entries_) {
+    st.push_back((double)e.step);
+    st.push_back((double)e.t);
+  }
+  bag->Put("fields.snapshots", st);
+}
+
+PetscErrorCode FieldWriter::LoadState(MPI_Comm comm, const StateBag &bag, const std::vector<LagrangianSet> &bodies) {
+  PetscFunctionBeginUser;
+  std::vector<double> st;
+  PetscCall(bag.Get(comm, "fields.snapshots", &st));
+  entries_.clear();
+  for (size_t k = 0; k + 1 < st.size(); k += 2) {
+    Entry e;
+    e.index = (PetscInt)entries_.size();
+    e.step = (PetscInt)st[k];
+    e.t = st[k + 1];
+    e.file = Format("fields_%06d.h5", (int)e.index);
+    for (const LagrangianSet &b : bodies) {
+      BodyMeta m;
+      m.name = b.name;
+      m.points = b.Points();
+      for (const auto &s : b.scalars) m.scalars.push_back(s.first);
+      for (const auto &s : b.vectors) m.vectors.push_back(s.first);
+      e.bodies.push_back(m);
+    }
+    entries_.push_back(e);
+  }
+  // Snapshots written after the checkpoint belong to the interrupted run: remove them.
+  PetscMPIInt rank;
+  PetscCallMPI(MPI_Comm_rank(comm, &rank));
+  if (rank == 0)
+    for (int k = (int)entries_.size();; ++k) {
+      const std::string f = dir_ + "/" + Format("fields_%06d.h5", k);
+      if (!FileExists(f)) break;
+      std::remove(f.c_str());
+    }
+  PetscCall(WriteXdmf());
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
 std::string FieldWriter::LastFile() const { return entries_.empty() ? "" : entries_.back().file; }
 
 // A vector whose entries all live on rank 0, viewed as one HDF5 dataset.

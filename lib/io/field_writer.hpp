@@ -42,6 +42,10 @@ class FieldWriter {
   PetscErrorCode Create(MPI_Comm comm, const StaggeredGrid *grid, const std::string &dir);
   PetscErrorCode Write(PetscInt step, PetscReal t, FluidSolver *fluid, const std::vector<LagrangianSet> &bodies);
   PetscInt Snapshots() const { return (PetscInt)entries_.size(); }
+  // Checkpoint: the snapshots written so far (steps and times). After a restart
+  // the snapshot files beyond them are removed and fields.xmf rewritten.
+  void SaveState(StateBag *bag) const;
+  PetscErrorCode LoadState(MPI_Comm comm, const StateBag &bag, const std::vector<LagrangianSet> &bodies);
   std::string LastFile() const;
 
  private:

@@ -1,6 +1,7 @@
 #include "io/files.hpp"
 
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include <cerrno>
 #include <cstring>
@@ -106,6 +107,33 @@ PetscErrorCode CsvWriter::Open(MPI_Comm comm, const std::string &path, const std
   }
   PetscCall(ShareOutcome(comm, &err));
   PetscCheck(err.empty(), comm, PETSC_ERR_FILE_WRITE, "%s", err.c_str());
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode CsvWriter::Reopen(MPI_Comm comm, const std::string &path, size_t columns, double bytes) {
+  PetscFunctionBeginUser;
+  comm_ = comm;
+  path_ = path;
+  ncol_ = columns;
+  std::string err;
+  if (Rank(comm) == 0) {
+    if (!FileExists(path) || truncate(path.c_str(), (off_t)bytes) != 0)
+      err = Format("cannot continue '%s' from the checkpoint (%s)", path.c_str(),
+                   FileExists(path) ? std::strerror(errno) : "the file is missing");
+    else if (!(fp_ = std::fopen(path.c_str(), "a")))
+      err = Format("cannot append to '%s': %s", path.c_str(), std::strerror(errno));
+  }
+  PetscCall(ShareOutcome(comm, &err));
+  PetscCheck(err.empty(), comm, kErrInput, "-restart: %s", err.c_str());
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode CsvWriter::Bytes(double *bytes) const {
+  PetscFunctionBeginUser;
+  double b = 0;
+  if (fp_) b = (double)std::ftell(fp_);
+  PetscCallMPI(MPI_Bcast(&b, 1, MPI_DOUBLE, 0, comm_));
+  *bytes = b;
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 

@@ -23,6 +23,8 @@ class Probes {
   static PetscErrorCode Sample(const StaggeredGrid &g, const std::vector<double> &xy, Vec u, Vec v,
                                std::vector<double> *uv);
   PetscErrorCode Open(const std::string &path);
+  PetscErrorCode Reopen(const std::string &path, double bytes) { return csv_.Reopen(g_->comm, path, 1 + 2 * Count(), bytes); }
+  PetscErrorCode Bytes(double *bytes) const { return csv_.Bytes(bytes); }
   PetscErrorCode Write(double t, Vec u, Vec v);
   JsonObject ToJson() const;
 

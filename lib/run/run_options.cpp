@@ -46,6 +46,23 @@ PetscErrorCode RunOptions::Read(MPI_Comm comm, const std::string &default_case) 
                              &final_fields, nullptr));
   PetscCall(PetscOptionsInt("-io_timeseries_interval", "Steps between rows of timeseries.csv", nullptr,
                             timeseries_interval, &timeseries_interval, nullptr));
+  PetscCall(PetscStrncpy(buf, restart.c_str(), sizeof buf));
+  PetscCall(PetscOptionsString("-restart", "Continue from a checkpoint: a file, or 'latest' in -output_dir", nullptr,
+                               buf, buf, sizeof buf, nullptr));
+  restart = buf;
+  PetscCall(PetscOptionsBool("-output_overwrite", "Start afresh in an -output_dir that holds a previous run", nullptr,
+                             overwrite, &overwrite, nullptr));
+  PetscCall(PetscOptionsInt("-io_checkpoint_interval", "Steps between checkpoints (0: none)", nullptr,
+                            checkpoint_interval, &checkpoint_interval, nullptr));
+  PetscCall(PetscOptionsReal("-io_checkpoint_minutes", "Wall-clock minutes between checkpoints (0: none)", nullptr,
+                             checkpoint_minutes, &checkpoint_minutes, nullptr));
+  PetscCall(PetscOptionsInt("-io_checkpoint_keep", "Checkpoints kept (older ones are removed)", nullptr,
+                            checkpoint_keep, &checkpoint_keep, nullptr));
+  PetscCall(PetscOptionsBool("-io_checkpoint_final", "Write a checkpoint at the end of the run", nullptr,
+                             checkpoint_final, &checkpoint_final, nullptr));
+  PetscCall(PetscOptionsInt("-io_checkpoint_test_abort",
+                            "Test hook: exit (status 9) while writing this run's k-th checkpoint (0: never)", nullptr,
+                            checkpoint_test_abort, &checkpoint_test_abort, nullptr));
   PetscOptionsEnd();
   PetscFunctionReturn(PETSC_SUCCESS);
 }
@@ -62,6 +79,10 @@ PetscErrorCode RunOptions::Validate(MPI_Comm comm) const {
   PetscCheck(t_final >= 0, comm, kErrInput, "-t_final must be positive (got %g)", (double)t_final);
   PetscCheck(periods >= 0, comm, kErrInput, "-periods must be positive (got %g)", (double)periods);
   PetscCheck(max_steps >= -1, comm, kErrInput, "-max_steps must be >= 0 (got %" PetscInt_FMT ")", max_steps);
+  PetscCheck(checkpoint_interval >= 0, comm, kErrInput, "-io_checkpoint_interval must be >= 0");
+  PetscCheck(checkpoint_minutes >= 0, comm, kErrInput, "-io_checkpoint_minutes must be >= 0");
+  PetscCheck(checkpoint_keep >= 1, comm, kErrInput, "-io_checkpoint_keep must be >= 1");
+  PetscCheck(!(overwrite && !restart.empty()), comm, kErrInput, "give -restart or -output_overwrite, not both");
   PetscCheck(warmup_steps >= 0, comm, kErrInput, "-run_warmup_steps must be >= 0");
   PetscCheck(monitor_interval >= 0, comm, kErrInput, "-run_monitor_interval must be >= 0");
   PetscCheck(field_interval >= 0, comm, kErrInput, "-io_field_interval must be >= 0");

@@ -2,14 +2,19 @@
 
 #include <petscviewer.h>
 
+#include <dirent.h>
 #include <sys/resource.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
+#include <sstream>
 #include <cstring>
 #include <ctime>
 
 #include "core/log_events.hpp"
+#include "core/signals.hpp"
+#include "io/checkpoint.hpp"
 
 namespace rf {
 namespace {
@@ -42,6 +47,7 @@ Simulation::~Simulation() {
 PetscErrorCode Simulation::Setup() {
   PetscFunctionBeginUser;
   wall_start_ = MPI_Wtime();
+  PetscCall(CheckMissingValues());
   PetscCall(run.Read(comm, "retina"));
   PetscCall(CreateCase(comm, run.case_name, &problem));
   PetscCall(run.Validate(comm));
@@ -107,10 +113,14 @@ PetscErrorCode Simulation::Setup() {
   PetscCall(CheckUnusedOptions());
 
   // Every check has passed: from here on files are written.
-  PetscCall(MakeDirectories(comm, run.output_dir));
+  PetscCall(PrepareOutputDirectory());
   {
     PetscViewer v;
-    PetscCall(PetscViewerASCIIOpen(comm, (run.output_dir + "/options_used.txt").c_str(), &v));
+    PetscCall(PetscViewerCreate(comm, &v));
+    PetscCall(PetscViewerSetType(v, PETSCVIEWERASCII));
+    PetscCall(PetscViewerFileSetMode(v, restarted_ ? FILE_MODE_APPEND : FILE_MODE_WRITE));
+    PetscCall(PetscViewerFileSetName(v, (run.output_dir + "/options_used.txt").c_str()));
+    if (restarted_) PetscCall(PetscViewerASCIIPrintf(v, "\n# ---- restarted from %s\n", run.restart.c_str()));
     PetscMPIInt size;
     PetscCallMPI(MPI_Comm_size(comm, &size));
     const std::time_t now = std::time(nullptr);
@@ -143,10 +153,48 @@ PetscErrorCode Simulation::Setup() {
     cols.push_back("wall_slip");
   }
   for (const std::string &c : problem->Columns()) cols.push_back(c);
-  PetscCall(timeseries_.Open(comm, run.output_dir + "/timeseries.csv", cols));
-  if (!probes.Empty()) PetscCall(probes.Open(run.output_dir + "/probes.csv"));
-  PetscCall(problem->OpenOutput(*this));
+  if (restarted_) {
+    timeseries_columns_ = cols.size();
+    PetscCall(RestartFromCheckpoint());
+  } else {
+    PetscCall(timeseries_.Open(comm, run.output_dir + "/timeseries.csv", cols));
+    if (!probes.Empty()) PetscCall(probes.Open(run.output_dir + "/probes.csv"));
+    PetscCall(problem->OpenOutput(*this));
+  }
   PetscCall(PrintSetup());
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode Simulation::CheckMissingValues() {
+  PetscFunctionBeginUser;
+  // An option of the application given without a value: PETSc would ignore it
+  // silently (keeping the default) unless it is a flag.
+  {
+    const char *ours[] = {"case", "output_dir", "dt", "t_final", "max_steps", "periods", "run_", "io_", "grid_",
+                          "reynolds", "alpha_deg", "saccade_", "eye_radius", "fluid_", "flap_", "buckle_", "wall_",
+                          "ib_", "probes", "coupling_", "tip_", "cantilever_", "chain_", "gravity", "restart",
+                          "pressure_fft", "pressure_extrapolate"};
+    const char *flags[] = {"run_strict_options", "run_traceback", "run_timing", "io_initial_fields", "io_final_fields",
+                           "io_checkpoint_final", "output_overwrite", "flap_coupling", "run_until_periodic",
+                           "pressure_fft", "pressure_extrapolate"};
+    char *all = nullptr;
+    PetscCall(PetscOptionsGetAll(nullptr, &all));
+    std::istringstream in(all ? all : "");
+    std::vector<std::string> tok;
+    for (std::string w; in >> w;) tok.push_back(w);
+    PetscCall(PetscFree(all));
+    auto is_name = [](const std::string &w) {
+      return w.size() > 1 && w[0] == '-' && !(std::isdigit((unsigned char)w[1]) || w[1] == '.');
+    };
+    for (size_t k = 0; k < tok.size(); ++k) {
+      if (!is_name(tok[k]) || (k + 1 < tok.size() && !is_name(tok[k + 1]))) continue;
+      const std::string n = tok[k].substr(1);
+      bool mine = false, flag = false;
+      for (const char *o : ours) mine = mine || n.rfind(o, 0) == 0;
+      for (const char *f : flags) flag = flag || n == f;
+      PetscCheck(!mine || flag, comm, kErrInput, "option -%s needs a value", n.c_str());
+    }
+  }
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -511,7 +559,9 @@ PetscErrorCode Simulation::WriteSummary(const std::string &status) {
   const double wall_s = MPI_Wtime() - wall_start_, loop = MPI_Wtime() - wall_loop_start_;
   JsonObject s;
   s.Add("case", run.case_name).Add("status", status).Add("git_revision", GitRevision()).Add("ranks", (int)size);
-  s.Add("wall_time_s", wall_s).Add("loop_time_s", loop).Add("time_per_step_ms", step > 0 ? 1e3 * loop / step : 0.0);
+  const PetscInt nsteps = step - start_step_;
+  s.Add("wall_time_s", wall_s).Add("loop_time_s", loop).Add("time_per_step_ms", nsteps > 0 ? 1e3 * loop / nsteps : 0.0);
+  s.Add("restarted", restarted_).Add("first_step_of_this_run", (long long)start_step_);
   if (grid) {
     const StaggeredGrid &g = *grid;
     JsonObject go;
@@ -582,6 +632,179 @@ PetscErrorCode Simulation::WriteSummary(const std::string &status) {
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
+// The output directory: a new run refuses a directory that holds a previous
+// run unless -output_overwrite; a restart needs the directory it continues.
+PetscErrorCode Simulation::PrepareOutputDirectory() {
+  PetscFunctionBeginUser;
+  const std::string &d = run.output_dir;
+  restarted_ = !run.restart.empty();
+  if (restarted_) {
+    PetscCheck(FileExists(d + "/timeseries.csv"), comm, kErrInput,
+               "-restart: -output_dir %s holds no run to continue (no timeseries.csv)", d.c_str());
+    if (run.restart == "latest") {
+      // The newest complete checkpoint (the names carry the step, zero-padded).
+      std::string best;
+      PetscMPIInt rank;
+      PetscCallMPI(MPI_Comm_rank(comm, &rank));
+      if (rank == 0) {
+        std::vector<std::string> files;
+        if (DIR *dir = opendir(d.c_str())) {
+          while (dirent *e = readdir(dir)) {
+            const std::string n = e->d_name;
+            if (n.rfind("checkpoint_", 0) == 0 && n.size() > 3 && n.compare(n.size() - 3, 3, ".h5") == 0) files.push_back(n);
+          }
+          closedir(dir);
+        }
+        std::sort(files.begin(), files.end());
+        if (!files.empty()) best = d + "/" + files.back();
+      }
+      int len = (int)best.size();
+      PetscCallMPI(MPI_Bcast(&len, 1, MPI_INT, 0, comm));
+      best.resize(len);
+      PetscCallMPI(MPI_Bcast(best.data(), len, MPI_CHAR, 0, comm));
+      PetscCheck(!best.empty(), comm, kErrInput, "-restart latest: no checkpoint in %s", d.c_str());
+      run.restart = best;
+    }
+    PetscFunctionReturn(PETSC_SUCCESS);
+  }
+  if (FileExists(d + "/timeseries.csv")) {
+    PetscCheck(run.overwrite, comm, kErrInput,
+               "-output_dir %s holds a previous run; continue it with -restart latest, or start afresh with "
+               "-output_overwrite",
+               d.c_str());
+    // Start afresh: remove what the previous run wrote (nothing else).
+    PetscMPIInt rank;
+    PetscCallMPI(MPI_Comm_rank(comm, &rank));
+    if (rank == 0)
+      if (DIR *dir = opendir(d.c_str())) {
+        std::vector<std::string> old;
+        while (dirent *e = readdir(dir)) {
+          const std::string n = e->d_name;
+          if (n.rfind("fields_", 0) == 0 || n.rfind("checkpoint_", 0) == 0 || n == "fields.xmf" || n == "summary.json" ||
+              n == "timeseries.csv" || n == "probes.csv" || n == "periods.csv" || n == "options_used.txt")
+            old.push_back(d + "/" + n);
+        }
+        closedir(dir);
+        for (const std::string &f : old) std::remove(f.c_str());
+      }
+    PetscCallMPI(MPI_Barrier(comm));
+  }
+  PetscCall(MakeDirectories(comm, d));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+std::vector<std::pair<std::string, Vec>> Simulation::CheckpointVecs() {
+  if (!fluid) return {};
+  return fluid->CheckpointVecs();
+}
+
+PetscErrorCode Simulation::CheckpointDue(bool *due) {
+  PetscFunctionBeginUser;
+  *due = run.checkpoint_interval > 0 && step % run.checkpoint_interval == 0;
+  if (run.checkpoint_minutes > 0) {
+    int late = MPI_Wtime() - last_checkpoint_wall_ >= 60.0 * run.checkpoint_minutes;
+    PetscCallMPI(MPI_Bcast(&late, 1, MPI_INT, 0, comm));  // rank 0's clock decides
+    *due = *due || late;
+  }
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+// Everything an exact continuation needs; the output files' lengths, so that a
+// restart continues them without duplicated or missing rows.
+PetscErrorCode Simulation::WriteCheckpointNow() {
+  PetscFunctionBeginUser;
+  PetscCall(PetscLogEventBegin(Events().output, 0, 0, 0, 0));
+  StateBag bag;
+  bag.Put("meta", {(double)(grid ? grid->nx : 0), (double)(grid ? grid->ny : 0), (double)(wall ? wall->Points() : 0),
+                   (double)(flaps ? flaps->flaps.size() : 0)});
+  bag.Put("loop", {(double)t, (double)step, (double)dt, (double)cfl, (double)next_field_time_index_});
+  bag.Put("flap_stats", {flap_slip, flap_slip_max, flap_length_error_max, (double)flap_iterations_max, wall_residual_});
+  if (fluid) fluid->SaveState(&bag);
+  if (flaps) flaps->SaveState(&bag);
+  if (wall) wall->SaveState(&bag);
+  problem->SaveState(&bag);
+  fields_.SaveState(&bag);
+  double bytes = 0;
+  PetscCall(timeseries_.Bytes(&bytes));
+  bag.Put("timeseries_bytes", bytes);
+  if (!probes.Empty()) {
+    PetscCall(probes.Bytes(&bytes));
+    bag.Put("probes_bytes", bytes);
+  }
+  const std::string path = run.output_dir + Format("/checkpoint_%09d.h5", (int)step);
+  if (run.checkpoint_test_abort > 0 && (PetscInt)checkpoints_written_ + 1 == run.checkpoint_test_abort) {
+    // Test hook: the process dies while the checkpoint is being written (the
+    // temporary file exists, the rename has not happened).
+    PetscCall(WriteCheckpoint(comm, path + ".partial", step, t, CheckpointVecs(), bag));
+    PetscCall(RenameFile(comm, path + ".partial", path + ".tmp"));
+    PetscCallMPI(MPI_Barrier(comm));
+    std::_Exit(9);
+  }
+  PetscCall(WriteCheckpoint(comm, path, step, t, CheckpointVecs(), bag));
+  checkpoints_.push_back(path);
+  ++checkpoints_written_;
+  PetscMPIInt rank;
+  PetscCallMPI(MPI_Comm_rank(comm, &rank));
+  while ((PetscInt)checkpoints_.size() > run.checkpoint_keep) {
+    if (rank == 0) std::remove(checkpoints_.front().c_str());
+    checkpoints_.erase(checkpoints_.begin());
+  }
+  last_checkpoint_wall_ = MPI_Wtime();
+  PetscCall(PetscLogEventEnd(Events().output, 0, 0, 0, 0));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode Simulation::RestartFromCheckpoint() {
+  PetscFunctionBeginUser;
+  StateBag bag;
+  PetscCall(ReadCheckpointState(comm, run.restart, &bag));
+  std::vector<double> meta, loop, fs;
+  PetscCall(bag.Get(comm, "meta", &meta));
+  const double expect[4] = {(double)(grid ? grid->nx : 0), (double)(grid ? grid->ny : 0),
+                            (double)(wall ? wall->Points() : 0), (double)(flaps ? flaps->flaps.size() : 0)};
+  for (int k = 0; k < 4; ++k)
+    PetscCheck(meta[k] == expect[k], comm, kErrInput,
+               "-restart: the checkpoint %s was written for a %d x %d grid with %d wall points and %d flaps; the options "
+               "give %d x %d, %d and %d (restart with the options of the run)",
+               run.restart.c_str(), (int)meta[0], (int)meta[1], (int)meta[2], (int)meta[3], (int)expect[0],
+               (int)expect[1], (int)expect[2], (int)expect[3]);
+  PetscCall(ReadCheckpointVecs(comm, run.restart, CheckpointVecs()));
+  PetscCall(bag.Get(comm, "loop", &loop));
+  t = loop[0];
+  step = (PetscInt)loop[1];
+  dt = loop[2];
+  cfl = loop[3];
+  next_field_time_index_ = (PetscInt)loop[4];
+  PetscCall(bag.Get(comm, "flap_stats", &fs));
+  flap_slip = fs[0];
+  flap_slip_max = fs[1];
+  flap_length_error_max = fs[2];
+  flap_iterations_max = (PetscInt)fs[3];
+  wall_residual_ = fs[4];
+  if (fluid) PetscCall(fluid->LoadState(comm, bag));
+  if (flaps) PetscCall(flaps->LoadState(comm, bag));
+  if (wall) PetscCall(wall->LoadState(comm, bag));
+  PetscCall(problem->LoadState(comm, bag));
+  PetscCall(fields_.LoadState(comm, bag, Bodies()));
+  double bytes;
+  PetscCall(bag.Get(comm, "timeseries_bytes", &bytes));
+  PetscCall(timeseries_.Reopen(comm, run.output_dir + "/timeseries.csv", timeseries_columns_, bytes));
+  if (!probes.Empty()) {
+    PetscCall(bag.Get(comm, "probes_bytes", &bytes));
+    PetscCall(probes.Reopen(run.output_dir + "/probes.csv", bytes));
+  }
+  PetscCall(problem->ReopenOutput(*this, bag));
+  if (flaps && fluid && flap_drive.fluid) {  // the transfer weights at the restored positions
+    flap_xy_.clear();
+    for (const Filament &f : flaps->flaps) flap_xy_.insert(flap_xy_.end(), f.X.begin(), f.X.end());
+    PetscCall(flap_transfer_.SetPoints(flap_xy_, {}));
+  }
+  PetscCall(UpdateDiagnostics());
+  PetscCall(PetscPrintf(comm, "restart: continuing from %s at step %" PetscInt_FMT ", t = %g\n", run.restart.c_str(), step,
+                        (double)t));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
 // Phase timings of the steps after the warm-up (the PETSc log stage "Timed
 // steps"), per step, max over ranks; step-time percentiles; peak memory.
 PetscErrorCode Simulation::TimingSummary(JsonObject *o) {
@@ -630,13 +853,16 @@ PetscErrorCode Simulation::TimingSummary(JsonObject *o) {
 
 PetscErrorCode Simulation::Run() {
   PetscFunctionBeginUser;
-  PetscCall(problem->SetInitialCondition(*this));
-  PetscCall(UpdateDiagnostics());
-  PetscCall(WriteTimeSeriesRow());
-  if (!probes.Empty()) PetscCall(probes.Write(t, fluid->u, fluid->v));
-  if (run.initial_fields) PetscCall(WriteFields());
-  wall_loop_start_ = wall_last_monitor_ = MPI_Wtime();
-  last_monitor_step_ = 0;
+  if (!restarted_) {
+    PetscCall(problem->SetInitialCondition(*this));
+    PetscCall(UpdateDiagnostics());
+    PetscCall(WriteTimeSeriesRow());
+    if (!probes.Empty()) PetscCall(probes.Write(t, fluid->u, fluid->v));
+    if (run.initial_fields) PetscCall(WriteFields());
+  }
+  InstallSignalHandlers();
+  wall_loop_start_ = wall_last_monitor_ = last_checkpoint_wall_ = MPI_Wtime();
+  last_monitor_step_ = start_step_ = step;
 
   PetscErrorCode ierr = PETSC_SUCCESS;
   while (!Finished()) {
@@ -667,6 +893,18 @@ PetscErrorCode Simulation::Run() {
     if (snap && !(last && run.final_fields)) PetscCall(WriteFields());
     PetscCall(Monitor(last));
     if (timed_stage_) step_times_.push_back(MPI_Wtime() - step_start);
+    // A signal (every rank agrees) or a due checkpoint.
+    int sig = SignalReceived();
+    PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &sig, 1, MPI_INT, MPI_MAX, comm));
+    bool due;
+    PetscCall(CheckpointDue(&due));
+    if ((due || sig) && !last) PetscCall(WriteCheckpointNow());
+    if (sig && !last) {
+      interrupted_ = true;
+      PetscCall(PetscPrintf(comm, "signal %d received: checkpoint written at step %" PetscInt_FMT
+                                  "; continue with -restart latest\n", sig, step));
+      break;
+    }
   }
   if (timed_stage_) {
     PetscCall(PetscLogStagePop());
@@ -680,12 +918,19 @@ PetscErrorCode Simulation::Run() {
     (void)WriteSummary(std::string("failed: ") + (specific ? specific : (text ? text : "error")));
     return ierr;
   }
+  if (interrupted_) {
+    PetscCall(WriteSummary(Format("interrupted: signal at step %d (t = %g); continue with -restart latest", (int)step,
+                                  (double)t)));
+    PetscFunctionReturn(PETSC_SUCCESS);
+  }
   if (run.final_fields) PetscCall(WriteFields());
+  if (run.checkpoint_final) PetscCall(WriteCheckpointNow());
   PetscCall(timeseries_.Close());
   PetscCall(WriteSummary("completed"));
   const double loop = MPI_Wtime() - wall_loop_start_;
+  const PetscInt n = step - start_step_;
   PetscCall(PetscPrintf(comm, "done: %" PetscInt_FMT " steps to t = %g in %.2f s (%.3f ms/step); summary in %s/summary.json\n",
-                        step, (double)t, loop, step ? 1e3 * loop / step : 0.0, run.output_dir.c_str()));
+                        n, (double)t, loop, n ? 1e3 * loop / n : 0.0, run.output_dir.c_str()));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 

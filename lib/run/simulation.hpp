@@ -43,6 +43,8 @@ class Simulation {
   Simulation &operator=(const Simulation &) = delete;
   ~Simulation();
   bool HasFlaps() const { return flaps != nullptr; }
+  // Whether the run stopped on a signal after writing a checkpoint (exit status 3).
+  bool Interrupted() const { return interrupted_; }
 
   // Reads every option, builds the objects, checks the set-up (unused options,
   // stability limits), then creates the output directory and writes the record
@@ -94,6 +96,7 @@ class Simulation {
   PetscErrorCode WriteSummary(const std::string &status);
   PetscErrorCode Monitor(bool force);
   PetscErrorCode CheckUnusedOptions();
+  PetscErrorCode CheckMissingValues();
   PetscErrorCode MeasureWallSlip();
   std::vector<LagrangianSet> Bodies() const;
   PetscErrorCode PrintSetup();
@@ -118,6 +121,18 @@ class Simulation {
   std::vector<double> step_times_;  // wall time of each timed step (after the warm-up)
   bool timed_stage_ = false;
   PetscErrorCode TimingSummary(JsonObject *o);
+  // Checkpoint and restart (io/checkpoint.hpp).
+  PetscErrorCode PrepareOutputDirectory();
+  PetscErrorCode WriteCheckpointNow();
+  PetscErrorCode RestartFromCheckpoint();
+  PetscErrorCode CheckpointDue(bool *due);
+  std::vector<std::pair<std::string, Vec>> CheckpointVecs();
+  bool restarted_ = false, interrupted_ = false;
+  size_t timeseries_columns_ = 0;
+  PetscInt start_step_ = 0;
+  double last_checkpoint_wall_ = 0;
+  std::vector<std::string> checkpoints_;  // written by this run, oldest first
+  size_t checkpoints_written_ = 0;
   PetscInt next_field_time_index_ = 1;
   PetscReal t_final_ = 0;  // effective end time (0: none)
 };

@@ -201,6 +201,36 @@ void Filament::Commit(double dt) {
   ++steps;
 }
 
+void Filament::SaveState(StateBag *bag, const std::string &p) const {
+  bag->Put(p + "X", X);
+  bag->Put(p + "X_old", X_old);
+  bag->Put(p + "V", V);
+  bag->Put(p + "T", T);
+  bag->Put(p + "F", F);
+  bag->Put(p + "feedback_integral", feedback_integral);
+  bag->Put(p + "U_ib", U_ib);
+  bag->Put(p + "steps", (double)steps);
+  bag->Put(p + "dt_old", dt_old_);
+}
+
+PetscErrorCode Filament::LoadState(MPI_Comm comm, const StateBag &bag, const std::string &p) {
+  PetscFunctionBeginUser;
+  PetscCall(bag.Get(comm, p + "X", &X));
+  PetscCheck((PetscInt)X.size() == 2 * n_, comm, kErrInput,
+             "the checkpoint's flap '%s' has %d points; the options give %d", name.c_str(), (int)(X.size() / 2), (int)n_);
+  PetscCall(bag.Get(comm, p + "X_old", &X_old));
+  PetscCall(bag.Get(comm, p + "V", &V));
+  PetscCall(bag.Get(comm, p + "T", &T));
+  PetscCall(bag.Get(comm, p + "F", &F));
+  PetscCall(bag.Get(comm, p + "feedback_integral", &feedback_integral));
+  PetscCall(bag.Get(comm, p + "U_ib", &U_ib));
+  PetscCall(bag.GetAs(comm, p + "steps", &steps));
+  PetscCall(bag.Get(comm, p + "dt_old", &dt_old_));
+  Y = X;
+  c_factored_ = diag_factored_ = -1;  // refactor at the next step
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
 double Filament::LengthError() const {
   double r = 0;
   for (PetscInt e = 0; e < n_ - 1; ++e) {

@@ -43,6 +43,7 @@
 #include <vector>
 
 #include "core/petsc_util.hpp"
+#include "io/checkpoint.hpp"
 
 namespace rf {
 
@@ -90,6 +91,10 @@ class Filament {
   std::vector<double> NodeTension() const;
   // Lagrangian weights (trapezoidal: ds inside, ds/2 at both ends).
   std::vector<double> Weights() const;
+
+  // Checkpoint (the factorisation is rebuilt at the next step).
+  void SaveState(StateBag *bag, const std::string &prefix) const;
+  PetscErrorCode LoadState(MPI_Comm comm, const StateBag &bag, const std::string &prefix);
 
   std::string name;
   double gamma = 0;

@@ -22,6 +22,25 @@ void FilamentSystem::Thomas(const std::vector<double> &lo, const std::vector<dou
   for (size_t i = n - 1; i-- > 0;) (*x)[i] = r[i] - c[i] * (*x)[i + 1];
 }
 
+void FilamentSystem::SaveState(StateBag *bag) const {
+  for (const Filament &f : flaps) f.SaveState(bag, "flap." + f.name + ".");
+  bag->Put("spring", {spring.lambda, spring.active ? 1.0 : 0.0, spring.max_excess, spring.last_excess});
+  bag->Put("flaps.last_iterations", (double)last_iterations);
+}
+
+PetscErrorCode FilamentSystem::LoadState(MPI_Comm comm, const StateBag &bag) {
+  PetscFunctionBeginUser;
+  for (Filament &f : flaps) PetscCall(f.LoadState(comm, bag, "flap." + f.name + "."));
+  std::vector<double> s;
+  PetscCall(bag.Get(comm, "spring", &s));
+  spring.lambda = s[0];
+  spring.active = s[1] != 0;
+  spring.max_excess = s[2];
+  spring.last_excess = s[3];
+  PetscCall(bag.GetAs(comm, "flaps.last_iterations", &last_iterations));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
 double FilamentSystem::TipDistance() const {
   if (flaps.size() < 2) return 0;
   return (flaps[0].Tip() - flaps[1].Tip()).norm();

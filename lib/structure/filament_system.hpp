@@ -42,6 +42,8 @@ class FilamentSystem {
   PetscErrorCode Step(MPI_Comm comm, double dt, const std::vector<Eigen::Vector2d> &bases,
                       const std::vector<std::vector<double>> &f, double kappa,
                       const std::vector<std::vector<double>> &U_target);
+  void SaveState(StateBag *bag) const;
+  PetscErrorCode LoadState(MPI_Comm comm, const StateBag &bag);
   // Tip distance |d| (two flaps).
   double TipDistance() const;
   Eigen::Vector2d TipForce(int flap) const;  // the spring's force on flap's tip

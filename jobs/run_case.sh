@@ -1,0 +1,31 @@
+#!/usr/bin/env bash
+# Runs one case into one output directory, continuing it if it was interrupted:
+#   jobs/run_case.sh <case.opts> <output_dir> [ranks] [extra options...]
+# - a directory whose summary.json says "completed" is left alone (exit 0);
+# - a directory holding a checkpoint is continued with -restart latest;
+# - otherwise the case starts afresh (-output_overwrite clears a failed attempt).
+# Exit status: the application's (0 done, 1 bad input, 2 failed run, 3 stopped by
+# a signal after writing a checkpoint: run this script again to continue).
+# MPI launcher: $RF_LAUNCHER if set (e.g. "srun"), else "mpirun -n <ranks>".
+set -uo pipefail
+cd "$(dirname "$0")/.."
+[ $# -ge 2 ] || { echo "usage: $0 <case.opts> <output_dir> [ranks] [options...]" >&2; exit 1; }
+opts=$1; out=$2; ranks=${3:-2}; shift $(( $# >= 3 ? 3 : 2 ))
+source scripts/env.sh
+app=${RF_APP:-build/app/retinaflaps}
+if [ -f "$out/summary.json" ] && grep -q '"status": "completed"' "$out/summary.json"; then
+  echo "run_case: $out is complete"; exit 0
+fi
+mode=(-output_overwrite)
+if ls "$out"/checkpoint_*.h5 >/dev/null 2>&1; then mode=(-restart latest); fi
+launcher=${RF_LAUNCHER:-mpirun -n $ranks}
+mkdir -p "$out"
+echo "run_case: $opts -> $out (${mode[*]}) with '$launcher'"
+# Forward the batch system's warning signals to the application's processes.
+$launcher "$app" -options_file "$opts" -output_dir "$out" "${mode[@]}" "$@" >> "$out.log" 2>&1 &
+pid=$!
+trap 'kill -USR1 $pid 2>/dev/null; pkill -USR1 -f "$app.*-output_dir $out" 2>/dev/null' USR1 TERM
+wait $pid; status=$?
+while kill -0 $pid 2>/dev/null; do wait $pid; status=$?; done  # wait again after a trapped signal
+echo "run_case: $out finished with status $status"
+exit $status

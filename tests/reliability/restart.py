@@ -1,0 +1,126 @@
+"""Checkpoint, restart, signals, and the protection of finished runs.
+
+The coarse retina set-up (refine 0.75, H = 1/12, alpha = 8 deg), Poisson rtol
+1e-10, snapshots every 50 steps. Against an uninterrupted 200-step run:
+  1. stop at step 100 and restart on the same ranks: timeseries.csv, periods.csv
+     and every snapshot bitwise identical (no duplicated or missing rows);
+  2. restart on a different number of ranks: the same to 1e-8;
+  3. the process dies while writing its second checkpoint (test hook): the
+     first one is intact, `-restart latest` takes it, the result is identical;
+  4. SIGTERM mid-run: exit status 3, a checkpoint, summary.json says
+     "interrupted"; the restart continues to the identical result;
+  5. a finished run's directory is not overwritten without -output_overwrite;
+     a checkpoint of another grid is refused with a clear message.
+"""
+import filecmp
+import os
+import re
+import subprocess
+import time
+
+import h5py
+import numpy as np
+
+import rftest
+
+a = rftest.parse_args()
+F = rftest.Failures()
+O = ["-case", "retina", "-alpha_deg", "8", "-buckle_height", "0.08333333333333333", "-grid_refine", "0.75",
+     "-dt", "5e-4", "-run_monitor_interval", "0", "-io_field_interval", "50", "-pressure_ksp_rtol", "1e-10"]
+
+
+def run(name, opts, ranks=2, fresh=True):
+    """Like rftest.run but can continue in an existing directory."""
+    out = os.path.join(a.workdir, name)
+    if fresh:
+        subprocess.run(["rm", "-rf", out])
+    cmd = [a.app] + O + opts + ["-output_dir", out, "-run_strict_options"]
+    if ranks > 1:
+        cmd = [a.mpiexec, "-n", str(ranks)] + cmd
+    p = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, env=rftest.ENV, text=True, timeout=900)
+    return p.returncode, p.stdout, out
+
+
+def same_snapshots(d1, d2, tol=0.0):
+    worst = 0.0
+    k = 0
+    while os.path.exists(os.path.join(d1, "fields_%06d.h5" % k)):
+        with h5py.File(os.path.join(d1, "fields_%06d.h5" % k)) as x, h5py.File(os.path.join(d2, "fields_%06d.h5" % k)) as y:
+            for name in ("u", "v", "p", "bodies/flap_left/X", "bodies/flap_right/X"):
+                worst = max(worst, float(np.abs(x[name][()] - y[name][()]).max()))
+        k += 1
+    return k, worst
+
+
+status, _, ref = run("uninterrupted", ["-max_steps", "200"])
+F.check(status == 0, "uninterrupted run")
+
+# 1. same ranks
+run("same_ranks", ["-max_steps", "100"])
+status, out, d = run("same_ranks", ["-max_steps", "200", "-restart", "latest"], fresh=False)
+F.check(status == 0 and "continuing from" in out, "restart on 2 ranks runs")
+F.check(filecmp.cmp(ref + "/timeseries.csv", d + "/timeseries.csv", shallow=False),
+        "same ranks: timeseries.csv bitwise identical (%d lines)" % len(open(d + "/timeseries.csv").readlines()))
+F.check(filecmp.cmp(ref + "/periods.csv", d + "/periods.csv", shallow=False), "same ranks: periods.csv identical")
+n, worst = same_snapshots(ref, d)
+F.check(n == 5 and worst == 0.0, "same ranks: %d snapshots, max difference %.1e (bitwise)" % (n, worst))
+xmf = open(d + "/fields.xmf").read()
+F.check(xmf.count("<Time Value") == 5 and "fields_000004.h5" in xmf, "fields.xmf lists the 5 snapshots")
+
+# 2. different ranks
+run("other_ranks", ["-max_steps", "100"])
+status, _, d = run("other_ranks", ["-max_steps", "200", "-restart", "latest"], ranks=1, fresh=False)
+h1, r1 = rftest.read_csv(ref + "/timeseries.csv")
+h2, r2 = rftest.read_csv(d + "/timeseries.csv")
+cols = [h1.index(c) for c in ("tip_x_left", "tip_y_left", "tip_x_right", "tip_y_right", "hbar_left", "hbar_right")]
+diff = max(abs(x[i] - y[i]) for x, y in zip(r1, r2) for i in cols)
+F.check(status == 0 and len(r1) == len(r2) and diff <= 1e-8,
+        "2 ranks, restarted on 1: %d rows, flap trajectories differ by %.2e <= 1e-8" % (len(r2), diff))
+
+# 3. killed while writing a checkpoint
+status, out, d = run("killed", ["-max_steps", "200", "-io_checkpoint_interval", "50", "-io_checkpoint_test_abort", "2"])
+files = sorted(os.listdir(d))
+F.check(status != 0 and "checkpoint_000000050.h5" in files and "checkpoint_000000100.h5.tmp" in files
+        and "checkpoint_000000100.h5" not in files,
+        "killed during the 2nd checkpoint (status %d): the 1st intact, the 2nd only temporary" % status)
+status, out, d = run("killed", ["-max_steps", "200", "-restart", "latest"], fresh=False)
+F.check(status == 0 and "checkpoint_000000050.h5 at step 50" in out, "restart latest takes the intact checkpoint")
+F.check(filecmp.cmp(ref + "/timeseries.csv", d + "/timeseries.csv", shallow=False),
+        "after the kill: timeseries.csv identical to the uninterrupted run")
+
+# 4. SIGTERM
+out_dir = os.path.join(a.workdir, "sigterm")
+subprocess.run(["rm", "-rf", out_dir])
+cmd = [a.mpiexec, "-n", "2", a.app] + O + ["-max_steps", "100000", "-output_dir", out_dir, "-run_strict_options"]
+p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, env=rftest.ENV, text=True)
+t0 = time.time()
+while time.time() - t0 < 300:
+    time.sleep(0.5)
+    ts = os.path.join(out_dir, "timeseries.csv")
+    if os.path.exists(ts) and len(open(ts).readlines()) > 60:
+        break
+# The batch system signals every task (SLURM: --signal, scancel --signal): send
+# SIGTERM to the application's processes (mpirun, signalled itself, forwards it
+# but reports status 1).
+subprocess.run(["pkill", "-TERM", "-f", "^" + a.app + ".*sigterm"])
+text, _ = p.communicate(timeout=300)
+s = rftest.summary(out_dir)
+m = re.search(r"checkpoint written at step (\d+)", text)
+F.check(p.returncode == 3 and m is not None, "SIGTERM: exit status %d == 3, %s" % (p.returncode, m.group(0) if m else text[-300:]))
+F.check(s["status"].startswith("interrupted"), "SIGTERM: summary.json: %s" % s["status"])
+stop = int(m.group(1)) if m else 0
+status, out, d = run("sigterm", ["-max_steps", str(stop + 40), "-restart", "latest"], fresh=False)
+status2, _, ref2 = run("sigterm_reference", ["-max_steps", str(stop + 40)])
+F.check(status == 0 and status2 == 0 and filecmp.cmp(ref2 + "/timeseries.csv", d + "/timeseries.csv", shallow=False),
+        "SIGTERM at step %d, restart to %d: timeseries.csv identical to an uninterrupted run" % (stop, stop + 40))
+
+# 5. protection, mismatched restart
+status, out, _ = run("uninterrupted", ["-max_steps", "10"], fresh=False)
+F.check(status == 1 and "holds a previous run" in out and "-output_overwrite" in out,
+        "a finished run's directory is refused (status %d)" % status)
+status, out, _ = run("uninterrupted", ["-max_steps", "10", "-output_overwrite"], fresh=False)
+F.check(status == 0, "-output_overwrite starts afresh")
+status, out, _ = run("same_ranks", ["-max_steps", "300", "-restart", "latest", "-grid_refine", "1"], fresh=False)
+F.check(status == 1 and "was written for a 270 x 57 grid" in out, "a checkpoint of another grid is refused: %s"
+        % [l for l in out.splitlines() if "error" in l][:1])
+F.exit()

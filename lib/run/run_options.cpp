@@ -40,6 +40,8 @@ PetscErrorCode RunOptions::Read(MPI_Comm comm, const std::string &default_case) 
                             field_interval, &field_interval, nullptr));
   PetscCall(PetscOptionsReal("-io_field_dt", "Time between HDF5 field snapshots (0: none)", nullptr, field_dt,
                              &field_dt, nullptr));
+  PetscCall(PetscOptionsReal("-io_field_start", "No snapshots before this time (the initial and final ones excepted)",
+                             nullptr, field_start, &field_start, nullptr));
   PetscCall(PetscOptionsBool("-io_initial_fields", "Write a snapshot of the initial state", nullptr, initial_fields,
                              &initial_fields, nullptr));
   PetscCall(PetscOptionsBool("-io_final_fields", "Write a snapshot of the final state", nullptr, final_fields,
@@ -87,6 +89,7 @@ PetscErrorCode RunOptions::Validate(MPI_Comm comm) const {
   PetscCheck(monitor_interval >= 0, comm, kErrInput, "-run_monitor_interval must be >= 0");
   PetscCheck(field_interval >= 0, comm, kErrInput, "-io_field_interval must be >= 0");
   PetscCheck(field_dt >= 0, comm, kErrInput, "-io_field_dt must be >= 0");
+  PetscCheck(field_start >= 0, comm, kErrInput, "-io_field_start must be >= 0");
   PetscCheck(timeseries_interval >= 1, comm, kErrInput, "-io_timeseries_interval must be >= 1 (got %" PetscInt_FMT ")",
              timeseries_interval);
   PetscFunctionReturn(PETSC_SUCCESS);

@@ -25,6 +25,7 @@ struct RunOptions {
   PetscBool timing = PETSC_FALSE;  // phase timings (PETSc logging) in summary.json
   PetscInt field_interval = 0;     // steps between field snapshots (0 = none)
   PetscReal field_dt = 0;          // time between field snapshots (0 = none)
+  PetscReal field_start = 0;       // no snapshots (but the initial and final ones) before this time
   PetscBool initial_fields = PETSC_TRUE;
   PetscBool final_fields = PETSC_TRUE;
   PetscInt timeseries_interval = 1;  // steps between rows of timeseries.csv

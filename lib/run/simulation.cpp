@@ -890,6 +890,7 @@ PetscErrorCode Simulation::Run() {
       snap = true;
       while (t >= next_field_time_index_ * run.field_dt * (1 - 1e-12)) ++next_field_time_index_;
     }
+    if (snap && t < run.field_start * (1 - 1e-12)) snap = false;
     if (snap && !(last && run.final_fields)) PetscCall(WriteFields());
     PetscCall(Monitor(last));
     if (timed_stage_) step_times_.push_back(MPI_Wtime() - step_start);

@@ -1,0 +1,39 @@
+#!/usr/bin/env bash
+# The H x alpha sweep on a SLURM cluster: one array task per case of
+# petsc-options/sweep/cases.txt (15), 2 MPI ranks each. A task near its time
+# limit gets SIGUSR1, the application writes a checkpoint and exits with status
+# 3, and the task requeues itself; the next start continues from the checkpoint
+# (jobs/run_case.sh); finished cases are skipped. Submit with jobs/submit_sweep.sh.
+#SBATCH --job-name=retinaflaps-sweep
+#SBATCH --array=0-14
+#SBATCH --ntasks=2
+#SBATCH --cpus-per-task=1
+#SBATCH --mem-per-cpu=1G
+#SBATCH --time=02:00:00
+#SBATCH --signal=B:USR1@300
+#SBATCH --requeue
+#SBATCH --output=sweep-%A_%a.out
+set -uo pipefail
+cd "${SLURM_SUBMIT_DIR:-.}"
+OUT=${RF_SWEEP_OUT:-output/sweep}
+EXTRA=${RF_SWEEP_EXTRA:-}
+mapfile -t cases < <(grep -v '^#' petsc-options/sweep/cases.txt | grep -v '^$')
+idx=${SLURM_ARRAY_TASK_ID:?run as an array job}
+c=${cases[$idx]:?no case $idx}
+name=${c%.opts}
+alpha=$(sed -n 's/^-alpha_deg //p' "petsc-options/sweep/$c")
+T=$(awk -v a="$alpha" 'BEGIN { printf "%.12g", 2 * 3.141592653589793 * a * 3.141592653589793 / 180 * 0.012 / 2 / 0.002 }')
+export RF_LAUNCHER=${RF_LAUNCHER:-srun}
+# shellcheck disable=SC2086
+jobs/run_case.sh "petsc-options/sweep/$c" "$OUT/$name" "${SLURM_NTASKS:-2}" -periods 12 -run_until_periodic false \
+  -run_average_periods 6 -io_field_start "$(awk -v T="$T" 'BEGIN { print 10 * T }')" -io_checkpoint_minutes 20 \
+  -run_monitor_interval 5000 $EXTRA &
+pid=$!
+trap 'kill -USR1 $pid' USR1
+wait $pid; status=$?
+while kill -0 $pid 2>/dev/null; do wait $pid; status=$?; done
+if [ "$status" -eq 3 ]; then
+  echo "case $name stopped with a checkpoint: requeueing ${SLURM_ARRAY_JOB_ID}_${idx}"
+  scontrol requeue "${SLURM_ARRAY_JOB_ID}_${idx}"
+fi
+exit $status

@@ -43,6 +43,15 @@ PetscErrorCode FieldWriter::Create(MPI_Comm comm, const StaggeredGrid *grid, con
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
+FieldWriter::BodyMeta FieldWriter::BodyMeta::Of(const LagrangianSet &b) {
+  BodyMeta m;
+  m.name = b.name;
+  m.points = b.Points();
+  for (const auto &s : b.scalars) m.scalars.push_back(s.first);
+  for (const auto &s : b.vectors) m.vectors.push_back(s.first);
+  return m;
+}
+
 void FieldWriter::SaveState(StateBag *bag) const {
   std::vector<double> st;
   for (const Entry &e : entries_) {
@@ -63,14 +72,7 @@ PetscErrorCode FieldWriter::LoadState(MPI_Comm comm, const StateBag &bag, const 
     e.step = (PetscInt)st[k];
     e.t = st[k + 1];
     e.file = Format("fields_%06d.h5", (int)e.index);
-    for (const LagrangianSet &b : bodies) {
-      BodyMeta m;
-      m.name = b.name;
-      m.points = b.Points();
-      for (const auto &s : b.scalars) m.scalars.push_back(s.first);
-      for (const auto &s : b.vectors) m.vectors.push_back(s.first);
-      e.bodies.push_back(m);
-    }
+    for (const LagrangianSet &b : bodies) e.bodies.push_back(BodyMeta::Of(b));
     entries_.push_back(e);
   }
   // Snapshots written after the checkpoint belong to the interrupted run: remove them.
@@ -174,12 +176,7 @@ PetscErrorCode FieldWriter::Write(PetscInt step, PetscReal t, FluidSolver *fluid
     for (const auto &s : b.scalars) PetscCall(WriteSerial(viewer, s.first.c_str(), s.second, 1));
     for (const auto &s : b.vectors) PetscCall(WriteSerial(viewer, s.first.c_str(), s.second, 2));
     PetscCall(PetscViewerHDF5PopGroup(viewer));
-    BodyMeta m;
-    m.name = b.name;
-    m.points = b.Points();
-    for (const auto &s : b.scalars) m.scalars.push_back(s.first);
-    for (const auto &s : b.vectors) m.vectors.push_back(s.first);
-    e.bodies.push_back(m);
+    e.bodies.push_back(BodyMeta::Of(b));
   }
   PetscCall(PetscViewerHDF5WriteAttribute(viewer, "/", "time", PETSC_REAL, &t));
   PetscCall(PetscViewerHDF5WriteAttribute(viewer, "/", "step", PETSC_INT, &step));

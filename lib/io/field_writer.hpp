@@ -53,6 +53,7 @@ class FieldWriter {
     std::string name;
     PetscInt points = 0;
     std::vector<std::string> scalars, vectors;
+    static BodyMeta Of(const LagrangianSet &b);
   };
   struct Entry {
     PetscInt index = 0, step = 0;

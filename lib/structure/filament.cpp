@@ -178,14 +178,16 @@ void Filament::ApplyTension(const std::vector<double> &dT, const Eigen::Vector2d
   for (PetscInt e = 0; e < ne; ++e) T[e] += dT[e];
 }
 
-double Filament::ConstraintResidual() const {
+double Filament::MaxEdgeError(const std::vector<double> &P) const {
   double r = 0;
   for (PetscInt e = 0; e < n_ - 1; ++e) {
-    const double ex = Y[2 * e + 2] - Y[2 * e], ey = Y[2 * e + 3] - Y[2 * e + 1];
+    const double ex = P[2 * e + 2] - P[2 * e], ey = P[2 * e + 3] - P[2 * e + 1];
     r = std::fmax(r, std::fabs((ex * ex + ey * ey) / (ds_ * ds_) - 1.0));
   }
   return r;
 }
+
+double Filament::ConstraintResidual() const { return MaxEdgeError(Y); }
 
 void Filament::Commit(double dt) {
   if (steps == 0) {
@@ -231,14 +233,7 @@ PetscErrorCode Filament::LoadState(MPI_Comm comm, const StateBag &bag, const std
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-double Filament::LengthError() const {
-  double r = 0;
-  for (PetscInt e = 0; e < n_ - 1; ++e) {
-    const double ex = X[2 * e + 2] - X[2 * e], ey = X[2 * e + 3] - X[2 * e + 1];
-    r = std::fmax(r, std::fabs((ex * ex + ey * ey) / (ds_ * ds_) - 1.0));
-  }
-  return r;
-}
+double Filament::LengthError() const { return MaxEdgeError(X); }
 
 std::vector<double> Filament::NodeTension() const {
   std::vector<double> t(n_, 0.0);

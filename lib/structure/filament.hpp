@@ -118,6 +118,7 @@ class Filament {
     double ct = 0;                               // coefficient of ds * tau0
   };
   Ext Extended(PetscInt j) const;
+  double MaxEdgeError(const std::vector<double> &P) const;  // max | |E_e|^2 / ds^2 - 1 | of positions P
   double Weight(PetscInt k) const { return k == 0 ? 0.0 : (k == n_ - 1 ? 2.0 : 1.0); }
 
   PetscInt n_ = 0;

@@ -121,9 +121,6 @@ class Case:
     def has(self, filename):
         return os.path.isfile(os.path.join(self.path, filename))
 
-    def label(self):
-        return "%s (alpha=%s, H=%s)" % (self.name, fmt_g(self.alpha), fmt_g(self.H))
-
 
 def fmt_g(x):
     return "?" if not math.isfinite(x) else "%.4g" % x
@@ -168,7 +165,7 @@ def read_sweep(sweep_dir, exclude=()):
             print("skipped %s: %s" % (path, why))
             continue
         if not math.isfinite(c.alpha) or not math.isfinite(c.H):
-            print("note: %s has no alpha or H in summary.json (status %s): table only" % (path, c.status))
+            print("note: %s has no alpha or H in summary.json (status %s)" % (path, c.status))
         cases.append(c)
     return cases
 
@@ -214,22 +211,23 @@ def read_columns(path):
 
 
 def hhat_values(summary, normalised=False):
-    """{left, right, both, left_std, right_std, source}: means over the last periods when present,
+    """{left, right, both, left_std, right_std}: means over the last periods when present,
     else the last period's values (each value falls back on its own)."""
     suffix = "_normalised" if normalised else ""
-    out, sources = {}, set()
+    out, sources = {}, {}
     for key, name in (("left", "hhat_left"), ("right", "hhat_right"), ("both", "hhat")):
         mean, last = num(summary.get(name + "_mean" + suffix)), num(summary.get(name + suffix))
         out[key] = mean if math.isfinite(mean) else last
-        sources.add("mean" if math.isfinite(mean) else "last" if math.isfinite(last) else "none")
-    if not math.isfinite(out["both"]) and math.isfinite(out["left"]) and math.isfinite(out["right"]):
-        out["both"] = 0.5 * (out["left"] + out["right"])
-    for side in ("left", "right"):
-        std = num(summary.get("hhat_%s_std" % side))
+        sources[key] = "mean" if math.isfinite(mean) else "last" if math.isfinite(last) else "none"
+    mixed = len(set(sources.values())) > 1
+    if (mixed or not math.isfinite(out["both"])) and math.isfinite(out["left"]) and math.isfinite(out["right"]):
+        out["both"] = 0.5 * (out["left"] + out["right"])  # consistent with the two values shown
+    for side in ("left", "right"):  # the spread of the periods averaged (none for a last-period value)
+        std = num(summary.get("hhat_%s_std" % side)) if sources[side] == "mean" else math.nan
+        hbar0 = num(summary.get("hbar_%s0" % side))
         if normalised:
-            std /= num(summary.get("hbar_%s0" % side))
+            std = std / hbar0 if math.isfinite(hbar0) and hbar0 > 0 else math.nan
         out[side + "_std"] = std
-    out["source"] = "/".join(sorted(sources))
     return out
 
 
@@ -379,7 +377,7 @@ def empty_panel(ax, note):
 
 
 def snapshot_columns(cases, alpha):
-    """Per H column: (case, t0, chosen snapshots) or (None, reason); prints the choice."""
+    """Per H column: (case, (t0, chosen snapshots)) or (None, reason); prints the choice."""
     columns = []
     for H, label in H_COLUMNS:
         c = pick_case(cases, alpha, H, need=lambda c: c.snapshots and math.isfinite(c.T) and c.T > 0,
@@ -401,7 +399,7 @@ def snapshot_columns(cases, alpha):
 
 def snapshot_axes():
     """Figure, the phases x H grid of panels (shared axes) and a thin axis below for the legend."""
-    fig = plt.figure(figsize=(13.5, 10.5), constrained_layout=True)
+    fig = plt.figure(figsize=(13.5, 9.4), constrained_layout=True)
     gs = fig.add_gridspec(len(PHASES) + 1, len(H_COLUMNS), height_ratios=[1] * len(PHASES) + [0.12])
     axes = np.empty((len(PHASES), len(H_COLUMNS)), dtype=object)
     for row in range(len(PHASES)):
@@ -436,30 +434,32 @@ def snapshot_figure(cases, alpha, out):
     fig, axes, legend_ax = snapshot_axes()
     mesh = None
     for col, (c, info) in enumerate(columns):
-        axes[0, col].set_title("H = %s" % H_COLUMNS[col][1] + ("" if c is None else "   (%s)" % c.name),
+        axes[0, col].set_title("$H$ = %s" % H_COLUMNS[col][1] + ("" if c is None else "   (%s)" % c.name),
                                fontsize=11)
         for row in range(len(PHASES)):
             ax = axes[row, col]
             if (row, col) in data:
                 mesh = draw_snapshot(ax, data[row, col], vmax)
                 t0, chosen = info
-                ax.text(0.01, 0.97, "t = %.3g (t/T = %.3f into period)" % (chosen[row][1], (chosen[row][1] - t0) / c.T),
+                t = chosen[row][1]
+                ax.text(0.01, 0.97, "t = %.4g, (t - t_start)/T = %.3f%s" % (t, (t - t0) / c.T + 0.0,
+                                                                          " (closest)" if chosen[row][3] else ""),
                         transform=ax.transAxes, va="top", fontsize=7, color="0.1",
                         bbox=dict(boxstyle="round,pad=0.15", fc="white", ec="none", alpha=0.7))
             else:
                 empty_panel(ax, "alpha = %g deg, H = %s:\n%s" % (alpha, H_COLUMNS[col][1],
                                                                  info if c is None else "snapshot unreadable"))
             if col == 0:
-                ax.set_ylabel("t/T = %s\n\ny / L" % PHASES[row][1])
+                ax.set_ylabel("$t/T$ = %s\n\n$y/L$" % PHASES[row][1])
             if row == len(PHASES) - 1:
-                ax.set_xlabel("x / L")
+                ax.set_xlabel("$x/L$")
     if mesh is not None:
         fig.colorbar(mesh, ax=list(axes.ravel()), shrink=0.5, pad=0.01, label="pressure p (dimensionless, zero mean)")
     handles = [Line2D([], [], color="black", lw=2.5, label="wall")]
     handles += [Line2D([], [], color=col, lw=3, label=lab) for col, lab in FLAP_STYLE.values()]
     handles.append(Line2D([], [], color="0.15", lw=0.8, label="streamlines"))
     legend_ax.legend(handles=handles, loc="center", ncol=4, fontsize=9, frameon=False)
-    fig.suptitle("alpha = %g deg: pressure and streamlines over the last complete period "
+    fig.suptitle(r"$\alpha$ = %g$^\circ$: pressure and streamlines over the last complete period "
                  "(rows: phase t/T, columns: buckle height H)" % alpha, fontsize=12)
     fig.savefig(out, dpi=DPI)
     plt.close(fig)
@@ -515,18 +515,18 @@ def hbar_figure(cases, alpha, out):
     fig, axes = plt.subplots(1, 2, figsize=(12, 4.6), sharey=True, constrained_layout=True)
     for H, c, (t0, t, left, right) in curves:
         colour, ls = h_colour(H, nonzero)
-        label = "H = %.4f%s (period %d)" % (H, " (flat)" if ls == "--" else "", round(t0 / c.T) + 1)
+        label = "$H$ = %.4f%s (period %d)" % (H, " (flat)" if ls == "--" else "", round(t0 / c.T) + 1)
         for ax, y in zip(axes, (left, right)):
             ax.plot((t - t0) / c.T, y, color=colour, ls=ls, lw=1.8, label=label)
     for ax, side in zip(axes, ("left", "right")):
         ax.axhline(1.0, color="0.4", lw=0.8, ls=":")
         ax.set_xlim(0, 1)
-        ax.set_xlabel("(t - t_start) / T   (t_start: start of the last complete period)")
+        ax.set_xlabel(r"$(t - t_\mathrm{start})/T$   ($t_\mathrm{start}$: start of the last complete period)")
         ax.set_title("%s flap" % side.capitalize())
         ax.grid(alpha=0.3)
-    axes[0].set_ylabel("hbar_i / hbar_i0  (mean flap height / initial)")
+    axes[0].set_ylabel(r"$\bar{h}_i/\bar{h}_{i0}$  (mean flap height / initial)")
     axes[1].legend(fontsize=9, loc="best")
-    fig.suptitle("alpha = %g deg: flap height over the last complete period, by buckle height H" % alpha)
+    fig.suptitle(r"$\alpha$ = %g$^\circ$: flap height over the last complete period, by buckle height H" % alpha)
     fig.savefig(out, dpi=DPI)
     plt.close(fig)
     return True
@@ -566,22 +566,22 @@ def hhat_figure(cases, normalised, out):
             err = np.array([p[1][side + "_std"] for p in pts])
             ok = np.isfinite(y)
             ax.errorbar(H[ok], y[ok], yerr=np.where(np.isfinite(err), err, 0.0)[ok], color=colour, marker="o",
-                        ms=6, lw=1.6, capsize=3, label="alpha = %g deg" % a)
+                        ms=6, lw=1.6, capsize=3, label=r"$\alpha$ = %g$^\circ$" % a)
             flat = ok & (np.abs(H) <= H_TOL)
             ax.plot(H[flat], y[flat], ls="none", marker="o", ms=13, mfc="none", mec=colour, mew=2)
-    what = "hhat_i / hbar_i0" if normalised else "hhat_i"
+    what = r"$\hat{h}_i/\bar{h}_{i0}$" if normalised else r"$\hat{h}_i$"
     for ax, side in zip(axes, ("left", "right")):
-        ax.set_xlabel("buckle height H / L")
+        ax.set_xlabel("buckle height $H/L$")
         ax.set_title("%s flap" % side.capitalize())
         ax.grid(alpha=0.3)
     axes[0].set_ylabel(("%s  (period-mean flap height / initial)" if normalised else
                         "%s  (period-mean flap height, units of L)") % what)
     handles, labels = axes[1].get_legend_handles_labels()
     handles.append(Line2D([], [], ls="none", marker="o", ms=13, mfc="none", mec="0.3", mew=2))
-    labels.append("flat wall (H = 0)")
+    labels.append("flat wall ($H$ = 0)")
     axes[1].legend(handles, labels, fontsize=9, loc="best")
     fig.suptitle("Period-averaged flap height%s against buckle height (mean over the last periods, "
-                 "error bars: std)" % (", normalised by hbar_i0," if normalised else ""))
+                 "error bars: std)" % (r", normalised by $\bar{h}_{i0}$," if normalised else ""))
     fig.savefig(out, dpi=DPI)
     plt.close(fig)
     return True
@@ -613,35 +613,61 @@ def print_convergence_table(runs):
     print()
 
 
-def convergence_figure(runs, out):
-    """hhat, hhat_left, hhat_right against grid.refine (left) and run.dt (right), one colour per case."""
+def study(runs, xi, fixed_i, fixed_name):
+    """The runs of one case forming a study in column xi: the largest set with the other parameter
+    (column fixed_i) fixed, or all of them (the other parameter varying too) when no such set has
+    two values of xi; none when all runs share one value of xi. Returns (runs sorted by xi,
+    description of what is fixed)."""
+    if len({r[xi] for r in runs if math.isfinite(r[xi])}) < 2:
+        return [], ""
     groups = {}
     for r in runs:
-        c = r[0]
-        groups.setdefault((round(c.alpha, 3), round(c.H, 4)), []).append(r)
-    styles = (("both", "-", "o", "hhat"), ("left", "--", "s", "hhat_left"), ("right", ":", "^", "hhat_right"))
-    fig, axes = plt.subplots(1, 2, figsize=(12, 4.8), sharey=True, constrained_layout=True)
-    case_handles = []
-    for k, ((a, H), rs) in enumerate(sorted(groups.items())):
-        colour = "C%d" % k
-        case_handles.append(Line2D([], [], color=colour, lw=2, label="alpha = %g deg, H = %.4f" % (a, H)))
-        for ax, xi in zip(axes, (2, 3)):
-            rs_sorted = sorted((r for r in rs if math.isfinite(r[xi])), key=lambda r: r[xi])
-            x = np.array([r[xi] for r in rs_sorted])
+        if math.isfinite(r[xi]):
+            groups.setdefault(float("%.6g" % r[fixed_i]), []).append(r)
+    fixed, best = max(groups.items(), key=lambda kv: (len({r[xi] for r in kv[1]}), -kv[0]))
+    if len({r[xi] for r in best}) < 2:
+        best, desc = [r for r in runs if math.isfinite(r[xi])], "%s varying" % fixed_name
+    else:
+        desc = "%s = %.3g" % (fixed_name, fixed)
+    return sorted(best, key=lambda r: r[xi]), desc
+
+
+def convergence_figure(runs, out):
+    """hhat, hhat_left, hhat_right against grid.refine (left, at fixed dt) and run.dt (right, on a
+    fixed grid), one colour per case."""
+    groups = {}
+    for r in runs:
+        groups.setdefault((round(r[0].alpha, 3), round(r[0].H, 4)), []).append(r)
+    styles = (("both", "-", "o", r"$\hat{h}$ (mean of both)"), ("left", "--", "s", r"$\hat{h}_\mathrm{left}$"),
+              ("right", ":", "^", r"$\hat{h}_\mathrm{right}$"))
+    fig, axes = plt.subplots(1, 2, figsize=(12, 5.6), sharey=True, constrained_layout=True)
+    for ax, xi, fixed_i, fixed_name, what in ((axes[0], 2, 3, "dt", "grid"), (axes[1], 3, 2, "refine", "time step")):
+        plotted = 0
+        for k, ((a, H), rs) in enumerate(sorted(groups.items())):
+            colour = "C%d" % k
+            sel, desc = study(rs, xi, fixed_i, fixed_name)
+            if not sel:
+                continue
+            plotted += 1
+            x = np.array([r[xi] for r in sel])
             for key, ls, marker, _ in styles:
-                y = np.array([r[1][key] for r in rs_sorted])
-                ax.plot(x, y, color=colour, ls=ls, marker=marker, ms=6, lw=1.4)
+                ax.plot(x, [r[1][key] for r in sel], color=colour, ls=ls, marker=marker, ms=6, lw=1.4)
+            ax.plot([], [], color=colour, lw=2, label=r"$\alpha$ = %g$^\circ$, $H$ = %.4f (%s)" % (a, H, desc))
+        if not plotted:
+            ax.text(0.5, 0.5, "no %s study: every run has the same %s" % (what, "grid.refine" if xi == 2 else "dt"),
+                    transform=ax.transAxes, ha="center", va="center", color="0.3")
+            ax.set_xlim(*((0.5, 4.5) if xi == 2 else (1e-4, 1e-2)))
+        for _, ls, m, lab in styles:
+            ax.plot([], [], color="0.3", ls=ls, marker=m, label=lab)
+        ax.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.14), ncol=2)
     axes[0].set_xlabel("grid refinement factor (grid.refine)")
-    axes[0].set_title("against the grid")
-    axes[1].set_xlabel("time step dt (units of L/U)")
+    axes[0].set_title("against the grid (at fixed time step)")
+    axes[1].set_xlabel("time step $dt$ (units of L/U)")
     axes[1].set_xscale("log")
-    axes[1].set_title("against the time step")
-    axes[0].set_ylabel("hhat (period-mean flap height, units of L)")
+    axes[1].set_title("against the time step (on a fixed grid)")
+    axes[0].set_ylabel(r"$\hat{h}$ (period-mean flap height, units of L)")
     for ax in axes:
-        ax.grid(alpha=0.3)
-    style_handles = [Line2D([], [], color="0.3", ls=ls, marker=m, label=lab) for _, ls, m, lab in styles]
-    axes[0].legend(handles=case_handles, fontsize=8, loc="best", title="case")
-    axes[1].legend(handles=style_handles, fontsize=8, loc="best", title="quantity")
+        ax.grid(alpha=0.3, which="both")
     fig.suptitle("Convergence of the period-averaged flap heights (%d runs)" % len(runs))
     fig.savefig(out, dpi=DPI)
     plt.close(fig)

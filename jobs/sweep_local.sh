@@ -7,9 +7,10 @@
 #
 #   jobs/sweep_local.sh [output_dir] [extra options for every case...]
 #
-# Default output_dir: output/sweep. The study's settings: 12 periods per case,
+# Default output_dir: output/sweep. The study's settings: 10 periods per case,
 # means over the last 6, snapshots in the last two periods. Add -pressure_fft for
-# the exact FFT Poisson solver (same answers, about 2.5x faster here).
+# the exact FFT Poisson solver (same answers to the solver tolerance, about 8x
+# faster here at the study's time step; docs/PERFORMANCE.md).
 set -uo pipefail
 cd "$(dirname "$0")/.."
 out=${1:-output/sweep}; shift $(( $# > 0 ? 1 : 0 ))
@@ -22,13 +23,13 @@ for k in "${!cases[@]}"; do
   c=${cases[$k]}; name=${c%.opts}; dir="$out/$name"
   alpha=$(sed -n 's/^-alpha_deg //p' "petsc-options/sweep/$c")
   T=$(awk -v a="$alpha" 'BEGIN { printf "%.12g", 2 * 3.141592653589793 * a * 3.141592653589793 / 180 * 0.012 / 2 / 0.002 }')
-  field_start=$(awk -v T="$T" 'BEGIN { printf "%.12g", 10 * T }')
+  field_start=$(awk -v T="$T" 'BEGIN { printf "%.12g", 8 * T }')
   if [ -f "$dir/summary.json" ] && grep -q '"status": "completed"' "$dir/summary.json"; then
     echo "[$((k + 1))/$total] $name: done already"; continue
   fi
   t0=$(date +%s)
   echo "[$((k + 1))/$total] $name: running (log $dir.log)"
-  jobs/run_case.sh "petsc-options/sweep/$c" "$dir" 2 -periods 12 -run_until_periodic false -run_average_periods 6 \
+  jobs/run_case.sh "petsc-options/sweep/$c" "$dir" 2 -periods 10 -run_until_periodic false -run_average_periods 6 \
     -io_field_start "$field_start" -io_checkpoint_minutes 10 -run_monitor_interval 0 "${extra[@]}"
   status=$?
   t1=$(date +%s); done_now=$((done_now + 1))

@@ -9,7 +9,11 @@ step, peak memory per rank, and the derived cost of one period and of the whole
 H x alpha sweep. It prints figures and asserts nothing.
 
   /usr/bin/python3 tests/bench/benchmark.py [--steps 1000] [--warmup 300] [--repeats 3]
-      [--ranks 1,2] [--solvers boomeramg,fft] [--dt 5e-4] [--periods 10]
+      [--ranks 1,2] [--solvers boomeramg,fft,gamg] [--dt 2.5e-4] [--periods 10]
+      [--extra "-pressure_pc_hypre_boomeramg_coarsen_type Falgout"] [--json out.json]
+
+Solvers: boomeramg (the default of petsc-options/pressure.opts), fft (-pressure_fft)
+and gamg (-pressure_pc_type gamg, PETSc's algebraic multigrid).
 """
 import argparse
 import json
@@ -24,7 +28,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(os.path.dirname(HERE))
 ENV = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1",
            OMPI_MCA_rmaps_base_oversubscribe="1", OMP_NUM_THREADS="1")
-SOLVERS = {"boomeramg": [], "fft": ["-pressure_fft"]}
+SOLVERS = {"boomeramg": [], "fft": ["-pressure_fft"], "gamg": ["-pressure_pc_type", "gamg"]}
 # Steps per period of the three saccade amplitudes at dt (T = 2 pi A / L).
 PERIOD = {8: 2.6318945069571624, 12: 3.9478417604357434, 15: 4.934802200544679}
 
@@ -37,9 +41,10 @@ def main():
     p.add_argument("--repeats", type=int, default=3)
     p.add_argument("--ranks", default="1,2")
     p.add_argument("--solvers", default="boomeramg,fft")
-    p.add_argument("--dt", type=float, default=5e-4)
+    p.add_argument("--dt", type=float, default=2.5e-4)
     p.add_argument("--periods", type=int, default=10, help="periods per case in the sweep estimate")
     p.add_argument("--json", help="also write the raw results here")
+    p.add_argument("--extra", default="", help="further options for every run, e.g. a BoomerAMG setting")
     a = p.parse_args()
     work = tempfile.mkdtemp(prefix="rf-bench-")
     results = []
@@ -53,7 +58,7 @@ def main():
                            "-dt", str(a.dt), "-periods", "0", "-max_steps", str(a.warmup + a.steps),
                            "-run_timing", "-run_warmup_steps", str(a.warmup), "-io_field_dt", "0",
                            "-io_initial_fields", "0", "-io_final_fields", "0", "-run_monitor_interval", "0",
-                           "-output_dir", out] + SOLVERS[solver]
+                           "-output_dir", out] + SOLVERS[solver] + a.extra.split()
                     r = subprocess.run(cmd, cwd=ROOT, env=ENV, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
                     if r.returncode != 0:
                         print(r.stdout[-2000:])
@@ -67,7 +72,7 @@ def main():
         shutil.rmtree(work, ignore_errors=True)
 
     print("\nretina H = 1/12, alpha = 8 deg, paper's grid 360 x 76, dt = %g, %d steps after %d warm-up steps, "
-          "%d repeats" % (a.dt, a.steps, a.warmup, a.repeats))
+          "%d repeats%s" % (a.dt, a.steps, a.warmup, a.repeats, (", extra options: " + a.extra) if a.extra else ""))
     print("%-10s %5s %10s %18s %10s %10s %12s %12s" % ("solver", "ranks", "ms/step", "spread (min-max)",
                                                    "p-its/step", "RSS/rank", "period (s)", "sweep (h)"))
     base = {}

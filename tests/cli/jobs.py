@@ -1,6 +1,6 @@
 """The job scripts: every script in jobs/ parses (bash -n), the sweep's dry run
-prints the array submission for the 15 cases, and every case file it names
-exists and sets the case's alpha and H."""
+prints the array submission for the 15 cases, every case file it names exists
+and sets the case's alpha and H, and the convergence runner's case files exist."""
 import glob
 import os
 import re
@@ -31,4 +31,10 @@ for c in cases:
         seen.add((float(al.group(1)), round(float(H.group(1)), 6)))
 expect = {(al, round(h, 6)) for al in (8.0, 12.0, 15.0) for h in (0, 1 / 24, 1 / 12, 1 / 8, 1 / 6)}
 F.check(seen == expect, "the cases cover H in {0, 1/24, 1/12, 1/8, 1/6} x alpha in {8, 12, 15}")
+# The convergence runner's case files exist and refine / change dt of the reference case.
+text = open("jobs/grid_convergence.sh").read()
+names = re.search(r"for name in ([^;]+);", text).group(1).split()
+F.check(len(names) == 4, "grid_convergence.sh runs 4 cases: %s" % names)
+for n in names:
+    F.check(os.path.exists("petsc-options/%s.opts" % n), "petsc-options/%s.opts exists" % n)
 F.exit()

@@ -6,4 +6,4 @@ cd "$(dirname "$0")/.."
 scripts/setup-debian.sh
 scripts/build.sh
 source scripts/env.sh
-exec mpirun -n 2 build/app/retinaflaps -options_file petsc-options/default.opts -output_dir output/default "$@"
+exec mpirun -n 2 build/app/retinaflaps -options_file petsc-options/default.opts -output_dir output/default -output_overwrite "$@"

@@ -8,7 +8,8 @@ them and checks: exit status 0, every figure written as a non-trivial PNG,
 results.csv (one row per case, sorted by alpha then H, the mean hhat values, the
 last-period ones where the means are missing, the broken case with its status),
 results.md, the snapshot chosen for a phase, and that an empty sweep does not
-crash the script.
+crash the script. Then jobs/findings.py on the same sweep: its verdicts on the
+synthetic curves (known by construction) and that it skips the broken case.
 
 Usage: /usr/bin/python3 tests/cli/postprocess_synthetic.py [--workdir DIR] [--app X] [--mpiexec Y]
 (--app and --mpiexec, passed by the project's test driver, are ignored).
@@ -18,6 +19,7 @@ import csv
 import json
 import math
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -323,6 +325,18 @@ def main():
     check_pngs(F, out)
     check_results_csv(F, out)
     check_results_md(F, out)
+    # jobs/findings.py on the same sweep: the synthetic hhat decreases with H (finding 3 holds),
+    # hbar/hbar0 = 1 - 1.5 H + 0.3 sin exceeds 1 for every H < 0.2 (finding 1 fails, finding 2 holds).
+    p = subprocess.run([PYTHON, os.path.join(REPO, "jobs", "findings.py"), sweep], stdout=subprocess.PIPE,
+                       stderr=subprocess.STDOUT, text=True, timeout=120)
+    print(p.stdout)
+    F.check(p.returncode == 0, "findings.py exits with status 0 (got %d)" % p.returncode)
+    F.check("3. alpha 8, hhat decreasing in H: reproduced" in p.stdout, "findings.py: finding 3 reproduced")
+    F.check("1. alpha 8, H > 0, hbar_i/hbar_i0 < 1 at all times: not reproduced" in p.stdout,
+            "findings.py: finding 1 not reproduced")
+    F.check(re.search(r"2\. flat wall, alpha 8: .* reproduced \(> 1\)", p.stdout) is not None,
+            "findings.py: finding 2 reproduced at alpha 8")
+    F.check("skipped broken" in p.stdout, "findings.py skips the broken case")
     empty = os.path.join(root, "empty")
     os.makedirs(empty)
     status, text = run_script([empty])

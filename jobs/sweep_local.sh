@@ -1,15 +1,17 @@
 #!/usr/bin/env bash
 # The H x alpha sweep on one machine: the 15 cases of petsc-options/sweep/cases.txt
-# one after another on 2 MPI ranks (docs/PERFORMANCE.md: faster than two cases at
-# a time on one rank each on this 2-core machine), skipping finished cases and
+# two at a time on 1 MPI rank each (the default: about 30 % more throughput on
+# this 2-core machine than one case at a time on 2 ranks, docs/PERFORMANCE.md),
+# or one after another on 2 ranks with RF_SWEEP_PAIRS=0; skipping finished cases and
 # continuing interrupted ones (run it again after a stop), with overall progress;
-# then results.csv, results.md and the figures (jobs/postprocess.py).
+# then results.csv, results.md and the figures (jobs/postprocess.py). SIGTERM,
+# SIGUSR1 or Ctrl-C make the running cases checkpoint and stop (exit status 3).
 #
 #   jobs/sweep_local.sh [output_dir] [extra options for every case...]
 #
 # Default output_dir: output/sweep. The study's settings: 10 periods per case,
 # means over the last 6, snapshots in the last two periods. Add -pressure_fft for
-# the exact FFT Poisson solver (same answers to the solver tolerance, about 8x
+# the exact FFT Poisson solver (same answers to the solver tolerance, about 2x
 # faster here at the study's time step; docs/PERFORMANCE.md).
 set -uo pipefail
 cd "$(dirname "$0")/.."
@@ -18,25 +20,48 @@ extra=("$@")
 mapfile -t cases < <(grep -v '^#' petsc-options/sweep/cases.txt | grep -v '^$')
 mkdir -p "$out"
 scripts/build.sh >/dev/null || { echo "sweep: the build failed" >&2; exit 1; }
-start=$(date +%s); done_now=0; total=${#cases[@]}
-for k in "${!cases[@]}"; do
-  c=${cases[$k]}; name=${c%.opts}; dir="$out/$name"
+pairs=${RF_SWEEP_PAIRS:-1}
+if [ "$pairs" = 1 ]; then ranks=1; slots=2; else ranks=2; slots=1; fi
+start=$(date +%s); done_now=0; total=${#cases[@]}; stopped=0
+is_done() { [ -f "$out/$1/summary.json" ] && grep -q '"status": "completed"' "$out/$1/summary.json"; }
+run_one() {  # k: runs case k and reports its status and the time left
+  local k=$1 c=${cases[$1]} name=${cases[$1]%.opts} alpha T field_start t0 status
   alpha=$(sed -n 's/^-alpha_deg //p' "petsc-options/sweep/$c")
   T=$(awk -v a="$alpha" 'BEGIN { printf "%.12g", 2 * 3.141592653589793 * a * 3.141592653589793 / 180 * 0.012 / 2 / 0.002 }')
   field_start=$(awk -v T="$T" 'BEGIN { printf "%.12g", 8 * T }')
-  if [ -f "$dir/summary.json" ] && grep -q '"status": "completed"' "$dir/summary.json"; then
-    echo "[$((k + 1))/$total] $name: done already"; continue
-  fi
   t0=$(date +%s)
-  echo "[$((k + 1))/$total] $name: running (log $dir.log)"
-  jobs/run_case.sh "petsc-options/sweep/$c" "$dir" 2 -periods 10 -run_until_periodic false -run_average_periods 6 \
-    -io_field_start "$field_start" -io_checkpoint_minutes 10 -run_monitor_interval 0 "${extra[@]}"
-  status=$?
-  t1=$(date +%s); done_now=$((done_now + 1))
-  left=0; for j in $(seq $((k + 1)) $((total - 1))); do
-    n=${cases[$j]%.opts}; [ -f "$out/$n/summary.json" ] && grep -q '"status": "completed"' "$out/$n/summary.json" || left=$((left + 1)); done
-  per=$(( (t1 - start) / done_now ))
-  echo "    $name: status $status in $((t1 - t0)) s; about $((left * per / 60)) min left for $left case(s)"
-  [ "$status" -eq 3 ] && { echo "sweep: stopped by a signal; run again to continue"; exit 3; }
+  echo "[$((k + 1))/$total] $name: running on $ranks rank(s) (log $out/$name.log)"
+  jobs/run_case.sh "petsc-options/sweep/$c" "$out/$name" "$ranks" -periods 10 -run_until_periodic false \
+    -run_average_periods 6 -io_field_start "$field_start" -io_checkpoint_minutes 10 -run_monitor_interval 0 \
+    "${extra[@]}" &
+  local pid=$!
+  # A signal goes on to run_case.sh, which makes the run checkpoint and stop; wait for it.
+  trap 'kill -TERM $pid 2>/dev/null' TERM USR1 INT
+  wait $pid; status=$?
+  while kill -0 $pid 2>/dev/null; do wait $pid; status=$?; done
+  echo "    $name: status $status in $(( $(date +%s) - t0 )) s"
+  return $status
+}
+# A signal to this script goes on to the running cases (each checkpoints and stops).
+trap 'stopped=1; for p in $(jobs -p); do kill -TERM "$p" 2>/dev/null; done' TERM USR1 INT
+pids=()
+reap() {  # waits for one running case; notes a stop by a signal
+  local status
+  wait -n; status=$?
+  [ "$status" -eq 3 ] && stopped=1
+  done_now=$((done_now + 1))
+  local left=0 j; for j in "${!cases[@]}"; do is_done "${cases[$j]%.opts}" || left=$((left + 1)); done
+  left=$((left - $(jobs -rp | wc -l)))
+  [ $left -lt 0 ] && left=0
+  echo "    about $(( left * ( $(date +%s) - start ) / done_now / 60 )) min left for $left case(s) not yet started"
+}
+for k in "${!cases[@]}"; do
+  name=${cases[$k]%.opts}
+  if is_done "$name"; then echo "[$((k + 1))/$total] $name: done already"; continue; fi
+  while [ "$(jobs -rp | wc -l)" -ge "$slots" ]; do reap; done
+  [ "$stopped" = 1 ] && break
+  run_one "$k" &
 done
+while [ "$(jobs -rp | wc -l)" -gt 0 ]; do reap; done
+if [ "$stopped" = 1 ]; then echo "sweep: stopped by a signal; run again to continue"; exit 3; fi
 /usr/bin/python3 jobs/postprocess.py "$out"

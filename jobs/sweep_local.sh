@@ -44,7 +44,6 @@ run_one() {  # k: runs case k and reports its status and the time left
 }
 # A signal to this script goes on to the running cases (each checkpoints and stops).
 trap 'stopped=1; for p in $(jobs -p); do kill -TERM "$p" 2>/dev/null; done' TERM USR1 INT
-pids=()
 reap() {  # waits for one running case; notes a stop by a signal
   local status
   wait -n; status=$?

@@ -21,7 +21,13 @@ mapfile -t cases < <(grep -v '^#' petsc-options/sweep/cases.txt | grep -v '^$')
 mkdir -p "$out"
 scripts/build.sh >/dev/null || { echo "sweep: the build failed" >&2; exit 1; }
 pairs=${RF_SWEEP_PAIRS:-1}
-if [ "$pairs" = 1 ]; then ranks=1; slots=2; else ranks=2; slots=1; fi
+if [ "$pairs" = 1 ]; then
+  ranks=1; slots=2
+  # Two separate mpirun calls would each bind their rank to the first core.
+  export RF_LAUNCHER=${RF_LAUNCHER:-mpirun --bind-to none -n 1}
+else
+  ranks=2; slots=1
+fi
 start=$(date +%s); done_now=0; total=${#cases[@]}; stopped=0
 is_done() { [ -f "$out/$1/summary.json" ] && grep -q '"status": "completed"' "$out/$1/summary.json"; }
 run_one() {  # k: runs case k and reports its status and the time left

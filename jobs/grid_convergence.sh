@@ -12,14 +12,16 @@
 # linked in as <output_dir>/retina_H12_a8 to save its cost.
 set -uo pipefail
 cd "$(dirname "$0")/.."
+source jobs/study_settings.sh
+mapfile -t opts < <(study_options 8)
 out=${1:-output/convergence}; shift $(( $# > 0 ? 1 : 0 ))
 extra=("$@")
 mkdir -p "$out"
 scripts/build.sh >/dev/null || { echo "convergence: the build failed" >&2; exit 1; }
 for name in retina_H12_a8 retina_H12_a8_refine1.5 retina_H12_a8_refine2.25 retina_H12_a8_dt_half; do
   echo "convergence: $name"
-  jobs/run_case.sh "petsc-options/$name.opts" "$out/$name" 2 -periods 10 -run_until_periodic false \
-    -run_average_periods 6 -io_field_dt 0 -io_checkpoint_minutes 10 -run_monitor_interval 0 "${extra[@]}"
+  jobs/run_case.sh "petsc-options/$name.opts" "$out/$name" 2 "${opts[@]}" -io_field_dt 0 -io_checkpoint_minutes 10 \
+    -run_monitor_interval 0 "${extra[@]}"
   status=$?
   [ "$status" -eq 3 ] && { echo "convergence: stopped by a signal; run again to continue"; exit 3; }
   [ "$status" -ne 0 ] && echo "convergence: $name failed (status $status; see $out/$name.log)"

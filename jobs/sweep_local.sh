@@ -15,6 +15,7 @@
 # faster here at the study's time step; docs/PERFORMANCE.md).
 set -uo pipefail
 cd "$(dirname "$0")/.."
+source jobs/study_settings.sh
 out=${1:-output/sweep}; shift $(( $# > 0 ? 1 : 0 ))
 extra=("$@")
 mapfile -t cases < <(grep -v '^#' petsc-options/sweep/cases.txt | grep -v '^$')
@@ -31,15 +32,12 @@ fi
 start=$(date +%s); done_now=0; total=${#cases[@]}; stopped=0
 is_done() { [ -f "$out/$1/summary.json" ] && grep -q '"status": "completed"' "$out/$1/summary.json"; }
 run_one() {  # k: runs case k and reports its status and the time left
-  local k=$1 c=${cases[$1]} name=${cases[$1]%.opts} alpha T field_start t0 status
-  alpha=$(sed -n 's/^-alpha_deg //p' "petsc-options/sweep/$c")
-  T=$(awk -v a="$alpha" 'BEGIN { printf "%.12g", 2 * 3.141592653589793 * a * 3.141592653589793 / 180 * 0.012 / 2 / 0.002 }')
-  field_start=$(awk -v T="$T" 'BEGIN { printf "%.12g", 8 * T }')
+  local k=$1 c=${cases[$1]} name=${cases[$1]%.opts} opts t0 status
+  mapfile -t opts < <(study_options "$(sed -n 's/^-alpha_deg //p' "petsc-options/sweep/$c")")
   t0=$(date +%s)
   echo "[$((k + 1))/$total] $name: running on $ranks rank(s) (log $out/$name.log)"
-  jobs/run_case.sh "petsc-options/sweep/$c" "$out/$name" "$ranks" -periods 10 -run_until_periodic false \
-    -run_average_periods 6 -io_field_start "$field_start" -io_checkpoint_minutes 10 -run_monitor_interval 0 \
-    "${extra[@]}" &
+  jobs/run_case.sh "petsc-options/sweep/$c" "$out/$name" "$ranks" "${opts[@]}" -io_checkpoint_minutes 10 \
+    -run_monitor_interval 0 "${extra[@]}" &
   local pid=$!
   # A signal goes on to run_case.sh, which makes the run checkpoint and stop; wait for it.
   trap 'kill -TERM $pid 2>/dev/null' TERM USR1 INT

@@ -22,11 +22,11 @@ idx=${SLURM_ARRAY_TASK_ID:?run as an array job}
 c=${cases[$idx]:?no case $idx}
 name=${c%.opts}
 alpha=$(sed -n 's/^-alpha_deg //p' "petsc-options/sweep/$c")
-T=$(awk -v a="$alpha" 'BEGIN { printf "%.12g", 2 * 3.141592653589793 * a * 3.141592653589793 / 180 * 0.012 / 2 / 0.002 }')
+source jobs/study_settings.sh
+mapfile -t opts < <(study_options "$alpha")
 export RF_LAUNCHER=${RF_LAUNCHER:-srun}
 # shellcheck disable=SC2086
-jobs/run_case.sh "petsc-options/sweep/$c" "$OUT/$name" "${SLURM_NTASKS:-2}" -periods 12 -run_until_periodic false \
-  -run_average_periods 6 -io_field_start "$(awk -v T="$T" 'BEGIN { print 10 * T }')" -io_checkpoint_minutes 20 \
+jobs/run_case.sh "petsc-options/sweep/$c" "$OUT/$name" "${SLURM_NTASKS:-2}" "${opts[@]}" -io_checkpoint_minutes 20 \
   -run_monitor_interval 5000 $EXTRA &
 pid=$!
 trap 'kill -USR1 $pid' USR1

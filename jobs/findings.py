@@ -7,59 +7,38 @@ left-right difference and the first periodic period, then each finding with its 
 Reads <sweep_dir>/<case>/summary.json and timeseries.csv (docs/OUTPUT.md). Prints only;
 the verdicts go into docs/RESULTS.md by hand.
 """
-import csv
-import json
 import math
 import os
 import sys
 
+import numpy as np
 
-def last_period(path, T):
-    # A half-written last line (a run killed mid-write) is skipped.
-    rows = [r for r in csv.DictReader(open(os.path.join(path, "timeseries.csv")))
-            if all(v not in (None, "") for v in r.values())]
-    t = [float(r["t"]) for r in rows]
-    n = int(math.floor(t[-1] / T + 1e-9))
-    t0, t1 = (n - 1) * T, n * T
-    sel = [r for r, ti in zip(rows, t) if t0 - 1e-9 <= ti <= t1 + 1e-9]
-    return t0, sel
-
-
-def mean(s, key):
-    """The mean over the averaged periods, or the last period's value when the run has none."""
-    v = s.get(key + "_mean")
-    return v if v is not None else s[key]
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import postprocess as pp  # noqa: E402  (the sweep reader and the hhat / last-period helpers)
 
 
 def main():
     if len(sys.argv) != 2:
         sys.exit(__doc__)
-    root = sys.argv[1]
     cases = []
-    for name in sorted(os.listdir(root)):
-        p = os.path.join(root, name)
-        s_path = os.path.join(p, "summary.json")
-        if not os.path.isfile(s_path):
+    for case in pp.read_sweep(sys.argv[1]):
+        if case.status != "completed":
+            print("skipped %s: status %s" % (case.name, case.status))
             continue
-        s = json.load(open(s_path))
-        if s.get("status") != "completed" or not os.path.isfile(os.path.join(p, "timeseries.csv")):
-            print("skipped %s: status %s" % (name, s.get("status")))
+        last = pp.last_period(case)
+        if isinstance(last, str):
+            print("skipped %s: %s" % (case.name, last))
             continue
-        alpha = s["parameters"]["inputs"]["alpha_deg"]
-        H = s["wall"]["buckle_height"]
-        T = s["parameters"]["derived"]["period_T"]
-        t0, rows = last_period(p, T)
-        ph = [(float(r["t"]) - t0) / T for r in rows]
-        L = [float(r["hbar_left_norm"]) for r in rows]
-        R = [float(r["hbar_right_norm"]) for r in rows]
+        t0, t, L, R = last
+        ph = (t - t0) / case.T
         # Near the peaks of wall speed: phase within 1/16 of 0, 1/2 or 1.
-        near = [i for i, f in enumerate(ph) if min(abs(f), abs(f - 0.5), abs(f - 1)) < 1 / 16]
-        peak = max(max(L[i] for i in near), max(R[i] for i in near))
-        cases.append(dict(name=name, alpha=alpha, H=H, minL=min(L), maxL=max(L), minR=min(R), maxR=max(R),
-                          peak=peak, hhat=mean(s, "hhat"), hL=mean(s, "hhat_left"), hR=mean(s, "hhat_right"),
-                          sL=s.get("hhat_left_std") or math.nan, sR=s.get("hhat_right_std") or math.nan,
-                          first=(s.get("first_periodic_period") if (s.get("first_periodic_period") or -1) > 0 else None),
-                          periods=s["periods"]))
+        near = np.minimum(np.minimum(np.abs(ph), np.abs(ph - 0.5)), np.abs(ph - 1)) < 1 / 16
+        v = pp.hhat_values(case.summary)
+        first = case.summary.get("first_periodic_period")
+        cases.append(dict(name=case.name, alpha=case.alpha, H=case.H, minL=L.min(), maxL=L.max(), minR=R.min(),
+                          maxR=R.max(), peak=max(L[near].max(), R[near].max()), hhat=v["both"], hL=v["left"],
+                          hR=v["right"], sL=v["left_std"], sR=v["right_std"],
+                          first=first if (first or -1) > 0 else None))
     cases.sort(key=lambda c: (c["alpha"], c["H"]))
     print("%-16s %5s %7s %9s %9s %9s %8s %8s %6s %17s %17s %8s %6s" % (
         "case", "alpha", "H", "hhat", "hhat_L", "hhat_R", "std_L", "std_R", "L-R %",

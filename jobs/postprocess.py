@@ -461,7 +461,7 @@ def snapshot_figure(cases, alpha, out):
     legend_ax.legend(handles=handles, loc="center", ncol=4, fontsize=9, frameon=False)
     fig.suptitle(r"$\alpha$ = %g$^\circ$: pressure and streamlines over the last complete period "
                  "(rows: phase t/T, columns: buckle height H)" % alpha, fontsize=12)
-    fig.savefig(out, dpi=OPTS.dpi)
+    fig.savefig(out)
     plt.close(fig)
     return True
 
@@ -527,7 +527,7 @@ def hbar_figure(cases, alpha, out):
     axes[0].set_ylabel(r"$\bar{h}_i/\bar{h}_{i0}$  (mean flap height / initial)")
     axes[1].legend(fontsize=9, loc="best")
     fig.suptitle(r"$\alpha$ = %g$^\circ$: flap height over the last complete period, by buckle height H" % alpha)
-    fig.savefig(out, dpi=OPTS.dpi)
+    fig.savefig(out)
     plt.close(fig)
     return True
 
@@ -582,7 +582,7 @@ def hhat_figure(cases, normalised, out):
     axes[1].legend(handles, labels, fontsize=9, loc="best")
     fig.suptitle("Period-averaged flap height%s against buckle height (mean over the last periods, "
                  "error bars: std)" % (r", normalised by $\bar{h}_{i0}$," if normalised else ""))
-    fig.savefig(out, dpi=OPTS.dpi)
+    fig.savefig(out)
     plt.close(fig)
     return True
 
@@ -669,7 +669,7 @@ def convergence_figure(runs, out):
     for ax in axes:
         ax.grid(alpha=0.3, which="both")
     fig.suptitle("Convergence of the period-averaged flap heights (%d runs)" % len(runs))
-    fig.savefig(out, dpi=OPTS.dpi)
+    fig.savefig(out)
     plt.close(fig)
     return True
 
@@ -758,12 +758,9 @@ def attempt(written, path, make, *args):
         plt.close("all")
 
 
-OPTS = argparse.Namespace(dpi=DPI)  # the command line's settings used by the figure functions
-
-
 def main(argv=None):
     a = parse_args(argv)
-    OPTS.dpi = a.dpi
+    plt.rcParams["savefig.dpi"] = a.dpi  # every figure's fig.savefig uses it
     out = a.out or os.path.join(a.sweep_dir, "figures")
     os.makedirs(out, exist_ok=True)
     cases = read_sweep(a.sweep_dir, exclude=[out])

@@ -111,7 +111,7 @@ PetscErrorCode RetinaCase::OpenOutput(Simulation &sim) {
   PetscCall(periods_csv_.Open(sim.comm, sim.run.output_dir + "/periods.csv",
                               {"period", "t_end", "hhat_left", "hhat_right", "hhat", "hhat_left_normalised",
                                "hhat_right_normalised", "change_left", "change_right", "periodic", "flap_slip_max",
-                               "tip_excess_max"}));
+                               "tip_excess_max", "flap_slip_mean", "flap_slip_rms_mean"}));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -162,6 +162,8 @@ PetscErrorCode RetinaCase::AfterStep(Simulation &sim) {
     hbar_[i] = h;
   }
   period_slip_ = std::fmax(period_slip_, sim.flap_slip);
+  period_slip_sum_ += sim.flap_slip;
+  period_slip_rms_sum_ += sim.flap_slip_rms;
   period_excess_ = std::fmax(period_excess_, sim.flaps->spring.last_excess);
   if (++steps_in_period_ < period_steps_) PetscFunctionReturn(PETSC_SUCCESS);
   // A period is complete.
@@ -177,18 +179,21 @@ PetscErrorCode RetinaCase::AfterStep(Simulation &sim) {
     r.periodic = (PetscInt)periods_.size() >= q && periods_[periods_.size() - q].below;
   r.slip_max = period_slip_;
   r.excess_max = period_excess_;
+  r.slip_mean = period_slip_sum_ / steps_in_period_;
+  r.slip_rms_mean = period_slip_rms_sum_ / steps_in_period_;
   periods_.push_back(r);
   steps_in_period_ = 0;
-  period_slip_ = period_excess_ = 0;
+  period_slip_ = period_excess_ = period_slip_sum_ = period_slip_rms_sum_ = 0;
   const double hh = 0.5 * (r.hhat[0] + r.hhat[1]);
   PetscCall(periods_csv_.Row({(double)periods_.size(), (double)sim.t, r.hhat[0], r.hhat[1], hh, r.hhat[0] / hbar0_[0],
                               r.hhat[1] / hbar0_[1], r.change[0], r.change[1], r.periodic ? 1.0 : 0.0, r.slip_max,
-                              r.excess_max}));
+                              r.excess_max, r.slip_mean, r.slip_rms_mean}));
   PetscCall(PetscPrintf(sim.comm,
                         "period %d: hhat_left %.6f  hhat_right %.6f  (normalised %.5f, %.5f; change %.2e, %.2e)%s  "
-                        "flap slip max %.2e\n",
+                        "flap slip max %.2e mean %.2e rms %.2e\n",
                         (int)periods_.size(), r.hhat[0], r.hhat[1], r.hhat[0] / hbar0_[0], r.hhat[1] / hbar0_[1],
-                        r.change[0], r.change[1], r.periodic ? "  periodic" : "", r.slip_max));
+                        r.change[0], r.change[1], r.periodic ? "  periodic" : "", r.slip_max, r.slip_mean,
+                        r.slip_rms_mean));
   if (until_periodic_ && r.periodic) stop_ = true;
   PetscFunctionReturn(PETSC_SUCCESS);
 }
@@ -202,6 +207,9 @@ void RetinaCase::SaveState(StateBag *bag) const {
     p.insert(p.end(), {r.hhat[0], r.hhat[1], r.change[0], r.change[1], r.below ? 1.0 : 0.0, r.periodic ? 1.0 : 0.0,
                        r.slip_max, r.excess_max});
   bag->Put("retina.periods", p);
+  std::vector<double> q = {period_slip_sum_, period_slip_rms_sum_};
+  for (const PeriodResult &r : periods_) q.insert(q.end(), {r.slip_mean, r.slip_rms_mean});
+  bag->Put("retina.slip_means", q);
   double bytes = 0;
   (void)periods_csv_.Bytes(&bytes);
   bag->Put("retina.periods_csv_bytes", bytes);
@@ -226,6 +234,16 @@ PetscErrorCode RetinaCase::LoadState(MPI_Comm comm, const StateBag &bag) {
   periods_.clear();
   for (size_t k = 0; k + 8 <= p.size(); k += 8)
     periods_.push_back({{p[k], p[k + 1]}, {p[k + 2], p[k + 3]}, p[k + 4] != 0, p[k + 5] != 0, p[k + 6], p[k + 7]});
+  std::vector<double> q;
+  PetscCall(bag.Get(comm, "retina.slip_means", &q));
+  PetscCheck(q.size() == 2 + 2 * periods_.size(), comm, kErrInput,
+             "-restart: the checkpoint's slip statistics do not match its periods (written by another version)");
+  period_slip_sum_ = q[0];
+  period_slip_rms_sum_ = q[1];
+  for (size_t k = 0; k < periods_.size(); ++k) {
+    periods_[k].slip_mean = q[2 + 2 * k];
+    periods_[k].slip_rms_mean = q[3 + 2 * k];
+  }
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -279,6 +297,8 @@ PetscErrorCode RetinaCase::AddSummary(Simulation &sim, JsonObject *s) {
   s->Add("steps_per_period", (long long)period_steps_);
   if (!periods_.empty()) {
     s->Add("flap_slip_max_last_period", periods_.back().slip_max);
+    s->Add("flap_slip_mean_last_period", periods_.back().slip_mean);
+    s->Add("flap_slip_rms_mean_last_period", periods_.back().slip_rms_mean);
     s->Add("tip_excess_max_last_period", periods_.back().excess_max);
   }
   std::vector<double> hl, hr;

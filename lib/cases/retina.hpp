@@ -59,7 +59,7 @@ class RetinaCase : public Case {
   double angle_deg_ = 0;        // theta (default acos(5/6))
   double gap_ = 1.0 / 3;        // Delta
   double spring_k_ = 1e6;
-  double beta1_ = -1000, beta2_ = -10000;
+  double beta1_ = -1e6, beta2_ = -3e4;
   PetscInt coupling_iterations_ = 6;
   double coupling_rtol_ = 1e-3;
   PetscBool coupling_ = PETSC_TRUE;
@@ -78,9 +78,11 @@ class RetinaCase : public Case {
     bool below;     // both changes below the tolerance
     bool periodic;  // below for -run_periodic_cycles periods in a row
     double slip_max, excess_max;
+    double slip_mean = 0, slip_rms_mean = 0;  // time means of the step's max and RMS slip
   };
   std::vector<PeriodResult> periods_;
   double period_slip_ = 0, period_excess_ = 0;
+  double period_slip_sum_ = 0, period_slip_rms_sum_ = 0;  // sums over the period's steps
   bool stop_ = false;
   CsvWriter periods_csv_;
 };

@@ -51,6 +51,14 @@ PetscErrorCode FluidSolver::Predict(PetscReal dt) {
   std::swap(rv_, rv_old_);
   dt_old_ = dt;
   have_old_ = true;
+  // The forcing is computed on u* - dt G p^n, which already holds the pressure
+  // that balances the normal load on a thin body; Project() adds it back.
+  pressure_in_star_ = pressure.in_predictor && steps > 0;
+  if (pressure_in_star_) {
+    PetscCall(DMGlobalToLocalBegin(grid->da, p, INSERT_VALUES, pl_));
+    PetscCall(DMGlobalToLocalEnd(grid->da, p, INSERT_VALUES, pl_));
+    PetscCall(SubtractGradient(*grid, pl_, dt, u_star, v_star));
+  }
   PetscCall(PetscLogEventEnd(Events().momentum, 0, 0, 0, 0));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
@@ -66,6 +74,8 @@ PetscErrorCode FluidSolver::Project(PetscReal dt) {
   PetscFunctionBeginUser;
   const StaggeredGrid &g = *grid;
   PetscCall(PetscLogEventBegin(Events().projection, 0, 0, 0, 0));
+  if (pressure_in_star_) PetscCall(SubtractGradient(g, pl_, -dt, u_star, v_star));  // pl_ holds p^n (Predict)
+  pressure_in_star_ = false;
   // rhs = -V D u* / dt
   PetscCall(FillVelocityGhosts(g, u_star, v_star, ul, vl));
   PetscCall(Divergence(g, ul, vl, rhs_));

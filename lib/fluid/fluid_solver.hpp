@@ -16,7 +16,12 @@
 //
 // The body force f (an Eulerian density, e.g. spread from an immersed boundary)
 // is added by the caller between Predict() and Project(), so that a direct-forcing
-// method can see u* first (run/simulation.cpp).
+// method can see u* first (run/simulation.cpp). Between the two, u* holds
+// u* - dt G p^n (-pressure_in_predictor, the default): the forcing then sees
+// the velocity the projection will leave, to O(dt (p^{n+1} - p^n)), instead of
+// one missing the pressure that balances the load on a thin body, and the
+// slip after the projection stays small. Project() adds dt G p^n back, so for
+// a given force the step is unchanged.
 //
 // The Poisson solve starts from the linear extrapolation 2 p^n - p^{n-1} of the
 // last two pressures (-pressure_extrapolate; saves about one iteration of the
@@ -76,6 +81,7 @@ class FluidSolver {
   Vec p_old_ = nullptr;          // the pressure of the previous step (extrapolated initial guess)
   PetscReal dt_old_ = 0;
   bool have_old_ = false;
+  bool pressure_in_star_ = false;  // u* holds -dt G p^n (Predict) until Project
 };
 
 }  // namespace rf

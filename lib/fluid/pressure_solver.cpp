@@ -75,6 +75,9 @@ PetscErrorCode PressureSolver::Create(const StaggeredGrid &g) {
                              nullptr, use_fft, &use_fft, nullptr));
   PetscCall(PetscOptionsBool("-pressure_extrapolate", "Start the solve from 2 p^n - p^{n-1} (else from p^n)", nullptr,
                              extrapolate, &extrapolate, nullptr));
+  PetscCall(PetscOptionsBool("-pressure_in_predictor",
+                             "Include the last pressure gradient in u* while the immersed-boundary forces are computed",
+                             nullptr, in_predictor, &in_predictor, nullptr));
   PetscOptionsEnd();
   fft = use_fft;
   if (fft) {

@@ -20,4 +20,17 @@ double MaxSlip(const double *U_ib, const std::vector<double> &X_t) {
   return s;
 }
 
+void SlipStats::Add(const double *U_ib, const std::vector<double> &X_t, const std::vector<double> &w) {
+  const size_t n = X_t.size() / 2;
+  for (size_t k = 0; k < n; ++k) {
+    const double s = std::hypot(U_ib[2 * k] - X_t[2 * k], U_ib[2 * k + 1] - X_t[2 * k + 1]);
+    max = std::fmax(max, s);
+    if (k + 1 == n) tip = std::fmax(tip, s);
+    sum_sq += w[k] * s * s;
+    weight += w[k];
+  }
+}
+
+double SlipStats::Rms() const { return weight > 0 ? std::sqrt(sum_sq / weight) : 0.0; }
+
 }  // namespace rf

@@ -27,4 +27,13 @@ void UpdateFeedback(const FeedbackGains &g, double dt, const double *U_ib, const
 // Largest |U_ib - X_t| over n points.
 double MaxSlip(const double *U_ib, const std::vector<double> &X_t);
 
+// The slip |U_ib - X_t| of one filament of n points with quadrature weights w:
+// its largest value, its value at the free end (the last point, where the tip
+// spring's point force acts), and sum w |.|^2 (for an RMS over several flaps).
+struct SlipStats {
+  double max = 0, tip = 0, sum_sq = 0, weight = 0;
+  void Add(const double *U_ib, const std::vector<double> &X_t, const std::vector<double> &w);
+  double Rms() const;
+};
+
 }  // namespace rf

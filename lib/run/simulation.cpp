@@ -141,7 +141,11 @@ PetscErrorCode Simulation::Setup() {
       cols.push_back("tip_y_" + f.name);
     }
     cols.push_back("flap_length_error");
-    if (flap_drive.fluid && fluid) cols.push_back("flap_slip");
+    if (flap_drive.fluid && fluid) {
+      cols.push_back("flap_slip");
+      cols.push_back("flap_slip_tip");
+      cols.push_back("flap_slip_rms");
+    }
     if (flaps->spring.enabled) {
       cols.push_back("tip_distance_ratio");
       cols.push_back("tip_spring_force");
@@ -330,7 +334,7 @@ PetscErrorCode Simulation::AdvanceFlaps(PetscReal h) {
   const double kappa = (coupled ? -flap_drive.gains.beta2 : 0.0) + flap_drive.damping;
   std::vector<Eigen::Vector2d> bases;
   std::vector<std::vector<double>> accel, target;
-  flap_slip = 0;
+  SlipStats slip;
   PetscInt offset = 0;
   const double xp = (wall && flap_drive.bases_move_with_wall) ? wall->Displacement(t + h) : 0.0;
   for (size_t i = 0; i < flaps->flaps.size(); ++i) {
@@ -339,7 +343,7 @@ PetscErrorCode Simulation::AdvanceFlaps(PetscReal h) {
     std::vector<double> a(2 * n, 0.0), u(2 * n, 0.0);
     if (coupled) {
       std::copy(flap_U_.begin() + 2 * offset, flap_U_.begin() + 2 * (offset + n), f.U_ib.begin());
-      flap_slip = std::fmax(flap_slip, MaxSlip(f.U_ib.data(), f.V));
+      slip.Add(f.U_ib.data(), f.V, flap_ds_[i]);
       for (PetscInt k = 0; k < 2 * n; ++k) {
         a[k] = -flap_drive.gains.beta1 * f.feedback_integral[k];
         u[k] = kappa > 0 ? -flap_drive.gains.beta2 * f.U_ib[k] / kappa : 0.0;
@@ -354,6 +358,9 @@ PetscErrorCode Simulation::AdvanceFlaps(PetscReal h) {
     bases.push_back(flap_bases0_[i] + Eigen::Vector2d(xp, 0));
     offset += n;
   }
+  flap_slip = slip.max;
+  flap_slip_tip = slip.tip;
+  flap_slip_rms = slip.Rms();
   if (step > 0) flap_slip_max = std::fmax(flap_slip_max, flap_slip);
   PetscCall(flaps->Step(comm, h, bases, accel, kappa, target));
   flap_iterations_max = std::max(flap_iterations_max, flaps->last_iterations);
@@ -500,7 +507,11 @@ PetscErrorCode Simulation::WriteTimeSeriesRow() {
       e = std::fmax(e, f.LengthError());
     }
     row.push_back(e);
-    if (flap_drive.fluid && fluid) row.push_back(flap_slip);
+    if (flap_drive.fluid && fluid) {
+      row.push_back(flap_slip);
+      row.push_back(flap_slip_tip);
+      row.push_back(flap_slip_rms);
+    }
     if (flaps->spring.enabled) {
       row.push_back(flaps->TipDistance() / flaps->spring.rest);
       row.push_back(flaps->spring.lambda);

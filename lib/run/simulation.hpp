@@ -75,6 +75,7 @@ class Simulation {
   std::unique_ptr<FilamentSystem> flaps;  // the retinal flaps (filaments), when the case has them
   FlapDrive flap_drive;
   double flap_slip = 0, flap_slip_max = 0;  // max |U_ib - X_t| at the start of the last step / over the run
+  double flap_slip_tip = 0, flap_slip_rms = 0;  // the last step's slip at the free ends, and its RMS over the flaps
   double flap_length_error_max = 0;
   PetscInt flap_iterations_max = 0;
 

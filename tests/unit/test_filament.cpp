@@ -6,9 +6,12 @@
 //    round-off (the constraint projection);
 //  * two hanging chains whose tips are pulled apart: the tip spring holds them
 //    with |d| - Delta = lambda / k, lambda > 0, for a stiff and a rigid (k = 0)
-//    spring; pushed together, it does not act (lambda = 0).
+//    spring; pushed together, it does not act (lambda = 0);
+//  * the slip statistics of the coupling (max, free end, weighted RMS) on a
+//    hand-computed example.
 #include <cmath>
 
+#include "ib/feedback.hpp"
 #include "structure/filament_system.hpp"
 #include "testing.hpp"
 
@@ -111,6 +114,21 @@ static PetscErrorCode TestFilament() {
         RF_CHECK(d < 0.5);
       }
     }
+  }
+  {
+    // Two flaps of 3 points, weights (1/4, 1/2, 1/4); slips |U - V| of
+    // (0, 0.3, 0.4) and (0.5, 0, 0.1): max 0.5, free ends max(0.4, 0.1),
+    // RMS^2 = (0.5 0.09 + 0.25 0.16 + 0.25 0.25 + 0.25 0.01) / 2.
+    const std::vector<double> w = {0.25, 0.5, 0.25};
+    const std::vector<double> U1 = {1, 1, 0.3, 0, 0, 0.4}, V1 = {1, 1, 0, 0, 0, 0};
+    const std::vector<double> U2 = {0.3, 0.4, 0, 0, 0, 0}, V2 = {0, 0, 0, 0, 0.06, 0.08};
+    SlipStats st;
+    st.Add(U1.data(), V1, w);
+    st.Add(U2.data(), V2, w);
+    RF_CHECK_NEAR(st.max, 0.5, 1e-15);
+    RF_CHECK_NEAR(st.tip, 0.4, 1e-15);
+    RF_CHECK_NEAR(st.Rms(), std::sqrt((0.5 * 0.09 + 0.25 * 0.16 + 0.25 * 0.25 + 0.25 * 0.01) / 2.0), 1e-15);
+    RF_CHECK_NEAR(MaxSlip(U1.data(), V1), 0.4, 1e-15);
   }
   PetscFunctionReturn(PETSC_SUCCESS);
 }

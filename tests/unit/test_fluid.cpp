@@ -2,7 +2,11 @@
 //  * a uniform force fx on fluid at rest accelerates it uniformly: u = fx t,
 //    v = 0, no pressure (every step exact to round-off);
 //  * a force that is a discrete gradient, f = G(phi), is balanced entirely by
-//    the pressure: the velocity stays zero and p = phi (up to a constant).
+//    the pressure: the velocity stays zero and p = phi (up to a constant);
+//  * -pressure_in_predictor: the velocity a body force sees between Predict()
+//    and Project() holds -dt G p^n, so that with the gradient force u* + dt f
+//    is already the final velocity (zero); and for a given force the step is
+//    the same with and without it (u, v, p to round-off).
 #include <cmath>
 
 #include "fluid/fluid_solver.hpp"
@@ -87,6 +91,58 @@ static PetscErrorCode TestFluid() {
     RF_CHECK(vmax <= 1e-10);
     RF_CHECK(perr <= 1e-9);
     RF_CHECK_NEAR(pn, 1.0, 0.05);
+
+    // What the force sees: u* after Predict(), plus dt f, at the next step.
+    for (PetscBool in : {PETSC_TRUE, PETSC_FALSE}) {
+      fs.pressure.in_predictor = in;
+      PetscCall(fs.Predict(dt));
+      PetscCall(VecAXPY(fs.u_star, dt, fx));
+      PetscCall(VecAXPY(fs.v_star, dt, fy));
+      PetscReal seen;
+      PetscCall(VecNorm(fs.u_star, NORM_INFINITY, &umax));
+      PetscCall(VecNorm(fs.v_star, NORM_INFINITY, &vmax));
+      seen = std::fmax(umax, vmax);
+      PetscCall(fs.Project(dt));
+      PetscCall(PetscPrintf(PETSC_COMM_WORLD, "gradient force, in_predictor %d: |u* + dt f| %.2e\n", (int)in,
+                            (double)seen));
+      if (in) RF_CHECK(seen <= 1e-10);
+      else RF_CHECK_GE(seen, 1e-3);  // dt |G phi| = O(1e-3): the force would see a velocity it does not leave
+    }
+
+    // The same step with and without it: a force with a rotational part,
+    // several steps, from rest.
+    FluidSolver fa, fb;
+    PetscCall(fa.Create(g, 100.0));
+    PetscCall(fb.Create(g, 100.0));
+    fa.pressure.in_predictor = PETSC_TRUE;
+    fb.pressure.in_predictor = PETSC_FALSE;
+    for (FluidSolver *f : {&fa, &fb}) PetscCall(KSPSetTolerances(f->pressure.ksp, 1e-12, 1e-14, PETSC_DEFAULT, 200));
+    PetscScalar **ax;
+    PetscCall(DMDAVecGetArray(g.da, fx, &ax));
+    for (PetscInt j = g.ys; j < g.ys + g.ym; ++j)
+      for (PetscInt i = g.xs; i < g.xs + g.xm; ++i) ax[j][i] += std::sin(M_PI * g.yc[j] / g.ly);
+    PetscCall(DMDAVecRestoreArray(g.da, fx, &ax));
+    for (int n = 1; n <= 5; ++n)
+      for (FluidSolver *f : {&fa, &fb}) {
+        PetscCall(f->Predict(dt));
+        PetscCall(f->AddBodyForce(dt, fx, fy));
+        PetscCall(f->Project(dt));
+      }
+    PetscReal du, dv, dp, un;
+    PetscCall(VecNorm(fa.u, NORM_INFINITY, &un));
+    PetscCall(VecAXPY(fa.u, -1.0, fb.u));
+    PetscCall(VecAXPY(fa.v, -1.0, fb.v));
+    PetscCall(VecAXPY(fa.p, -1.0, fb.p));
+    PetscCall(MatNullSpaceRemove(fa.pressure.nullspace, fa.p));
+    PetscCall(VecNorm(fa.u, NORM_INFINITY, &du));
+    PetscCall(VecNorm(fa.v, NORM_INFINITY, &dv));
+    PetscCall(VecNorm(fa.p, NORM_INFINITY, &dp));
+    PetscCall(PetscPrintf(PETSC_COMM_WORLD, "with and without in_predictor: |du| %.2e |dv| %.2e |dp| %.2e (|u| %.3f)\n",
+                          (double)du, (double)dv, (double)dp, (double)un));
+    RF_CHECK(un >= 0.01);
+    RF_CHECK(du <= 1e-10);
+    RF_CHECK(dv <= 1e-10);
+    RF_CHECK(dp <= 1e-8);
     Vec *vecs[] = {&phi, &phil, &fx, &fy};
     for (Vec *x : vecs) PetscCall(VecDestroy(x));
   }

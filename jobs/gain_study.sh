@@ -1,0 +1,59 @@
+#!/usr/bin/env bash
+# Feedback gains against slip (docs/VERIFICATION.md, "The coupled flaps"): the
+# retina case at H = 1/12, alpha = 8 deg on the paper's grid, two periods from
+# rest for each pair of gains (beta1 on the integrated slip, beta2 on the slip),
+# then a table of the second period's slip on the flaps (max over the points at
+# each step: median, mean and max over the period; the free ends' median; the
+# RMS over the points: median, mean), the wall's slip, the tip-spring excess and
+# the period averages.
+#
+#   jobs/gain_study.sh [outdir] [beta1:beta2 ...] [-- extra options for every run]
+#
+# Defaults: output/gain_study and the pairs of the documented study. Runs with
+# the exact FFT Poisson solver, 2 MPI ranks, one after another (about 50 s each
+# on 2 cores); finished runs are skipped.
+set -uo pipefail
+cd "$(dirname "$0")/.."
+source scripts/env.sh
+out=${1:-output/gain_study}; shift $(( $# > 0 ? 1 : 0 ))
+pairs=()
+while [ $# -gt 0 ] && [ "$1" != "--" ]; do pairs+=("$1"); shift; done
+[ "${1:-}" = "--" ] && shift
+extra=("$@")
+[ ${#pairs[@]} -gt 0 ] || pairs=(-1e3:-1e4 -1e4:-1e5 -1e5:-1e6 -1e5:-1e4 -1e6:-1e4 -1e6:-3e4 -1e7:-3e4 -3e6:-1e5)
+mkdir -p "$out"
+for pr in "${pairs[@]}"; do
+  b1=${pr%%:*}; b2=${pr##*:}
+  [[ "$pr" == *:* && -n "$b1" && -n "$b2" ]] || { echo "gain_study: '$pr' is not beta1:beta2" >&2; exit 1; }
+  dir="$out/b1_${b1}_b2_${b2}"
+  if [ -f "$dir/summary.json" ] && grep -q '"status": "completed"' "$dir/summary.json"; then
+    echo "done already: $dir"; continue
+  fi
+  echo "running beta1=$b1 beta2=$b2 -> $dir"
+  mpirun -n 2 build/app/retinaflaps -options_file petsc-options/retina_H12_a8.opts -coupling_beta1 "$b1" \
+    -coupling_beta2 "$b2" -periods 2 -run_until_periodic false -pressure_fft -io_field_dt 0 -io_initial_fields 0 \
+    -io_final_fields 0 -run_monitor_interval 0 -output_dir "$dir" -output_overwrite "${extra[@]}" > "$dir.log" 2>&1 ||
+    echo "  failed: $(grep -m1 'error' "$dir.log")"
+done
+/usr/bin/python3 - "$out" <<'PY'
+import glob, json, os, sys
+import numpy as np
+print("| beta1 | beta2 | flap slip: median, mean, max | free ends: median | RMS: median, mean | wall slip: max"
+      " | tip excess | hhat_L, hhat_R (period 2) |")
+print("|---|---|---|---|---|---|---|---|")
+for d in sorted(glob.glob(os.path.join(sys.argv[1], "b1_*")), key=lambda p: (p.count("e"), p)):
+    if not os.path.isdir(d):
+        continue
+    s = json.load(open(os.path.join(d, "summary.json"))) if os.path.exists(os.path.join(d, "summary.json")) else {}
+    f = s.get("parameters", {}).get("flaps", {})
+    if s.get("status") != "completed":
+        print("| %s | | %s |" % (os.path.basename(d), s.get("status", "no summary")[:60]))
+        continue
+    ts = np.genfromtxt(os.path.join(d, "timeseries.csv"), delimiter=",", names=True)
+    m = ts["t"] > ts["t"][-1] / 2
+    slip, tip, rms, wall = (ts[c][m] for c in ("flap_slip", "flap_slip_tip", "flap_slip_rms", "wall_slip"))
+    p = np.atleast_1d(np.genfromtxt(os.path.join(d, "periods.csv"), delimiter=",", names=True))[-1]
+    print("| %g | %g | %.3f, %.3f, %.2f | %.3f | %.4f, %.4f | %.3f | %.2f %% | %.4f, %.4f |" % (
+        f["beta1"], f["beta2"], np.median(slip), slip.mean(), slip.max(), np.median(tip), np.median(rms), rms.mean(),
+        wall.max(), 100 * p["tip_excess_max"], p["hhat_left"], p["hhat_right"]))
+PY

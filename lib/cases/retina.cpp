@@ -106,12 +106,17 @@ PetscErrorCode RetinaCase::Build(Simulation &sim) {
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
+// The columns of periods.csv (one row per period, AfterStep), for its opening
+// and its reopening on a restart.
+static std::vector<std::string> PeriodColumns() {
+  return {"period", "t_end", "hhat_left", "hhat_right", "hhat", "hhat_left_normalised", "hhat_right_normalised",
+          "change_left", "change_right", "periodic", "flap_slip_max", "tip_excess_max", "flap_slip_mean",
+          "flap_slip_rms_mean"};
+}
+
 PetscErrorCode RetinaCase::OpenOutput(Simulation &sim) {
   PetscFunctionBeginUser;
-  PetscCall(periods_csv_.Open(sim.comm, sim.run.output_dir + "/periods.csv",
-                              {"period", "t_end", "hhat_left", "hhat_right", "hhat", "hhat_left_normalised",
-                               "hhat_right_normalised", "change_left", "change_right", "periodic", "flap_slip_max",
-                               "tip_excess_max", "flap_slip_mean", "flap_slip_rms_mean"}));
+  PetscCall(periods_csv_.Open(sim.comm, sim.run.output_dir + "/periods.csv", PeriodColumns()));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -251,7 +256,7 @@ PetscErrorCode RetinaCase::ReopenOutput(Simulation &sim, const StateBag &bag) {
   PetscFunctionBeginUser;
   double bytes;
   PetscCall(bag.Get(sim.comm, "retina.periods_csv_bytes", &bytes));
-  PetscCall(periods_csv_.Reopen(sim.comm, sim.run.output_dir + "/periods.csv", 12, bytes));
+  PetscCall(periods_csv_.Reopen(sim.comm, sim.run.output_dir + "/periods.csv", PeriodColumns().size(), bytes));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 

@@ -10,7 +10,9 @@ The coarse retina set-up (refine 0.75, H = 1/12, alpha = 8 deg), Poisson rtol
   4. SIGTERM mid-run: exit status 3, a checkpoint, summary.json says
      "interrupted"; the restart continues to the identical result;
   5. a finished run's directory is not overwritten without -output_overwrite;
-     a checkpoint of another grid is refused with a clear message.
+     a checkpoint of another grid is refused with a clear message;
+  6. a restart after a completed period (dt = 2e-3, a period is 1316 steps):
+     periods.csv and timeseries.csv bitwise identical to the uninterrupted run.
 """
 import filecmp
 import os
@@ -123,4 +125,16 @@ F.check(status == 0, "-output_overwrite starts afresh")
 status, out, _ = run("same_ranks", ["-max_steps", "300", "-restart", "latest", "-grid_refine", "1"], fresh=False)
 F.check(status == 1 and "was written for a 270 x 57 grid" in out, "a checkpoint of another grid is refused: %s"
         % [l for l in out.splitlines() if "error" in l][:1])
+
+# 6. across a completed period (the period statistics in the checkpoint, periods.csv reopened)
+P = ["-dt", "2e-3", "-io_field_interval", "1000"]  # later options override O's
+status, _, ref3 = run("period_reference", P + ["-max_steps", "1400"])
+run("period_restart", P + ["-max_steps", "700"])
+status2, out, d = run("period_restart", P + ["-max_steps", "1400", "-restart", "latest"], fresh=False)
+rows = len(open(ref3 + "/periods.csv").readlines()) - 1 if os.path.exists(ref3 + "/periods.csv") else 0
+F.check(status == 0 and status2 == 0 and rows == 1
+        and filecmp.cmp(ref3 + "/periods.csv", d + "/periods.csv", shallow=False)
+        and filecmp.cmp(ref3 + "/timeseries.csv", d + "/timeseries.csv", shallow=False),
+        "restart at step 700 across the first period (%d row(s)): periods.csv and timeseries.csv identical (%s)"
+        % (rows, [l for l in out.splitlines() if "error" in l][:1]))
 F.exit()

@@ -206,15 +206,12 @@ PetscErrorCode RetinaCase::AfterStep(Simulation &sim) {
 void RetinaCase::SaveState(StateBag *bag) const {
   bag->Put("retina.hbar", {hbar0_[0], hbar0_[1], hbar_[0], hbar_[1], integral_[0], integral_[1]});
   bag->Put("retina.counters", {(double)steps_in_period_, (double)period_steps_, period_slip_, period_excess_,
-                               stop_ ? 1.0 : 0.0});
+                               stop_ ? 1.0 : 0.0, period_slip_sum_, period_slip_rms_sum_});
   std::vector<double> p;
   for (const PeriodResult &r : periods_)
     p.insert(p.end(), {r.hhat[0], r.hhat[1], r.change[0], r.change[1], r.below ? 1.0 : 0.0, r.periodic ? 1.0 : 0.0,
-                       r.slip_max, r.excess_max});
+                       r.slip_max, r.excess_max, r.slip_mean, r.slip_rms_mean});
   bag->Put("retina.periods", p);
-  std::vector<double> q = {period_slip_sum_, period_slip_rms_sum_};
-  for (const PeriodResult &r : periods_) q.insert(q.end(), {r.slip_mean, r.slip_rms_mean});
-  bag->Put("retina.slip_means", q);
   double bytes = 0;
   (void)periods_csv_.Bytes(&bytes);
   bag->Put("retina.periods_csv_bytes", bytes);
@@ -231,24 +228,20 @@ PetscErrorCode RetinaCase::LoadState(MPI_Comm comm, const StateBag &bag) {
     hbar_[i] = h[2 + i];
     integral_[i] = h[4 + i];
   }
+  PetscCheck(c.size() == 7, comm, kErrInput,
+             "-restart: the checkpoint's period statistics have %d entries, not 7 (written by another version)",
+             (int)c.size());
   steps_in_period_ = (PetscInt)c[0];
   period_steps_ = (PetscInt)c[1];
   period_slip_ = c[2];
   period_excess_ = c[3];
   stop_ = c[4] != 0;
+  period_slip_sum_ = c[5];
+  period_slip_rms_sum_ = c[6];
   periods_.clear();
-  for (size_t k = 0; k + 8 <= p.size(); k += 8)
-    periods_.push_back({{p[k], p[k + 1]}, {p[k + 2], p[k + 3]}, p[k + 4] != 0, p[k + 5] != 0, p[k + 6], p[k + 7]});
-  std::vector<double> q;
-  PetscCall(bag.Get(comm, "retina.slip_means", &q));
-  PetscCheck(q.size() == 2 + 2 * periods_.size(), comm, kErrInput,
-             "-restart: the checkpoint's slip statistics do not match its periods (written by another version)");
-  period_slip_sum_ = q[0];
-  period_slip_rms_sum_ = q[1];
-  for (size_t k = 0; k < periods_.size(); ++k) {
-    periods_[k].slip_mean = q[2 + 2 * k];
-    periods_[k].slip_rms_mean = q[3 + 2 * k];
-  }
+  for (size_t k = 0; k + 10 <= p.size(); k += 10)
+    periods_.push_back({{p[k], p[k + 1]}, {p[k + 2], p[k + 3]}, p[k + 4] != 0, p[k + 5] != 0, p[k + 6], p[k + 7],
+                        p[k + 8], p[k + 9]});
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 

@@ -13,13 +13,6 @@ void UpdateFeedback(const FeedbackGains &g, double dt, const double *U_ib, const
   }
 }
 
-double MaxSlip(const double *U_ib, const std::vector<double> &X_t) {
-  double s = 0;
-  for (size_t k = 0; k < X_t.size() / 2; ++k)
-    s = std::fmax(s, std::hypot(U_ib[2 * k] - X_t[2 * k], U_ib[2 * k + 1] - X_t[2 * k + 1]));
-  return s;
-}
-
 void SlipStats::Add(const double *U_ib, const std::vector<double> &X_t, const std::vector<double> &w) {
   const size_t n = X_t.size() / 2;
   for (size_t k = 0; k < n; ++k) {

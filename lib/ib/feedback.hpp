@@ -24,9 +24,6 @@ struct FeedbackGains {
 void UpdateFeedback(const FeedbackGains &g, double dt, const double *U_ib, const std::vector<double> &X_t,
                     std::vector<double> *integral, std::vector<double> *F);
 
-// Largest |U_ib - X_t| over n points.
-double MaxSlip(const double *U_ib, const std::vector<double> &X_t);
-
 // The slip |U_ib - X_t| of one filament of n points with quadrature weights w:
 // its largest value, its value at the free end (the last point, where the tip
 // spring's point force acts), and sum w |.|^2 (for an RMS over several flaps).

@@ -128,7 +128,9 @@ static PetscErrorCode TestFilament() {
     RF_CHECK_NEAR(st.max, 0.5, 1e-15);
     RF_CHECK_NEAR(st.tip, 0.4, 1e-15);
     RF_CHECK_NEAR(st.Rms(), std::sqrt((0.5 * 0.09 + 0.25 * 0.16 + 0.25 * 0.25 + 0.25 * 0.01) / 2.0), 1e-15);
-    RF_CHECK_NEAR(MaxSlip(U1.data(), V1), 0.4, 1e-15);
+    SlipStats one;
+    one.Add(U1.data(), V1, w);
+    RF_CHECK_NEAR(one.max, 0.4, 1e-15);
   }
   PetscFunctionReturn(PETSC_SUCCESS);
 }

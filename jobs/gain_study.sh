@@ -11,10 +11,9 @@
 #
 # Defaults: output/gain_study and the pairs of the documented study. Runs with
 # the exact FFT Poisson solver, 2 MPI ranks, one after another (about 50 s each
-# on 2 cores); finished runs are skipped.
+# on 2 cores); finished runs are skipped, interrupted ones continued.
 set -uo pipefail
 cd "$(dirname "$0")/.."
-source scripts/env.sh
 out=${1:-output/gain_study}; shift $(( $# > 0 ? 1 : 0 ))
 pairs=()
 while [ $# -gt 0 ] && [ "$1" != "--" ]; do pairs+=("$1"); shift; done
@@ -26,14 +25,14 @@ for pr in "${pairs[@]}"; do
   b1=${pr%%:*}; b2=${pr##*:}
   [[ "$pr" == *:* && -n "$b1" && -n "$b2" ]] || { echo "gain_study: '$pr' is not beta1:beta2" >&2; exit 1; }
   dir="$out/b1_${b1}_b2_${b2}"
-  if [ -f "$dir/summary.json" ] && grep -q '"status": "completed"' "$dir/summary.json"; then
-    echo "done already: $dir"; continue
-  fi
-  echo "running beta1=$b1 beta2=$b2 -> $dir"
-  mpirun -n 2 build/app/retinaflaps -options_file petsc-options/retina_H12_a8.opts -coupling_beta1 "$b1" \
-    -coupling_beta2 "$b2" -periods 2 -run_until_periodic false -pressure_fft -io_field_dt 0 -io_initial_fields 0 \
-    -io_final_fields 0 -run_monitor_interval 0 -output_dir "$dir" -output_overwrite "${extra[@]}" > "$dir.log" 2>&1 ||
-    echo "  failed: $(grep -m1 'error' "$dir.log")"
+  echo "beta1=$b1 beta2=$b2"
+  # jobs/run_case.sh leaves a completed run alone and continues an interrupted one.
+  jobs/run_case.sh petsc-options/retina_H12_a8.opts "$dir" 2 -coupling_beta1 "$b1" -coupling_beta2 "$b2" -periods 2 \
+    -run_until_periodic false -pressure_fft -io_field_dt 0 -io_initial_fields 0 -io_final_fields 0 \
+    -run_monitor_interval 0 "${extra[@]}"
+  status=$?
+  [ "$status" -eq 3 ] && { echo "gain_study: stopped by a signal; run again to continue"; exit 3; }
+  [ "$status" -ne 0 ] && echo "  failed: $(grep -m1 'error' "$dir.log")"
 done
 /usr/bin/python3 - "$out" <<'PY'
 import glob, json, os, sys

@@ -9,10 +9,10 @@
 #
 # Defaults: output/dt_convergence, 10 periods, dt = 1.7e-4 5e-4 1e-3.
 # Runs with the exact FFT Poisson solver (-pressure_fft; the answers equal
-# BoomerAMG's to its tolerance), 2 MPI ranks per run, one run after another.
-set -euo pipefail
+# BoomerAMG's to its tolerance), 2 MPI ranks per run, one run after another;
+# finished runs are skipped, interrupted ones continued (jobs/run_case.sh).
+set -uo pipefail
 cd "$(dirname "$0")/.."
-source scripts/env.sh
 out=${1:-output/dt_convergence}
 periods=${2:-10}
 shift $(( $# > 2 ? 2 : $# )) || true
@@ -23,14 +23,14 @@ for alpha in 8 15; do
   for H in 0.08333333333333333 0.16666666666666666; do
     for dt in "${dts[@]}"; do
       dir="$out/a${alpha}_H${H:0:6}_dt$dt"
-      if [ -f "$dir/summary.json" ] && grep -q '"status": "completed"' "$dir/summary.json"; then
-        echo "done already: $dir"; continue
-      fi
-      echo "running alpha=$alpha H=$H dt=$dt -> $dir"
-      mpirun -n 2 build/app/retinaflaps -options_file petsc-options/retina_common.opts -alpha_deg "$alpha" \
-        -buckle_height "$H" -dt "$dt" -periods "$periods" -run_until_periodic false -run_average_periods 8 \
-        -pressure_fft -io_initial_fields 0 -io_final_fields 0 -run_monitor_interval 0 -output_dir "$dir" \
-        > "$dir.log" 2>&1 || echo "  failed: $(grep 'error' "$dir.log" | head -1)"
+      echo "alpha=$alpha H=$H dt=$dt"
+      # jobs/run_case.sh leaves a completed run alone and continues an interrupted one.
+      jobs/run_case.sh petsc-options/retina_common.opts "$dir" 2 -alpha_deg "$alpha" -buckle_height "$H" -dt "$dt" \
+        -periods "$periods" -run_until_periodic false -run_average_periods 8 -pressure_fft -io_initial_fields 0 \
+        -io_final_fields 0 -run_monitor_interval 0
+      status=$?
+      [ "$status" -eq 3 ] && { echo "dt_convergence: stopped by a signal; run again to continue"; exit 3; }
+      [ "$status" -ne 0 ] && echo "  failed: $(grep -m1 'error' "$dir.log")"
     done
   done
 done

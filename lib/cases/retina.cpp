@@ -235,7 +235,9 @@ PetscErrorCode RetinaCase::LoadState(MPI_Comm comm, const StateBag &bag) {
   period_steps_ = (PetscInt)c[1];
   period_slip_ = c[2];
   period_excess_ = c[3];
-  stop_ = c[4] != 0;
+  // A run that stopped at its periodic state continues when it is extended
+  // without -run_until_periodic.
+  stop_ = until_periodic_ && c[4] != 0;
   period_slip_sum_ = c[5];
   period_slip_rms_sum_ = c[6];
   periods_.clear();

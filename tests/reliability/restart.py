@@ -12,9 +12,13 @@ The coarse retina set-up (refine 0.75, H = 1/12, alpha = 8 deg), Poisson rtol
   5. a finished run's directory is not overwritten without -output_overwrite;
      a checkpoint of another grid is refused with a clear message;
   6. a restart after a completed period (dt = 2e-3, a period is 1316 steps):
-     periods.csv and timeseries.csv bitwise identical to the uninterrupted run.
+     periods.csv and timeseries.csv bitwise identical to the uninterrupted run;
+  7. a run that stopped itself at its periodic state (-run_until_periodic with a
+     loose tolerance) extended by -restart with -run_until_periodic false and one
+     more period: it runs that period (one more row in periods.csv).
 """
 import filecmp
+import json
 import os
 import re
 import subprocess
@@ -41,6 +45,11 @@ def run(name, opts, ranks=2, fresh=True):
         cmd = [a.mpiexec, "-n", str(ranks)] + cmd
     p = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, env=rftest.ENV, text=True, timeout=900)
     return p.returncode, p.stdout, out
+
+
+def json_periodic(d):
+    with open(os.path.join(d, "summary.json")) as f:
+        return bool(json.load(f).get("periodic"))
 
 
 def same_snapshots(d1, d2, tol=0.0):
@@ -137,4 +146,16 @@ F.check(status == 0 and status2 == 0 and rows == 1
         and filecmp.cmp(ref3 + "/timeseries.csv", d + "/timeseries.csv", shallow=False),
         "restart at step 700 across the first period (%d row(s)): periods.csv and timeseries.csv identical (%s)"
         % (rows, [l for l in out.splitlines() if "error" in l][:1]))
+
+# 7. extending a run that stopped at its periodic state
+P = ["-dt", "2e-3", "-io_field_interval", "0", "-run_periodic_tol", "0.5"]
+status, out, d = run("periodic_extend", P + ["-periods", "6", "-run_until_periodic"])
+rows1 = len(open(d + "/periods.csv").readlines()) - 1 if os.path.exists(d + "/periods.csv") else 0
+F.check(status == 0 and json_periodic(d) and rows1 < 6, "a loose tolerance stops the run at its periodic state "
+        "(%d periods, status %d)" % (rows1, status))
+status, out, d = run("periodic_extend", P + ["-periods", str(rows1 + 1), "-run_until_periodic", "false",
+                                             "-restart", "latest"], fresh=False)
+rows2 = len(open(d + "/periods.csv").readlines()) - 1 if os.path.exists(d + "/periods.csv") else 0
+F.check(status == 0 and rows2 == rows1 + 1, "extended by one period without -run_until_periodic: %d -> %d rows "
+        "of periods.csv (%s)" % (rows1, rows2, [l for l in out.splitlines() if "error" in l or "done" in l][:1]))
 F.exit()

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The H x alpha sweep on one machine: the 15 cases of petsc-options/sweep/cases.txt
-# two at a time on 1 MPI rank each (the default: the sweep took 34 min so on this
-# 2-core machine, 55 min one case at a time on 2 ranks; docs/PERFORMANCE.md),
+# two at a time on 1 MPI rank each (the default: 75 min on this 2-core machine at
+# the study's dt of 1.25e-4; at 2.5e-4 it took 34 min so, 55 min one case at a
+# time on 2 ranks; docs/PERFORMANCE.md),
 # or one after another on 2 ranks with RF_SWEEP_PAIRS=0; skipping finished cases and
 # continuing interrupted ones (run it again after a stop), with overall progress;
 # then results.csv, results.md and the figures (jobs/postprocess.py). SIGTERM,

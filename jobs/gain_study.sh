@@ -10,8 +10,10 @@
 #   jobs/gain_study.sh [outdir] [beta1:beta2 ...] [-- extra options for every run]
 #
 # Defaults: output/gain_study and the pairs of the documented study. Runs with
-# the exact FFT Poisson solver, 2 MPI ranks, one after another (about 50 s each
-# on 2 cores); finished runs are skipped, interrupted ones continued.
+# the exact FFT Poisson solver, 2 MPI ranks, one after another (on 2 cores about
+# 50 s each at dt = 2.5e-4, the documented table's, given with -- -dt 2.5e-4;
+# twice that at the default dt); finished runs are skipped, interrupted ones
+# continued.
 set -uo pipefail
 cd "$(dirname "$0")/.."
 out=${1:-output/gain_study}; shift $(( $# > 0 ? 1 : 0 ))

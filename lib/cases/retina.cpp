@@ -199,14 +199,13 @@ PetscErrorCode RetinaCase::AfterStep(Simulation &sim) {
                         (int)periods_.size(), r.hhat[0], r.hhat[1], r.hhat[0] / hbar0_[0], r.hhat[1] / hbar0_[1],
                         r.change[0], r.change[1], r.periodic ? "  periodic" : "", r.slip_max, r.slip_mean,
                         r.slip_rms_mean));
-  if (until_periodic_ && r.periodic) stop_ = true;
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
 void RetinaCase::SaveState(StateBag *bag) const {
   bag->Put("retina.hbar", {hbar0_[0], hbar0_[1], hbar_[0], hbar_[1], integral_[0], integral_[1]});
   bag->Put("retina.counters", {(double)steps_in_period_, (double)period_steps_, period_slip_, period_excess_,
-                               stop_ ? 1.0 : 0.0, period_slip_sum_, period_slip_rms_sum_});
+                               period_slip_sum_, period_slip_rms_sum_});
   std::vector<double> p;
   for (const PeriodResult &r : periods_)
     p.insert(p.end(), {r.hhat[0], r.hhat[1], r.change[0], r.change[1], r.below ? 1.0 : 0.0, r.periodic ? 1.0 : 0.0,
@@ -228,18 +227,15 @@ PetscErrorCode RetinaCase::LoadState(MPI_Comm comm, const StateBag &bag) {
     hbar_[i] = h[2 + i];
     integral_[i] = h[4 + i];
   }
-  PetscCheck(c.size() == 7, comm, kErrInput,
-             "-restart: the checkpoint's period statistics have %d entries, not 7 (written by another version)",
+  PetscCheck(c.size() == 6, comm, kErrInput,
+             "-restart: the checkpoint's period statistics have %d entries, not 6 (written by another version)",
              (int)c.size());
   steps_in_period_ = (PetscInt)c[0];
   period_steps_ = (PetscInt)c[1];
   period_slip_ = c[2];
   period_excess_ = c[3];
-  // A run that stopped at its periodic state continues when it is extended
-  // without -run_until_periodic.
-  stop_ = until_periodic_ && c[4] != 0;
-  period_slip_sum_ = c[5];
-  period_slip_rms_sum_ = c[6];
+  period_slip_sum_ = c[4];
+  period_slip_rms_sum_ = c[5];
   periods_.clear();
   for (size_t k = 0; k + 10 <= p.size(); k += 10)
     periods_.push_back({{p[k], p[k + 1]}, {p[k + 2], p[k + 3]}, p[k + 4] != 0, p[k + 5] != 0, p[k + 6], p[k + 7],

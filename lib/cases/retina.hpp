@@ -36,7 +36,10 @@ class RetinaCase : public Case {
   PetscReal Reynolds() const override { return phys_.reynolds; }
   PetscReal Period() const override { return phys_.period; }
   PetscReal DefaultFinalTime() const override { return 10 * phys_.period; }
-  bool RequestsStop() const override { return stop_; }
+  // Derived from the history and this run's options, so that a run that
+  // stopped at its periodic state continues when extended without
+  // -run_until_periodic.
+  bool RequestsStop() const override { return until_periodic_ && !periods_.empty() && periods_.back().periodic; }
   PetscErrorCode Build(Simulation &sim) override;
   PetscErrorCode OpenOutput(Simulation &sim) override;
   JsonObject Parameters() const override;
@@ -83,7 +86,6 @@ class RetinaCase : public Case {
   std::vector<PeriodResult> periods_;
   double period_slip_ = 0, period_excess_ = 0;
   double period_slip_sum_ = 0, period_slip_rms_sum_ = 0;  // sums over the period's steps
-  bool stop_ = false;
   CsvWriter periods_csv_;
 };
 

@@ -47,6 +47,15 @@ def run(name, opts, ranks=2, fresh=True):
     return p.returncode, p.stdout, out
 
 
+def period_rows(d):
+    """Rows of d/periods.csv below its header (0 if there is none)."""
+    path = os.path.join(d, "periods.csv")
+    if not os.path.exists(path):
+        return 0
+    with open(path) as f:
+        return len(f.readlines()) - 1
+
+
 def json_periodic(d):
     with open(os.path.join(d, "summary.json")) as f:
         return bool(json.load(f).get("periodic"))
@@ -140,7 +149,7 @@ P = ["-dt", "2e-3", "-io_field_interval", "1000"]  # later options override O's
 status, _, ref3 = run("period_reference", P + ["-max_steps", "1400"])
 run("period_restart", P + ["-max_steps", "700"])
 status2, out, d = run("period_restart", P + ["-max_steps", "1400", "-restart", "latest"], fresh=False)
-rows = len(open(ref3 + "/periods.csv").readlines()) - 1 if os.path.exists(ref3 + "/periods.csv") else 0
+rows = period_rows(ref3)
 F.check(status == 0 and status2 == 0 and rows == 1
         and filecmp.cmp(ref3 + "/periods.csv", d + "/periods.csv", shallow=False)
         and filecmp.cmp(ref3 + "/timeseries.csv", d + "/timeseries.csv", shallow=False),
@@ -150,12 +159,12 @@ F.check(status == 0 and status2 == 0 and rows == 1
 # 7. extending a run that stopped at its periodic state
 P = ["-dt", "2e-3", "-io_field_interval", "0", "-run_periodic_tol", "0.5"]
 status, out, d = run("periodic_extend", P + ["-periods", "6", "-run_until_periodic"])
-rows1 = len(open(d + "/periods.csv").readlines()) - 1 if os.path.exists(d + "/periods.csv") else 0
+rows1 = period_rows(d)
 F.check(status == 0 and json_periodic(d) and rows1 < 6, "a loose tolerance stops the run at its periodic state "
         "(%d periods, status %d)" % (rows1, status))
 status, out, d = run("periodic_extend", P + ["-periods", str(rows1 + 1), "-run_until_periodic", "false",
                                              "-restart", "latest"], fresh=False)
-rows2 = len(open(d + "/periods.csv").readlines()) - 1 if os.path.exists(d + "/periods.csv") else 0
+rows2 = period_rows(d)
 F.check(status == 0 and rows2 == rows1 + 1, "extended by one period without -run_until_periodic: %d -> %d rows "
         "of periods.csv (%s)" % (rows1, rows2, [l for l in out.splitlines() if "error" in l or "done" in l][:1]))
 F.exit()

@@ -29,6 +29,12 @@ PetscErrorCode RetinaCase::SetFromOptions(MPI_Comm comm) {
                             coupling_iterations_, &coupling_iterations_, nullptr));
   PetscCall(PetscOptionsReal("-coupling_rtol", "Relative tolerance of the implicit fluid-side coupling force",
                              nullptr, coupling_rtol_, &coupling_rtol_, nullptr));
+  PetscCall(PetscOptionsInt("-coupling_subiterations",
+                            "Per step, repeat the flaps' step and the fluid-side forcing until J u** settles (0: once)",
+                            nullptr, subiterations_, &subiterations_, nullptr));
+  PetscCall(PetscOptionsReal("-coupling_subiteration_tol",
+                             "Change of J u** at the flaps' points (velocity scale U) that ends the sub-iterations",
+                             nullptr, subiteration_tol_, &subiteration_tol_, nullptr));
   PetscCall(PetscOptionsBool("-flap_coupling", "Couple the flaps to the flow (false: they follow their bases only)",
                              nullptr, coupling_, &coupling_, nullptr));
   PetscCall(PetscOptionsBool("-run_until_periodic", "Stop at the first periodic period (at most -periods)", nullptr,
@@ -48,6 +54,10 @@ PetscErrorCode RetinaCase::SetFromOptions(MPI_Comm comm) {
              "the feedback gains must be negative: -coupling_beta1 %g <= 0, -coupling_beta2 %g < 0", beta1_, beta2_);
   PetscCheck(coupling_iterations_ >= 0, comm, kErrInput, "-coupling_iterations must be >= 0");
   PetscCheck(coupling_rtol_ > 0, comm, kErrInput, "-coupling_rtol must be positive");
+  PetscCheck(subiterations_ >= 0, comm, kErrInput, "-coupling_subiterations must be >= 0 (got %" PetscInt_FMT ")",
+             subiterations_);
+  PetscCheck(subiteration_tol_ > 0, comm, kErrInput, "-coupling_subiteration_tol must be positive (got %g)",
+             subiteration_tol_);
   PetscCheck(periodic_tol_ > 0, comm, kErrInput, "-run_periodic_tol must be positive (got %g)", periodic_tol_);
   PetscCheck(periodic_cycles_ >= 1, comm, kErrInput, "-run_periodic_cycles must be >= 1 (got %" PetscInt_FMT ")",
              periodic_cycles_);
@@ -102,6 +112,8 @@ PetscErrorCode RetinaCase::Build(Simulation &sim) {
   drive.length_error_max = flap_opt_.length_error_max;
   drive.coupling_iterations = coupling_iterations_;
   drive.coupling_rtol = coupling_rtol_;
+  drive.subiterations = subiterations_;
+  drive.subiteration_tol = subiteration_tol_;
   PetscCall(sim.CreateFlaps(std::move(sys), drive));
   PetscFunctionReturn(PETSC_SUCCESS);
 }

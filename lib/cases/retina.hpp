@@ -65,6 +65,8 @@ class RetinaCase : public Case {
   double beta1_ = -1e6, beta2_ = -3e4;
   PetscInt coupling_iterations_ = 6;
   double coupling_rtol_ = 1e-3;
+  PetscInt subiterations_ = 0;
+  double subiteration_tol_ = 1e-3;
   PetscBool coupling_ = PETSC_TRUE;
   PetscBool until_periodic_ = PETSC_FALSE;
   double periodic_tol_ = 0.01;

@@ -40,6 +40,8 @@ std::string HumanTime(double seconds) {
 }  // namespace
 
 Simulation::~Simulation() {
+  (void)VecDestroy(&ustar_saved_);
+  (void)VecDestroy(&vstar_saved_);
   (void)VecDestroy(&flap_fx_);
   (void)VecDestroy(&flap_fy_);
 }
@@ -145,6 +147,10 @@ PetscErrorCode Simulation::Setup() {
       cols.push_back("flap_slip");
       cols.push_back("flap_slip_tip");
       cols.push_back("flap_slip_rms");
+      if (flap_drive.subiterations > 0) {
+        cols.push_back("coupling_subiterations");
+        cols.push_back("coupling_subiteration_change");
+      }
     }
     if (flaps->spring.enabled) {
       cols.push_back("tip_distance_ratio");
@@ -311,11 +317,11 @@ PetscErrorCode Simulation::CreateFlaps(std::unique_ptr<FilamentSystem> system, c
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-// The flaps' sub-steps: interpolate u^n at their points X^n (one Allreduce),
-// feedback forces F^n, then every flap to t^{n+1} (bases moved with the wall).
-PetscErrorCode Simulation::AdvanceFlaps(PetscReal h) {
+// The flaps' sub-step: interpolate u^n at their points X^n (one Allreduce),
+// then step every flap to t^{n+1} with the feedback forces relaxing towards
+// that velocity (committed unless the coupling is sub-iterated).
+PetscErrorCode Simulation::AdvanceFlaps(PetscReal h, bool commit) {
   PetscFunctionBeginUser;
-  PetscCall(PetscLogEventBegin(Events().flap_solve, 0, 0, 0, 0));
   const bool coupled = fluid && flap_drive.fluid;
   if (coupled) {
     flap_xy_.clear();
@@ -328,13 +334,35 @@ PetscErrorCode Simulation::AdvanceFlaps(PetscReal h) {
     }
     PetscCall(flap_transfer_.SetPoints(flap_xy_, groups));
     PetscCall(flap_transfer_.Interpolate(fluid->u, fluid->v, &flap_U_));
+    SlipStats slip;
+    offset = 0;
+    for (size_t i = 0; i < flaps->flaps.size(); ++i) {
+      Filament &f = flaps->flaps[i];
+      const PetscInt n = f.Points();
+      std::copy(flap_U_.begin() + 2 * offset, flap_U_.begin() + 2 * (offset + n), f.U_ib.begin());
+      slip.Add(f.U_ib.data(), f.V, flap_ds_[i]);
+      offset += n;
+    }
+    flap_slip = slip.max;
+    flap_slip_tip = slip.tip;
+    flap_slip_rms = slip.Rms();
+    if (step > 0) flap_slip_max = std::fmax(flap_slip_max, flap_slip);
   }
+  PetscCall(StepFlaps(h, flap_U_, commit));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+// Every flap to t^{n+1}, with the fluid velocity U (all flaps' points
+// concatenated; unused without coupling) as the target of the feedback.
+PetscErrorCode Simulation::StepFlaps(PetscReal h, const std::vector<double> &U, bool commit) {
+  PetscFunctionBeginUser;
+  PetscCall(PetscLogEventBegin(Events().flap_solve, 0, 0, 0, 0));
+  const bool coupled = fluid && flap_drive.fluid;
   // Accelerations: the explicit integral term of the feedback -beta1 I^n,
-  // gravity; implicit: the slip term (rate -beta2, towards U_ib) and damping.
+  // gravity; implicit: the slip term (rate -beta2, towards U) and damping.
   const double kappa = (coupled ? -flap_drive.gains.beta2 : 0.0) + flap_drive.damping;
   std::vector<Eigen::Vector2d> bases;
   std::vector<std::vector<double>> accel, target;
-  SlipStats slip;
   PetscInt offset = 0;
   const double xp = (wall && flap_drive.bases_move_with_wall) ? wall->Displacement(t + h) : 0.0;
   for (size_t i = 0; i < flaps->flaps.size(); ++i) {
@@ -342,11 +370,9 @@ PetscErrorCode Simulation::AdvanceFlaps(PetscReal h) {
     const PetscInt n = f.Points();
     std::vector<double> a(2 * n, 0.0), u(2 * n, 0.0);
     if (coupled) {
-      std::copy(flap_U_.begin() + 2 * offset, flap_U_.begin() + 2 * (offset + n), f.U_ib.begin());
-      slip.Add(f.U_ib.data(), f.V, flap_ds_[i]);
       for (PetscInt k = 0; k < 2 * n; ++k) {
         a[k] = -flap_drive.gains.beta1 * f.feedback_integral[k];
-        u[k] = kappa > 0 ? -flap_drive.gains.beta2 * f.U_ib[k] / kappa : 0.0;
+        u[k] = kappa > 0 ? -flap_drive.gains.beta2 * U[2 * offset + k] / kappa : 0.0;
       }
     }
     for (PetscInt k = 0; k < n; ++k) {
@@ -358,11 +384,7 @@ PetscErrorCode Simulation::AdvanceFlaps(PetscReal h) {
     bases.push_back(flap_bases0_[i] + Eigen::Vector2d(xp, 0));
     offset += n;
   }
-  flap_slip = slip.max;
-  flap_slip_tip = slip.tip;
-  flap_slip_rms = slip.Rms();
-  if (step > 0) flap_slip_max = std::fmax(flap_slip_max, flap_slip);
-  PetscCall(flaps->Step(comm, h, bases, accel, kappa, target));
+  PetscCall(flaps->Step(comm, h, bases, accel, kappa, target, commit));
   flap_iterations_max = std::max(flap_iterations_max, flaps->last_iterations);
   PetscCall(PetscLogEventEnd(Events().flap_solve, 0, 0, 0, 0));
   PetscFunctionReturn(PETSC_SUCCESS);
@@ -370,18 +392,84 @@ PetscErrorCode Simulation::AdvanceFlaps(PetscReal h) {
 
 // The flaps' force on the fluid, implicit in the fluid velocity
 // (ib/penalty_forcing.hpp), spread from the points X^n (the weights of the
-// interpolation: adjoint); then the flaps' F = G / eps and their integrated slip.
-PetscErrorCode Simulation::SpreadFlapForces(PetscReal h) {
+// interpolation: adjoint), for the flaps' velocity V at t^{n+1}. Leaves G and
+// J u** in flap_G_ and flap_W_.
+PetscErrorCode Simulation::SpreadFlapForces(PetscReal h, const std::vector<double> &V) {
   PetscFunctionBeginUser;
-  flap_V_.clear();
   flap_I_.clear();
-  for (const Filament &f : flaps->flaps) {
-    flap_V_.insert(flap_V_.end(), f.V.begin(), f.V.end());
+  for (const Filament &f : flaps->flaps)
     flap_I_.insert(flap_I_.end(), f.feedback_integral.begin(), f.feedback_integral.end());
+  PetscCall(flap_forcing_.Apply(flap_transfer_, flap_dsall_, V, flap_I_, flap_drive.eps, flap_drive.gains.beta1,
+                                flap_drive.gains.beta2, h, flap_drive.coupling_iterations, flap_drive.coupling_rtol,
+                                fluid->u_star, fluid->v_star, &flap_G_, &flap_W_));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+// The coupling of a step after the momentum predictor. Without sub-iterations:
+// the forcing for the flaps' committed velocity. With them (block Gauss-Seidel,
+// -coupling_subiterations): each pass takes the flaps' step again with the
+// fluid velocity of the last pass at their points as its target, restarts from
+// u* plus the wall's force so far, applies the flaps' forcing for their new
+// velocity and then the wall's direct forcing on top (the two act on the same
+// fluid near the clamps), and interpolates the result, until it changes by
+// less than -coupling_subiteration_tol at every point; then the flaps' step is
+// committed. At convergence the force on the flaps and the force on the fluid
+// are the same penalty of the same slip, and the wall's forcing is part of the
+// fixed point instead of undoing the flaps' near the clamps. Finally F = G / eps
+// and the integrated slip.
+PetscErrorCode Simulation::CoupleFlaps(PetscReal h) {
+  PetscFunctionBeginUser;
+  auto velocities = [&](bool trial) {
+    std::vector<double> v;
+    for (const Filament &f : flaps->flaps) {
+      const std::vector<double> fv = trial ? f.TrialVelocity(h) : f.V;
+      v.insert(v.end(), fv.begin(), fv.end());
+    }
+    return v;
+  };
+  const PetscInt kmax = flap_drive.subiterations;
+  if (kmax == 0) {
+    flap_V_ = velocities(false);
+    PetscCall(SpreadFlapForces(h, flap_V_));
+  } else {
+    if (!ustar_saved_) {
+      PetscCall(VecDuplicate(fluid->u_star, &ustar_saved_));
+      PetscCall(VecDuplicate(fluid->v_star, &vstar_saved_));
+    }
+    PetscCall(VecCopy(fluid->u_star, ustar_saved_));
+    PetscCall(VecCopy(fluid->v_star, vstar_saved_));
+    std::vector<double> target = flap_U_, wall_force, dF;
+    if (wall) wall_force.assign(2 * wall->Points(), 0.0);
+    PetscInt k = 0;
+    double change = 0;
+    for (;; ++k) {
+      flap_V_ = velocities(true);
+      if (k > 0) {
+        PetscCall(VecCopy(ustar_saved_, fluid->u_star));
+        PetscCall(VecCopy(vstar_saved_, fluid->v_star));
+        if (wall)
+          PetscCall(wall_transfer_.Spread(0, wall->Points(), wall_force.data(), wall->ds.data(), fluid->u_star,
+                                          fluid->v_star, h));
+      }
+      PetscCall(SpreadFlapForces(h, flap_V_));
+      if (wall) {
+        // The wall's forcing on top of its force so far, and the flaps'
+        // velocity after it (their target in the next pass).
+        PetscCall(ForceWall(h, &dF));
+        for (size_t m = 0; m < dF.size(); ++m) wall_force[m] += dF[m];
+        PetscCall(flap_transfer_.Interpolate(fluid->u_star, fluid->v_star, &flap_W_));
+      }
+      change = 0;
+      for (size_t m = 0; m < target.size(); ++m) change = std::fmax(change, std::fabs(flap_W_[m] - target[m]));
+      if (change < flap_drive.subiteration_tol || k == kmax) break;
+      target = flap_W_;
+      PetscCall(StepFlaps(h, target, false));
+    }
+    flaps->Commit(h);
+    if (wall) wall->force = wall_force;
+    subiterations_last_ = k;
+    subiteration_change_last_ = change;
   }
-  PetscCall(flap_forcing_.Apply(flap_transfer_, flap_dsall_, flap_V_, flap_I_, flap_drive.eps,
-                                flap_drive.gains.beta1, flap_drive.gains.beta2, h, flap_drive.coupling_iterations,
-                                flap_drive.coupling_rtol, fluid->u_star, fluid->v_star, &flap_G_, &flap_W_));
   PetscInt offset = 0;
   for (Filament &f : flaps->flaps) {
     for (PetscInt m = 0; m < 2 * f.Points(); ++m) {
@@ -395,16 +483,18 @@ PetscErrorCode Simulation::SpreadFlapForces(PetscReal h) {
 
 // One time step, in order (MODEL.md section 6):
 //   1. flaps: interpolate u^n at X^n, feedback forces F^n, flaps to t^{n+1};
-//   2. momentum predictor u* (explicit AB2) plus the spread flap forces eps F^n;
+//   2. momentum predictor u* (explicit AB2) plus the spread flap forces eps F^n
+//      (with -coupling_subiterations, 1 and 2 iterated: CoupleFlaps);
 //   3. the wall at t^{n+1}: its points, their weights, and direct forcing of
 //      its velocity on u*;
 //   4. projection: pressure Poisson solve and correction.
 PetscErrorCode Simulation::Advance(PetscReal h) {
   PetscFunctionBeginUser;
-  if (flaps) PetscCall(AdvanceFlaps(h));
+  const bool coupled = flaps && fluid && flap_drive.fluid;
+  const bool iterate = coupled && flap_drive.subiterations > 0;
+  if (flaps) PetscCall(AdvanceFlaps(h, !iterate));
   if (!fluid) PetscFunctionReturn(PETSC_SUCCESS);
   PetscCall(fluid->Predict(h));
-  if (flaps && flap_drive.fluid) PetscCall(SpreadFlapForces(h));  // u* += dt S G
   if (wall) {
     const PetscInt n = wall->Points();
     wall->Positions(t + h, &wall_xy_);
@@ -412,10 +502,19 @@ PetscErrorCode Simulation::Advance(PetscReal h) {
     wall_target_.assign(2 * n, 0.0);
     const double uw = wall->Velocity(t + h);
     for (PetscInt k = 0; k < n; ++k) wall_target_[2 * k] = uw;
-    PetscCall(wall_forcing_.Apply(wall_transfer_, 0, n, wall->ds, wall_target_, h, wall->options.forcing_iterations,
-                                  fluid->u_star, fluid->v_star, &wall->force, &wall_residual_));
   }
+  if (coupled) PetscCall(CoupleFlaps(h));  // u* += dt S G (and the wall's forcing, if iterated)
+  if (wall && !iterate) PetscCall(ForceWall(h, &wall->force));
   PetscCall(fluid->Project(h));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+// The wall's direct forcing of its velocity at t^{n+1} on u* (its points set
+// by Advance); F the total force per unit length.
+PetscErrorCode Simulation::ForceWall(PetscReal h, std::vector<double> *F) {
+  PetscFunctionBeginUser;
+  PetscCall(wall_forcing_.Apply(wall_transfer_, 0, wall->Points(), wall->ds, wall_target_, h,
+                                wall->options.forcing_iterations, fluid->u_star, fluid->v_star, F, &wall_residual_));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -511,6 +610,10 @@ PetscErrorCode Simulation::WriteTimeSeriesRow() {
       row.push_back(flap_slip);
       row.push_back(flap_slip_tip);
       row.push_back(flap_slip_rms);
+      if (flap_drive.subiterations > 0) {
+        row.push_back((double)subiterations_last_);
+        row.push_back(subiteration_change_last_);
+      }
     }
     if (flaps->spring.enabled) {
       row.push_back(flaps->TipDistance() / flaps->spring.rest);
@@ -623,6 +726,8 @@ PetscErrorCode Simulation::WriteSummary(const std::string &status) {
     if (flap_drive.fluid && fluid) {
       fo2.Add("beta1", flap_drive.gains.beta1).Add("beta2", flap_drive.gains.beta2).Add("eps", flap_drive.eps);
       fo2.Add("slip_max", flap_slip_max).Add("slip_last", flap_slip);
+      fo2.Add("coupling_subiterations", (long long)flap_drive.subiterations);
+      fo2.Add("coupling_subiteration_tol", flap_drive.subiteration_tol);
     }
     fo2.Add("length_error_max", flap_length_error_max);
     fo2.Add("projection_iterations_max", (long long)flap_iterations_max);

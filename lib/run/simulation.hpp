@@ -34,6 +34,8 @@ struct FlapDrive {
   double length_error_max = 1e-3;    // -flap_length_error_max: a larger |X_s.X_s - 1| stops the run
   PetscInt coupling_iterations = 6;  // -coupling_iterations: of the implicit fluid-side forcing
   double coupling_rtol = 1e-3;       // -coupling_rtol
+  PetscInt subiterations = 0;        // -coupling_subiterations: flap step <-> fluid forcing, per time step
+  double subiteration_tol = 1e-3;    // -coupling_subiteration_tol: on the change of J u** (velocity scale U)
 };
 
 class Simulation {
@@ -106,8 +108,14 @@ class Simulation {
 
   FieldWriter fields_;
   CsvWriter timeseries_;
-  PetscErrorCode AdvanceFlaps(PetscReal h);
-  PetscErrorCode SpreadFlapForces(PetscReal h);
+  PetscErrorCode AdvanceFlaps(PetscReal h, bool commit);
+  PetscErrorCode StepFlaps(PetscReal h, const std::vector<double> &U, bool commit);
+  PetscErrorCode SpreadFlapForces(PetscReal h, const std::vector<double> &V);
+  PetscErrorCode CoupleFlaps(PetscReal h);
+  PetscErrorCode ForceWall(PetscReal h, std::vector<double> *F);
+  Vec ustar_saved_ = nullptr, vstar_saved_ = nullptr;  // u* before the flaps' forcing (sub-iterations)
+  PetscInt subiterations_last_ = 0;  // passes of the last step's sub-iterated coupling
+  double subiteration_change_last_ = 0;
   IBTransfer wall_transfer_, flap_transfer_;
   std::vector<double> flap_xy_, flap_U_, flap_V_, flap_I_, flap_dsall_, flap_G_, flap_W_;
   PenaltyForcing flap_forcing_;

@@ -189,14 +189,20 @@ double Filament::MaxEdgeError(const std::vector<double> &P) const {
 
 double Filament::ConstraintResidual() const { return MaxEdgeError(Y); }
 
-void Filament::Commit(double dt) {
+std::vector<double> Filament::TrialVelocity(double dt) const {
+  std::vector<double> v(2 * n_);
   if (steps == 0) {
-    for (PetscInt k = 0; k < 2 * n_; ++k) V[k] = (Y[k] - X[k]) / dt;
+    for (PetscInt k = 0; k < 2 * n_; ++k) v[k] = (Y[k] - X[k]) / dt;
   } else {
     const double h1 = dt, h0 = dt_old_;
     const double a = (2 * h1 + h0) / (h1 * (h1 + h0)), b = (h1 + h0) / (h0 * h1), c = h1 / (h0 * (h1 + h0));
-    for (PetscInt k = 0; k < 2 * n_; ++k) V[k] = a * Y[k] - b * X[k] + c * X_old[k];
+    for (PetscInt k = 0; k < 2 * n_; ++k) v[k] = a * Y[k] - b * X[k] + c * X_old[k];
   }
+  return v;
+}
+
+void Filament::Commit(double dt) {
+  V = TrialVelocity(dt);
   X_old = X;
   X = Y;
   dt_old_ = dt;

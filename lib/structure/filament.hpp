@@ -69,6 +69,8 @@ class Filament {
                          const std::vector<double> &U_target, const Eigen::Vector2d &tip);
   // Step 3: accepts Y as X^{n+1} (velocity by the variable-step BDF2 formula).
   void Commit(double dt);
+  // The velocity X_t^{n+1} that Commit(dt) would give the iterate Y.
+  std::vector<double> TrialVelocity(double dt) const;
 
   // For the projection (filament_system.cpp): the tridiagonal rows of the
   // linearised edge constraints at the iterate Y (rhs = -residual), and the

@@ -135,7 +135,7 @@ PetscErrorCode FilamentSystem::Project(double *residual, PetscInt *total,
 
 PetscErrorCode FilamentSystem::Step(MPI_Comm comm, double dt, const std::vector<Eigen::Vector2d> &bases,
                                     const std::vector<std::vector<double>> &f, double kappa,
-                                    const std::vector<std::vector<double>> &U_target) {
+                                    const std::vector<std::vector<double>> &U_target, bool commit) {
   PetscFunctionBeginUser;
   const bool coupled = spring.enabled && flaps.size() == 2;
   for (size_t i = 0; i < flaps.size(); ++i)
@@ -188,12 +188,16 @@ PetscErrorCode FilamentSystem::Step(MPI_Comm comm, double dt, const std::vector<
             "%s tip spring %s, force %g); reduce -dt",
             residual, (int)total, who.c_str(), spring.active ? "stretched" : "slack", spring.lambda);
   }
+  if (commit) Commit(dt);
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+void FilamentSystem::Commit(double dt) {
   for (Filament &fl : flaps) fl.Commit(dt);
-  if (coupled) {
+  if (spring.enabled && flaps.size() == 2) {
     spring.last_excess = TipDistance() / spring.rest - 1.0;
     spring.max_excess = std::fmax(spring.max_excess, spring.last_excess);
   }
-  PetscFunctionReturn(PETSC_SUCCESS);
 }
 
 }  // namespace rf

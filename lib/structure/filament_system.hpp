@@ -38,10 +38,14 @@ class FilamentSystem {
 
   // Advances every flap by dt: bases[i] is flap i's base position at t^{n+1},
   // f[i] its 2n explicit accelerations, kappa and U_target[i] the implicit
-  // relaxation of its velocity (Filament::Predict).
+  // relaxation of its velocity (Filament::Predict). With commit false the
+  // step stops at the iterate Y (state at t^n unchanged, Filament::TrialVelocity
+  // gives its velocity), so that it can be taken again with other inputs;
+  // Commit() then accepts the last one.
   PetscErrorCode Step(MPI_Comm comm, double dt, const std::vector<Eigen::Vector2d> &bases,
                       const std::vector<std::vector<double>> &f, double kappa,
-                      const std::vector<std::vector<double>> &U_target);
+                      const std::vector<std::vector<double>> &U_target, bool commit = true);
+  void Commit(double dt);
   void SaveState(StateBag *bag) const;
   PetscErrorCode LoadState(MPI_Comm comm, const StateBag &bag);
   // Tip distance |d| (two flaps).

@@ -62,6 +62,8 @@ input_errors = [
     ("few_points", RE + ["-flap_points", "5"], r"-flap_points must be >= 10"),
     ("bad_angle", RE + ["-flap_angle_deg", "95"], r"-flap_angle_deg must lie in \(0, 90\)"),
     ("positive_gain", RE + ["-coupling_beta2", "100"], r"the feedback gains must be negative"),
+    ("negative_subiterations", RE + ["-coupling_subiterations", "-1"], r"-coupling_subiterations must be >= 0"),
+    ("zero_subiteration_tol", RE + ["-coupling_subiteration_tol", "0"], r"-coupling_subiteration_tol must be positive"),
     ("gravity_one_number", ["-case", "cantilever", "-dt", "0.01", "-gravity", "1"], r"-gravity needs two numbers"),
     ("structure_without_dt", ["-case", "cantilever", "-run_cfl_target", "0.5"], r"case 'cantilever' has no flow: give a fixed -dt"),
     ("periodic_without_dt", ["-case", "retina", "-run_cfl_target", "0.2"], r"follows the wall's period: give a fixed -dt"),

@@ -30,7 +30,7 @@ PetscErrorCode RetinaCase::SetFromOptions(MPI_Comm comm) {
   PetscCall(PetscOptionsReal("-coupling_rtol", "Relative tolerance of the implicit fluid-side coupling force",
                              nullptr, coupling_rtol_, &coupling_rtol_, nullptr));
   PetscCall(PetscOptionsInt("-coupling_subiterations",
-                            "Per step, repeat the flaps' step and the fluid-side forcing until J u** settles (0: once)",
+                            "Largest number of repeats per step of the flaps' step and forcing and the wall's forcing (0: none)",
                             nullptr, subiterations_, &subiterations_, nullptr));
   PetscCall(PetscOptionsReal("-coupling_subiteration_tol",
                              "Change of J u** at the flaps' points (velocity scale U) that ends the sub-iterations",

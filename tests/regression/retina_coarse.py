@@ -68,7 +68,7 @@ if a.variant == "subiterated":
     F.check(m < 0.8 * m1, "median flap slip, steps 100-200: %.4f sub-iterated < 0.8 x %.4f in one pass" % (m, m1))
     k, c = header.index("coupling_subiterations"), header.index("coupling_subiteration_change")
     done = sum(1 for r in rows[1:] if r[c] < 1e-3) / float(len(rows) - 1)
-    F.check(done >= 0.9, "the passes end on -coupling_subiteration_tol at %.1f %% of the steps (>= 90 %%; mean %.2f passes)"
+    F.check(done >= 0.9, "the passes end on -coupling_subiteration_tol at %.1f %% of the steps (>= 90 %%; mean %.2f repeated passes)"
             % (100 * done, sum(r[k] for r in rows[1:]) / float(len(rows) - 1)))
 F.check(s["flaps"]["tip_spring_max_excess"] < 0.01, "tip spring excess %.2e < 1 %%" % s["flaps"]["tip_spring_max_excess"])
 F.exit()

@@ -13,6 +13,7 @@
 # finished runs are skipped, interrupted ones continued (jobs/run_case.sh).
 set -uo pipefail
 cd "$(dirname "$0")/.."
+source jobs/study_settings.sh
 out=${1:-output/dt_convergence}
 periods=${2:-10}
 shift $(( $# > 2 ? 2 : $# )) || true
@@ -24,13 +25,9 @@ for alpha in 8 15; do
     for dt in "${dts[@]}"; do
       dir="$out/a${alpha}_H${H:0:6}_dt$dt"
       echo "alpha=$alpha H=$H dt=$dt"
-      # jobs/run_case.sh leaves a completed run alone and continues an interrupted one.
-      jobs/run_case.sh petsc-options/retina_common.opts "$dir" 2 -alpha_deg "$alpha" -buckle_height "$H" -dt "$dt" \
-        -periods "$periods" -run_until_periodic false -run_average_periods 8 -pressure_fft -io_initial_fields 0 \
-        -io_final_fields 0 -run_monitor_interval 0
-      status=$?
-      [ "$status" -eq 3 ] && { echo "dt_convergence: stopped by a signal; run again to continue"; exit 3; }
-      [ "$status" -ne 0 ] && echo "  failed: $(grep -m1 'error' "$dir.log")"
+      run_study_case dt_convergence petsc-options/retina_common.opts "$dir" 2 -alpha_deg "$alpha" \
+        -buckle_height "$H" -dt "$dt" -periods "$periods" -run_until_periodic false -run_average_periods 8 \
+        -pressure_fft -io_initial_fields 0 -io_final_fields 0 -run_monitor_interval 0
     done
   done
 done

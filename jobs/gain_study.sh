@@ -16,6 +16,7 @@
 # continued.
 set -uo pipefail
 cd "$(dirname "$0")/.."
+source jobs/study_settings.sh
 out=${1:-output/gain_study}; shift $(( $# > 0 ? 1 : 0 ))
 pairs=()
 while [ $# -gt 0 ] && [ "$1" != "--" ]; do pairs+=("$1"); shift; done
@@ -28,13 +29,9 @@ for pr in "${pairs[@]}"; do
   [[ "$pr" == *:* && -n "$b1" && -n "$b2" ]] || { echo "gain_study: '$pr' is not beta1:beta2" >&2; exit 1; }
   dir="$out/b1_${b1}_b2_${b2}"
   echo "beta1=$b1 beta2=$b2"
-  # jobs/run_case.sh leaves a completed run alone and continues an interrupted one.
-  jobs/run_case.sh petsc-options/retina_H12_a8.opts "$dir" 2 -coupling_beta1 "$b1" -coupling_beta2 "$b2" -periods 2 \
-    -run_until_periodic false -pressure_fft -io_field_dt 0 -io_initial_fields 0 -io_final_fields 0 \
+  run_study_case gain_study petsc-options/retina_H12_a8.opts "$dir" 2 -coupling_beta1 "$b1" -coupling_beta2 "$b2" \
+    -periods 2 -run_until_periodic false -pressure_fft -io_field_dt 0 -io_initial_fields 0 -io_final_fields 0 \
     -run_monitor_interval 0 "${extra[@]}"
-  status=$?
-  [ "$status" -eq 3 ] && { echo "gain_study: stopped by a signal; run again to continue"; exit 3; }
-  [ "$status" -ne 0 ] && echo "  failed: $(grep -m1 'error' "$dir.log")"
 done
 /usr/bin/python3 - "$out" <<'PY'
 import glob, json, os, sys
@@ -53,7 +50,11 @@ for d in sorted(glob.glob(os.path.join(sys.argv[1], "b1_*")), key=lambda p: (p.c
     ts = np.genfromtxt(os.path.join(d, "timeseries.csv"), delimiter=",", names=True)
     m = ts["t"] > ts["t"][-1] / 2
     slip, tip, rms, wall = (ts[c][m] for c in ("flap_slip", "flap_slip_tip", "flap_slip_rms", "wall_slip"))
-    p = np.atleast_1d(np.genfromtxt(os.path.join(d, "periods.csv"), delimiter=",", names=True))[-1]
+    p = np.atleast_1d(np.genfromtxt(os.path.join(d, "periods.csv"), delimiter=",", names=True))
+    if p.size == 0 or p.dtype.names is None:
+        print("| %g | %g | | | | | | no completed period |" % (f["beta1"], f["beta2"]))
+        continue
+    p = p[-1]
     print("| %g | %g | %.3f, %.3f, %.2f | %.3f | %.4f, %.4f | %.3f | %.2f %% | %.4f, %.4f |" % (
         f["beta1"], f["beta2"], np.median(slip), slip.mean(), slip.max(), np.median(tip), np.median(rms), rms.mean(),
         wall.max(), 100 * p["tip_excess_max"], p["hhat_left"], p["hhat_right"]))

@@ -20,10 +20,7 @@ mkdir -p "$out"
 scripts/build.sh >/dev/null || { echo "convergence: the build failed" >&2; exit 1; }
 for name in retina_H12_a8 retina_H12_a8_refine1.5 retina_H12_a8_refine2.25 retina_H12_a8_dt_half; do
   echo "convergence: $name"
-  jobs/run_case.sh "petsc-options/$name.opts" "$out/$name" 2 "${opts[@]}" -io_field_dt 0 -io_checkpoint_minutes 10 \
-    -run_monitor_interval 0 "${extra[@]}"
-  status=$?
-  [ "$status" -eq 3 ] && { echo "convergence: stopped by a signal; run again to continue"; exit 3; }
-  [ "$status" -ne 0 ] && echo "convergence: $name failed (status $status; see $out/$name.log)"
+  run_study_case convergence "petsc-options/$name.opts" "$out/$name" 2 "${opts[@]}" -io_field_dt 0 \
+    -io_checkpoint_minutes 10 -run_monitor_interval 0 "${extra[@]}"
 done
 /usr/bin/python3 jobs/postprocess.py "$out" --out "$out/figures" --convergence "$out"

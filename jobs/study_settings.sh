@@ -1,5 +1,6 @@
 # The study's run settings, sourced by jobs/sweep_local.sh, jobs/sweep_slurm.sbatch
-# and jobs/grid_convergence.sh so that they cannot drift apart: 10 periods from
+# and jobs/grid_convergence.sh so that they cannot drift apart (and
+# run_study_case, sourced also by jobs/gain_study.sh and jobs/dt_convergence.sh): 10 periods from
 # rest, means over the last 6, snapshots in the last two periods.
 #   mapfile -t opts < <(study_options <alpha_deg>)
 study_options() {
@@ -8,4 +9,22 @@ study_options() {
   T=$(awk -v a="$1" 'BEGIN { printf "%.12g", 2 * 3.141592653589793 * a * 3.141592653589793 / 180 * 0.012 / 2 / 0.002 }')
   printf '%s\n' -periods 10 -run_until_periodic false -run_average_periods 6 \
     -io_field_start "$(awk -v T="$T" 'BEGIN { printf "%.12g", 8 * T }')"
+}
+
+# One case of a study through jobs/run_case.sh (a completed run is left alone,
+# an interrupted one continued). A run stopped by a signal (status 3) stops the
+# study with status 3, so that calling it again continues where it stopped; any
+# other failure is reported with the first error line of its log, and the study
+# goes on to its next case.
+#   run_study_case <study name> <case.opts> <output_dir> <ranks> [options...]
+run_study_case() {
+  local study=$1 dir=$3 status
+  shift
+  jobs/run_case.sh "$@"
+  status=$?
+  if [ "$status" -eq 3 ]; then echo "$study: stopped by a signal; run again to continue"; exit 3; fi
+  if [ "$status" -ne 0 ]; then
+    echo "$study: $dir failed (status $status): $(grep -m1 -i 'error' "$dir.log")"
+  fi
+  return 0
 }

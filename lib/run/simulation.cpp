@@ -486,7 +486,7 @@ PetscErrorCode Simulation::CoupleFlaps(PetscReal h) {
 //   2. momentum predictor u* (explicit AB2) plus the spread flap forces eps F^n
 //      (with -coupling_subiterations, 1 and 2 iterated: CoupleFlaps);
 //   3. the wall at t^{n+1}: its points, their weights, and direct forcing of
-//      its velocity on u*;
+//      its velocity on u* (with -coupling_subiterations, inside the passes);
 //   4. projection: pressure Poisson solve and correction.
 PetscErrorCode Simulation::Advance(PetscReal h) {
   PetscFunctionBeginUser;

@@ -34,7 +34,7 @@ struct FlapDrive {
   double length_error_max = 1e-3;    // -flap_length_error_max: a larger |X_s.X_s - 1| stops the run
   PetscInt coupling_iterations = 6;  // -coupling_iterations: of the implicit fluid-side forcing
   double coupling_rtol = 1e-3;       // -coupling_rtol
-  PetscInt subiterations = 0;        // -coupling_subiterations: flap step <-> fluid forcing, per time step
+  PetscInt subiterations = 0;        // -coupling_subiterations: most repeats per step of flap step <-> forcing
   double subiteration_tol = 1e-3;    // -coupling_subiteration_tol: on the change of J u** (velocity scale U)
 };
 
@@ -114,7 +114,7 @@ class Simulation {
   PetscErrorCode CoupleFlaps(PetscReal h);
   PetscErrorCode ForceWall(PetscReal h, std::vector<double> *F);
   Vec ustar_saved_ = nullptr, vstar_saved_ = nullptr;  // u* before the flaps' forcing (sub-iterations)
-  PetscInt subiterations_last_ = 0;  // passes of the last step's sub-iterated coupling
+  PetscInt subiterations_last_ = 0;  // repeated passes of the last step's sub-iterated coupling
   double subiteration_change_last_ = 0;
   IBTransfer wall_transfer_, flap_transfer_;
   std::vector<double> flap_xy_, flap_U_, flap_V_, flap_I_, flap_dsall_, flap_G_, flap_W_;

@@ -4,7 +4,7 @@ The coarse retina set-up of the regression test, 200 steps, Poisson rtol 1e-12:
 the tip positions and mean heights of both flaps at every step agree between 1
 and 2 ranks to 1e-9 (the Lagrangian data are replicated; only the order of the
 Allreduce sums and of the AMG's work differs). The same with the sub-iterated
-coupling (petsc-options/retina_H12_a8_subiterated.opts' coupling options): its
+coupling (up to 20 repeats, tolerance 1e-3, gains -1e7 / -3e5): its
 passes end on a test of Allreduced values, so 1 and 2 ranks must also take
 the same number of passes at every step.
 """

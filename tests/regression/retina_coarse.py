@@ -8,8 +8,8 @@ relative on the kinetic energy (the pressure solve's tolerance and the order of
 parallel sums allow differences well below that). Regenerate with --update
 after a deliberate change of the numerics, and say why in the commit.
 
---variant subiterated: the same run with the sub-iterated coupling and the
-gains of petsc-options/retina_H12_a8_subiterated.opts, against its own stored
+--variant subiterated: the same run with the sub-iterated coupling (up to 20
+repeats, tolerance 1e-3) and the gains -1e7 / -3e5, against its own stored
 numbers (regression/retina_coarse_subiterated.json); it also checks that the
 sub-iterations do what they are for on this run: over steps 100-200 the median
 of the flaps' largest slip is below 0.8 times that of the same gains in one

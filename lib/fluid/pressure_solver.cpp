@@ -64,7 +64,8 @@ PetscErrorCode PressureSolver::Create(const StaggeredGrid &g) {
   PC pc;
   PetscCall(KSPGetPC(ksp, &pc));
   PetscCall(PCSetType(pc, PCHYPRE));
-  PetscCall(PCHYPRESetType(pc, "boomeramg"));
+  // The hypre type (BoomerAMG, hypre's default here) is left to the options: set
+  // here, PETSc 3.18 would not read -pressure_pc_hypre_type.
   PetscCall(KSPSetTolerances(ksp, 1e-8, 1e-12, PETSC_DEFAULT, 200));
   PetscCall(KSPSetInitialGuessNonzero(ksp, PETSC_TRUE));
   PetscCall(KSPSetFromOptions(ksp));

@@ -16,6 +16,13 @@ ENV = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIR
            OMPI_MCA_rmaps_base_oversubscribe="1", OMP_NUM_THREADS="1")
 
 
+# The sub-iterated coupling as the coarse retina tests run it (regression,
+# rank independence): gains -1e7 / -3e5 with 30 forcing iterations, in one pass
+# or with up to 20 repeats to a tolerance of 1e-3.
+COUPLING_ONE_PASS = ["-coupling_beta1", "-1e7", "-coupling_beta2", "-3e5", "-coupling_iterations", "30"]
+COUPLING_SUBITERATED = COUPLING_ONE_PASS + ["-coupling_subiterations", "20", "-coupling_subiteration_tol", "1e-3"]
+
+
 def parse_args(extra=None):
     p = argparse.ArgumentParser()
     p.add_argument("--app", required=True)

@@ -4,7 +4,7 @@ The coarse retina set-up of the regression test, 200 steps, Poisson rtol 1e-12:
 the tip positions and mean heights of both flaps at every step agree between 1
 and 2 ranks to 1e-9 (the Lagrangian data are replicated; only the order of the
 Allreduce sums and of the AMG's work differs). The same with the sub-iterated
-coupling (up to 20 repeats, tolerance 1e-3, gains -1e7 / -3e5): its
+coupling (rftest.COUPLING_SUBITERATED): its
 passes end on a test of Allreduced values, so 1 and 2 ranks must also take
 the same number of passes at every step.
 """
@@ -15,9 +15,7 @@ F = rftest.Failures()
 opts = ["-case", "retina", "-alpha_deg", "8", "-buckle_height", "0.08333333333333333", "-grid_refine", "0.75",
         "-dt", "5e-4", "-max_steps", "200", "-pressure_ksp_rtol", "1e-12", "-run_monitor_interval", "0",
         "-io_initial_fields", "0", "-io_final_fields", "0"]
-subiterated = ["-coupling_beta1", "-1e7", "-coupling_beta2", "-3e5", "-coupling_iterations", "30",
-               "-coupling_subiterations", "20", "-coupling_subiteration_tol", "1e-3"]
-for variant, extra in (("", []), ("subiterated_", subiterated)):
+for variant, extra in (("", []), ("subiterated_", rftest.COUPLING_SUBITERATED)):
     series = {}
     for n in (1, 2):
         _, _, out = rftest.run(a, "%sranks%d" % (variant, n), opts + extra, ranks=n)

@@ -8,8 +8,8 @@ relative on the kinetic energy (the pressure solve's tolerance and the order of
 parallel sums allow differences well below that). Regenerate with --update
 after a deliberate change of the numerics, and say why in the commit.
 
---variant subiterated: the same run with the sub-iterated coupling (up to 20
-repeats, tolerance 1e-3) and the gains -1e7 / -3e5, against its own stored
+--variant subiterated: the same run with the sub-iterated coupling
+(rftest.COUPLING_SUBITERATED), against its own stored
 numbers (regression/retina_coarse_subiterated.json); it also checks that the
 sub-iterations do what they are for on this run: over steps 100-200 the median
 of the flaps' largest slip is below 0.8 times that of the same gains in one
@@ -19,6 +19,7 @@ end on the tolerance, not on the limit, at 90 % of the steps or more (measured
 """
 import json
 import os
+import statistics
 import sys
 
 import rftest
@@ -33,12 +34,11 @@ a = rftest.parse_args(extra)
 F = rftest.Failures()
 suffix = "" if a.variant == "default" else "_" + a.variant
 ref_path = os.path.join(os.path.dirname(os.path.abspath(__file__)), "retina_coarse%s.json" % suffix)
-one_pass = ["-coupling_beta1", "-1e7", "-coupling_beta2", "-3e5", "-coupling_iterations", "30"]
-subiterated = one_pass + ["-coupling_subiterations", "20", "-coupling_subiteration_tol", "1e-3"]
 opts = ["-case", "retina", "-alpha_deg", "8", "-buckle_height", "0.08333333333333333", "-grid_refine", "0.75",
         "-dt", "5e-4", "-max_steps", "200", "-pressure_ksp_rtol", "1e-10", "-run_monitor_interval", "0",
         "-io_initial_fields", "0", "-io_final_fields", "0"]
-_, _, out = rftest.run(a, "retina" + suffix, opts + (subiterated if a.variant == "subiterated" else []), ranks=2)
+coupling = rftest.COUPLING_SUBITERATED if a.variant == "subiterated" else []
+_, _, out = rftest.run(a, "retina" + suffix, opts + coupling, ranks=2)
 s = rftest.summary(out)
 header, rows = rftest.read_csv(out + "/timeseries.csv")
 last = dict(zip(header, rows[-1]))
@@ -57,14 +57,10 @@ for k, v in ref.items():
     else:
         F.check(abs(got[k] - v) <= 1e-7, "%s: %.12g vs stored %.12g (absolute 1e-7)" % (k, got[k], v))
 if a.variant == "subiterated":
-    def median(x):
-        x = sorted(x)
-        return 0.5 * (x[(len(x) - 1) // 2] + x[len(x) // 2])
-
-    _, _, out1 = rftest.run(a, "retina_one_pass", opts + one_pass, ranks=2)
+    _, _, out1 = rftest.run(a, "retina_one_pass", opts + rftest.COUPLING_ONE_PASS, ranks=2)
     h1, r1 = rftest.read_csv(out1 + "/timeseries.csv")
     i, i1 = header.index("flap_slip"), h1.index("flap_slip")
-    m, m1 = median(r[i] for r in rows[100:]), median(r[i1] for r in r1[100:])
+    m, m1 = statistics.median(r[i] for r in rows[100:]), statistics.median(r[i1] for r in r1[100:])
     F.check(m < 0.8 * m1, "median flap slip, steps 100-200: %.4f sub-iterated < 0.8 x %.4f in one pass" % (m, m1))
     k, c = header.index("coupling_subiterations"), header.index("coupling_subiteration_change")
     done = sum(1 for r in rows[1:] if r[c] < 1e-3) / float(len(rows) - 1)

@@ -17,11 +17,16 @@ void SlipStats::Add(const double *U_ib, const std::vector<double> &X_t, const st
   const size_t n = X_t.size() / 2;
   for (size_t k = 0; k < n; ++k) {
     const double s = std::hypot(U_ib[2 * k] - X_t[2 * k], U_ib[2 * k + 1] - X_t[2 * k + 1]);
-    max = std::fmax(max, s);
+    if (s > max || max_body < 0) {
+      max = s;
+      max_body = bodies_;
+      max_s = n > 1 ? (double)k / (double)(n - 1) : 0.0;
+    }
     if (k + 1 == n) tip = std::fmax(tip, s);
     sum_sq += w[k] * s * s;
     weight += w[k];
   }
+  ++bodies_;
 }
 
 double SlipStats::Rms() const { return weight > 0 ? std::sqrt(sum_sq / weight) : 0.0; }

@@ -26,11 +26,18 @@ void UpdateFeedback(const FeedbackGains &g, double dt, const double *U_ib, const
 
 // The slip |U_ib - X_t| of one filament of n points with quadrature weights w:
 // its largest value, its value at the free end (the last point, where the tip
-// spring's point force acts), and sum w |.|^2 (for an RMS over several flaps).
+// spring's point force acts), and sum w |.|^2 (for an RMS over several flaps);
+// over several flaps, also where the largest value lies: the flap's number
+// (the order of the Add calls, from 0) and the point's arclength s in [0, 1].
 struct SlipStats {
   double max = 0, tip = 0, sum_sq = 0, weight = 0;
+  int max_body = -1;
+  double max_s = 0;
   void Add(const double *U_ib, const std::vector<double> &X_t, const std::vector<double> &w);
   double Rms() const;
+
+ private:
+  int bodies_ = 0;
 };
 
 }  // namespace rf

@@ -147,6 +147,8 @@ PetscErrorCode Simulation::Setup() {
       cols.push_back("flap_slip");
       cols.push_back("flap_slip_tip");
       cols.push_back("flap_slip_rms");
+      cols.push_back("flap_slip_flap");
+      cols.push_back("flap_slip_s");
       if (flap_drive.subiterations > 0) {
         cols.push_back("coupling_subiterations");
         cols.push_back("coupling_subiteration_change");
@@ -346,6 +348,8 @@ PetscErrorCode Simulation::AdvanceFlaps(PetscReal h, bool commit) {
     flap_slip = slip.max;
     flap_slip_tip = slip.tip;
     flap_slip_rms = slip.Rms();
+    flap_slip_flap = slip.max_body;
+    flap_slip_s = slip.max_s;
     if (step > 0) flap_slip_max = std::fmax(flap_slip_max, flap_slip);
   }
   PetscCall(StepFlaps(h, flap_U_, commit));
@@ -610,6 +614,8 @@ PetscErrorCode Simulation::WriteTimeSeriesRow() {
       row.push_back(flap_slip);
       row.push_back(flap_slip_tip);
       row.push_back(flap_slip_rms);
+      row.push_back((double)flap_slip_flap);
+      row.push_back(flap_slip_s);
       if (flap_drive.subiterations > 0) {
         row.push_back((double)subiterations_last_);
         row.push_back(subiteration_change_last_);

@@ -78,6 +78,8 @@ class Simulation {
   FlapDrive flap_drive;
   double flap_slip = 0, flap_slip_max = 0;  // max |U_ib - X_t| at the start of the last step / over the run
   double flap_slip_tip = 0, flap_slip_rms = 0;  // the last step's slip at the free ends, and its RMS over the flaps
+  int flap_slip_flap = 0;                        // where the last step's largest slip lies: the flap's number
+  double flap_slip_s = 0;                        // and the point's arclength
   double flap_length_error_max = 0;
   PetscInt flap_iterations_max = 0;
 

@@ -118,7 +118,8 @@ static PetscErrorCode TestFilament() {
   {
     // Two flaps of 3 points, weights (1/4, 1/2, 1/4); slips |U - V| of
     // (0, 0.3, 0.4) and (0.5, 0, 0.1): max 0.5, free ends max(0.4, 0.1),
-    // RMS^2 = (0.5 0.09 + 0.25 0.16 + 0.25 0.25 + 0.25 0.01) / 2.
+    // RMS^2 = (0.5 0.09 + 0.25 0.16 + 0.25 0.25 + 0.25 0.01) / 2; the largest
+    // at the second flap's base (s = 0), the first flap's alone at its free end.
     const std::vector<double> w = {0.25, 0.5, 0.25};
     const std::vector<double> U1 = {1, 1, 0.3, 0, 0, 0.4}, V1 = {1, 1, 0, 0, 0, 0};
     const std::vector<double> U2 = {0.3, 0.4, 0, 0, 0, 0}, V2 = {0, 0, 0, 0, 0.06, 0.08};
@@ -126,11 +127,15 @@ static PetscErrorCode TestFilament() {
     st.Add(U1.data(), V1, w);
     st.Add(U2.data(), V2, w);
     RF_CHECK_NEAR(st.max, 0.5, 1e-15);
+    RF_CHECK(st.max_body == 1);
+    RF_CHECK_NEAR(st.max_s, 0.0, 1e-15);
     RF_CHECK_NEAR(st.tip, 0.4, 1e-15);
     RF_CHECK_NEAR(st.Rms(), std::sqrt((0.5 * 0.09 + 0.25 * 0.16 + 0.25 * 0.25 + 0.25 * 0.01) / 2.0), 1e-15);
     SlipStats one;
     one.Add(U1.data(), V1, w);
     RF_CHECK_NEAR(one.max, 0.4, 1e-15);
+    RF_CHECK(one.max_body == 0);
+    RF_CHECK_NEAR(one.max_s, 1.0, 1e-15);
   }
   PetscFunctionReturn(PETSC_SUCCESS);
 }

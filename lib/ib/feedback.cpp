@@ -17,8 +17,9 @@ void SlipStats::Add(const double *U_ib, const std::vector<double> &X_t, const st
   const size_t n = X_t.size() / 2;
   for (size_t k = 0; k < n; ++k) {
     const double s = std::hypot(U_ib[2 * k] - X_t[2 * k], U_ib[2 * k + 1] - X_t[2 * k + 1]);
-    if (s > max || max_body < 0) {
-      max = s;
+    const double m = std::fmax(max, s);  // a NaN slip is passed over, as before
+    if (m != max || max_body < 0) {
+      max = m;
       max_body = bodies_;
       max_s = n > 1 ? (double)k / (double)(n - 1) : 0.0;
     }

@@ -18,9 +18,12 @@ ENV = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIR
 
 # The sub-iterated coupling as the coarse retina tests run it (regression,
 # rank independence): gains -1e7 / -3e5 with 30 forcing iterations, in one pass
-# or with up to 20 repeats to a tolerance of 1e-3.
+# or with up to 20 repeats to a tolerance of 1e-3, with or without the
+# multiplier update.
 COUPLING_ONE_PASS = ["-coupling_beta1", "-1e7", "-coupling_beta2", "-3e5", "-coupling_iterations", "30"]
 COUPLING_SUBITERATED = COUPLING_ONE_PASS + ["-coupling_subiterations", "20", "-coupling_subiteration_tol", "1e-3"]
+# The same passes with the Uzawa update of the multiplier (-coupling_multiplier).
+COUPLING_MULTIPLIER = COUPLING_SUBITERATED + ["-coupling_multiplier", "0.35"]
 
 
 def parse_args(extra=None):

@@ -35,6 +35,9 @@ PetscErrorCode RetinaCase::SetFromOptions(MPI_Comm comm) {
   PetscCall(PetscOptionsReal("-coupling_subiteration_tol",
                              "Change of J u** at the flaps' points (velocity scale U) that ends the sub-iterations",
                              nullptr, subiteration_tol_, &subiteration_tol_, nullptr));
+  PetscCall(PetscOptionsReal("-coupling_multiplier",
+                             "Uzawa factor omega of the passes: beta1 I += omega beta2 (W - V) after each (0: off)", nullptr,
+                             multiplier_, &multiplier_, nullptr));
   PetscCall(PetscOptionsBool("-flap_coupling", "Couple the flaps to the flow (false: they follow their bases only)",
                              nullptr, coupling_, &coupling_, nullptr));
   PetscCall(PetscOptionsBool("-run_until_periodic", "Stop at the first periodic period (at most -periods)", nullptr,
@@ -58,6 +61,10 @@ PetscErrorCode RetinaCase::SetFromOptions(MPI_Comm comm) {
              subiterations_);
   PetscCheck(subiteration_tol_ > 0, comm, kErrInput, "-coupling_subiteration_tol must be positive (got %g)",
              subiteration_tol_);
+  PetscCheck(multiplier_ >= 0 && multiplier_ <= 1, comm, kErrInput,
+             "-coupling_multiplier must lie in [0, 1] (got %g)", multiplier_);
+  PetscCheck(multiplier_ == 0 || (subiterations_ > 0 && beta1_ < 0), comm, kErrInput,
+             "-coupling_multiplier needs -coupling_subiterations > 0 and -coupling_beta1 < 0");
   PetscCheck(periodic_tol_ > 0, comm, kErrInput, "-run_periodic_tol must be positive (got %g)", periodic_tol_);
   PetscCheck(periodic_cycles_ >= 1, comm, kErrInput, "-run_periodic_cycles must be >= 1 (got %" PetscInt_FMT ")",
              periodic_cycles_);
@@ -114,6 +121,7 @@ PetscErrorCode RetinaCase::Build(Simulation &sim) {
   drive.coupling_rtol = coupling_rtol_;
   drive.subiterations = subiterations_;
   drive.subiteration_tol = subiteration_tol_;
+  drive.multiplier = multiplier_;
   PetscCall(sim.CreateFlaps(std::move(sys), drive));
   PetscFunctionReturn(PETSC_SUCCESS);
 }

@@ -67,6 +67,7 @@ class RetinaCase : public Case {
   double coupling_rtol_ = 1e-3;
   PetscInt subiterations_ = 0;
   double subiteration_tol_ = 1e-3;
+  double multiplier_ = 0;
   PetscBool coupling_ = PETSC_TRUE;
   PetscBool until_periodic_ = PETSC_FALSE;
   double periodic_tol_ = 0.01;

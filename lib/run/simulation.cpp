@@ -419,8 +419,13 @@ PetscErrorCode Simulation::SpreadFlapForces(PetscReal h, const std::vector<doubl
 // less than -coupling_subiteration_tol at every point; then the flaps' step is
 // committed. At convergence the force on the flaps and the force on the fluid
 // are the same penalty of the same slip, and the wall's forcing is part of the
-// fixed point instead of undoing the flaps' near the clamps. Finally F = G / eps
-// and the integrated slip.
+// fixed point instead of undoing the flaps' near the clamps. With
+// -coupling_multiplier omega > 0 the integral term is also a Lagrange
+// multiplier within the step: after each pass beta1 I += omega beta2 (W - V)
+// (Uzawa's update, the penalty beta2 its augmentation), so that the fixed
+// point has W = V, no slip at u**, whatever force the flaps need; the passes
+// then end only when the slip W - V is below the tolerance too. Finally
+// F = G / eps and the integrated slip.
 PetscErrorCode Simulation::CoupleFlaps(PetscReal h) {
   PetscFunctionBeginUser;
   auto velocities = [&](bool trial) {
@@ -465,7 +470,22 @@ PetscErrorCode Simulation::CoupleFlaps(PetscReal h) {
       }
       change = 0;
       for (size_t m = 0; m < target.size(); ++m) change = std::fmax(change, std::fabs(flap_W_[m] - target[m]));
-      if (change < flap_drive.subiteration_tol || k == kmax) break;
+      // With -coupling_multiplier: the slip at the flaps' points after this
+      // pass, W - V, which the passes then also bring below the tolerance.
+      double pass_slip = 0;
+      if (flap_drive.multiplier > 0)
+        for (size_t m = 0; m < flap_W_.size(); ++m) pass_slip = std::fmax(pass_slip, std::fabs(flap_W_[m] - flap_V_[m]));
+      if ((change < flap_drive.subiteration_tol && pass_slip < flap_drive.subiteration_tol) || k == kmax) break;
+      if (flap_drive.multiplier > 0) {
+        // Uzawa update of the multiplier beta1 I by omega beta2 (W - V).
+        const double w = flap_drive.multiplier * flap_drive.gains.beta2 / flap_drive.gains.beta1;
+        PetscInt off = 0;
+        for (Filament &f : flaps->flaps) {
+          for (PetscInt m = 0; m < 2 * f.Points(); ++m)
+            f.feedback_integral[m] += w * (flap_W_[2 * off + m] - flap_V_[2 * off + m]);
+          off += f.Points();
+        }
+      }
       target = flap_W_;
       PetscCall(StepFlaps(h, target, false));
     }
@@ -734,6 +754,7 @@ PetscErrorCode Simulation::WriteSummary(const std::string &status) {
       fo2.Add("slip_max", flap_slip_max).Add("slip_last", flap_slip);
       fo2.Add("coupling_subiterations", (long long)flap_drive.subiterations);
       fo2.Add("coupling_subiteration_tol", flap_drive.subiteration_tol);
+      fo2.Add("coupling_multiplier", flap_drive.multiplier);
     }
     fo2.Add("length_error_max", flap_length_error_max);
     fo2.Add("projection_iterations_max", (long long)flap_iterations_max);

@@ -36,6 +36,7 @@ struct FlapDrive {
   double coupling_rtol = 1e-3;       // -coupling_rtol
   PetscInt subiterations = 0;        // -coupling_subiterations: most repeats per step of flap step <-> forcing
   double subiteration_tol = 1e-3;    // -coupling_subiteration_tol: on the change of J u** (velocity scale U)
+  double multiplier = 0;             // -coupling_multiplier: Uzawa factor of the passes (0: off)
 };
 
 class Simulation {

@@ -6,7 +6,9 @@ and 2 ranks to 1e-9 (the Lagrangian data are replicated; only the order of the
 Allreduce sums and of the AMG's work differs). The same with the sub-iterated
 coupling (rftest.COUPLING_SUBITERATED): its
 passes end on a test of Allreduced values, so 1 and 2 ranks must also take
-the same number of passes at every step.
+the same number of passes at every step. The same again with the multiplier
+update (rftest.COUPLING_MULTIPLIER), whose passes also end on the Allreduced
+slip.
 """
 import rftest
 
@@ -15,7 +17,8 @@ F = rftest.Failures()
 opts = ["-case", "retina", "-alpha_deg", "8", "-buckle_height", "0.08333333333333333", "-grid_refine", "0.75",
         "-dt", "5e-4", "-max_steps", "200", "-pressure_ksp_rtol", "1e-12", "-run_monitor_interval", "0",
         "-io_initial_fields", "0", "-io_final_fields", "0"]
-for variant, extra in (("", []), ("subiterated_", rftest.COUPLING_SUBITERATED)):
+for variant, extra in (("", []), ("subiterated_", rftest.COUPLING_SUBITERATED),
+                       ("multiplier_", rftest.COUPLING_MULTIPLIER)):
     series = {}
     for n in (1, 2):
         _, _, out = rftest.run(a, "%sranks%d" % (variant, n), opts + extra, ranks=n)

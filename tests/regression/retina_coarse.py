@@ -16,7 +16,17 @@ of the flaps' largest slip is below 0.8 times that of the same gains in one
 pass (measured 2026-12-15: 0.0092 against 0.0143, ratio 0.64), and the passes
 end on the tolerance, not on the limit, at 90 % of the steps or more (measured
 95.5 %).
+
+--variant multiplier: the same passes with the Uzawa update of the multiplier
+(rftest.COUPLING_MULTIPLIER, -coupling_multiplier 0.35), against its own
+stored numbers (regression/retina_coarse_multiplier.json); over steps 100-200
+the median of the flaps' largest slip is below 0.8 times, and its largest value
+below 0.9 times, those of the sub-iterated run without the update (measured
+2026-12-16: median 0.0063 against 0.0092, ratio 0.68; largest 0.0106 against
+0.0139, ratio 0.76). On this grid and dt the passes end on their limit at most
+steps (94 %), so the test does not ask them to end on the tolerance.
 """
+LIMIT = {"median": 0.8, "largest": 0.9}
 import json
 import os
 import statistics
@@ -27,7 +37,7 @@ import rftest
 
 def extra(p):
     p.add_argument("--update", action="store_true")
-    p.add_argument("--variant", choices=("default", "subiterated"), default="default")
+    p.add_argument("--variant", choices=("default", "subiterated", "multiplier"), default="default")
 
 
 a = rftest.parse_args(extra)
@@ -37,7 +47,8 @@ ref_path = os.path.join(os.path.dirname(os.path.abspath(__file__)), "retina_coar
 opts = ["-case", "retina", "-alpha_deg", "8", "-buckle_height", "0.08333333333333333", "-grid_refine", "0.75",
         "-dt", "5e-4", "-max_steps", "200", "-pressure_ksp_rtol", "1e-10", "-run_monitor_interval", "0",
         "-io_initial_fields", "0", "-io_final_fields", "0"]
-coupling = rftest.COUPLING_SUBITERATED if a.variant == "subiterated" else []
+coupling = {"default": [], "subiterated": rftest.COUPLING_SUBITERATED,
+            "multiplier": rftest.COUPLING_MULTIPLIER}[a.variant]
 _, _, out = rftest.run(a, "retina" + suffix, opts + coupling, ranks=2)
 s = rftest.summary(out)
 header, rows = rftest.read_csv(out + "/timeseries.csv")
@@ -66,5 +77,13 @@ if a.variant == "subiterated":
     done = sum(1 for r in rows[1:] if r[c] < 1e-3) / float(len(rows) - 1)
     F.check(done >= 0.9, "the passes end on -coupling_subiteration_tol at %.1f %% of the steps (>= 90 %%; mean %.2f repeated passes)"
             % (100 * done, sum(r[k] for r in rows[1:]) / float(len(rows) - 1)))
+if a.variant == "multiplier":
+    _, _, out1 = rftest.run(a, "retina_subiterated", opts + rftest.COUPLING_SUBITERATED, ranks=2)
+    h1, r1 = rftest.read_csv(out1 + "/timeseries.csv")
+    i, i1 = header.index("flap_slip"), h1.index("flap_slip")
+    for name, f in (("median", statistics.median), ("largest", max)):
+        m, m1 = f(r[i] for r in rows[100:]), f(r[i1] for r in r1[100:])
+        F.check(m < LIMIT[name] * m1, "%s flap slip, steps 100-200: %.4f with the multiplier < %.2f x %.4f without"
+                % (name, m, LIMIT[name], m1))
 F.check(s["flaps"]["tip_spring_max_excess"] < 0.01, "tip spring excess %.2e < 1 %%" % s["flaps"]["tip_spring_max_excess"])
 F.exit()

@@ -26,13 +26,14 @@ below 0.9 times, those of the sub-iterated run without the update (measured
 0.0139, ratio 0.76). On this grid and dt the passes end on their limit at most
 steps (94 %), so the test does not ask them to end on the tolerance.
 """
-LIMIT = {"median": 0.8, "largest": 0.9}
 import json
 import os
 import statistics
 import sys
 
 import rftest
+
+LIMIT = {"median": 0.8, "largest": 0.9}  # multiplier variant: slip ratios to the sub-iterated run
 
 
 def extra(p):

@@ -436,6 +436,15 @@ PetscErrorCode Simulation::CoupleFlaps(PetscReal h) {
     }
     return v;
   };
+  // I += c (W - V) at every flap point (W = flap_W_, V = flap_V_, concatenated).
+  auto add_to_integral = [&](double c) {
+    PetscInt off = 0;
+    for (Filament &f : flaps->flaps) {
+      for (PetscInt m = 0; m < 2 * f.Points(); ++m)
+        f.feedback_integral[m] += c * (flap_W_[2 * off + m] - flap_V_[2 * off + m]);
+      off += f.Points();
+    }
+  };
   const PetscInt kmax = flap_drive.subiterations;
   if (kmax == 0) {
     flap_V_ = velocities(false);
@@ -476,16 +485,9 @@ PetscErrorCode Simulation::CoupleFlaps(PetscReal h) {
       if (flap_drive.multiplier > 0)
         for (size_t m = 0; m < flap_W_.size(); ++m) pass_slip = std::fmax(pass_slip, std::fabs(flap_W_[m] - flap_V_[m]));
       if ((change < flap_drive.subiteration_tol && pass_slip < flap_drive.subiteration_tol) || k == kmax) break;
-      if (flap_drive.multiplier > 0) {
-        // Uzawa update of the multiplier beta1 I by omega beta2 (W - V).
-        const double w = flap_drive.multiplier * flap_drive.gains.beta2 / flap_drive.gains.beta1;
-        PetscInt off = 0;
-        for (Filament &f : flaps->flaps) {
-          for (PetscInt m = 0; m < 2 * f.Points(); ++m)
-            f.feedback_integral[m] += w * (flap_W_[2 * off + m] - flap_V_[2 * off + m]);
-          off += f.Points();
-        }
-      }
+      // Uzawa update of the multiplier beta1 I by omega beta2 (W - V).
+      if (flap_drive.multiplier > 0)
+        add_to_integral(flap_drive.multiplier * flap_drive.gains.beta2 / flap_drive.gains.beta1);
       target = flap_W_;
       PetscCall(StepFlaps(h, target, false));
     }
@@ -494,14 +496,14 @@ PetscErrorCode Simulation::CoupleFlaps(PetscReal h) {
     subiterations_last_ = k;
     subiteration_change_last_ = change;
   }
+  // flap_V_ is the committed velocity in both branches (Commit sets V to the
+  // last pass's trial velocity).
   PetscInt offset = 0;
   for (Filament &f : flaps->flaps) {
-    for (PetscInt m = 0; m < 2 * f.Points(); ++m) {
-      f.F[m] = flap_G_[2 * offset + m] / flap_drive.eps;
-      f.feedback_integral[m] += h * (flap_W_[2 * offset + m] - f.V[m]);
-    }
+    for (PetscInt m = 0; m < 2 * f.Points(); ++m) f.F[m] = flap_G_[2 * offset + m] / flap_drive.eps;
     offset += f.Points();
   }
+  add_to_integral(h);
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 

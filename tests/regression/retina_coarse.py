@@ -33,12 +33,23 @@ import sys
 
 import rftest
 
-LIMIT = {"median": 0.8, "largest": 0.9}  # multiplier variant: slip ratios to the sub-iterated run
+# Each variant: its coupling options and, for the coupled variants, the run it
+# is compared with (its name and coupling, how the message calls it) and the
+# limits on the ratios of the flaps' largest slip over steps 100-200.
+STATS = {"median": statistics.median, "largest": max}
+VARIANTS = {
+    "default": ([], None),
+    "subiterated": (rftest.COUPLING_SUBITERATED,
+                    ("retina_one_pass", rftest.COUPLING_ONE_PASS, "in one pass", {"median": 0.8})),
+    "multiplier": (rftest.COUPLING_MULTIPLIER,
+                   ("retina_subiterated", rftest.COUPLING_SUBITERATED, "without the multiplier update",
+                    {"median": 0.8, "largest": 0.9})),
+}
 
 
 def extra(p):
     p.add_argument("--update", action="store_true")
-    p.add_argument("--variant", choices=("default", "subiterated", "multiplier"), default="default")
+    p.add_argument("--variant", choices=sorted(VARIANTS), default="default")
 
 
 a = rftest.parse_args(extra)
@@ -48,8 +59,7 @@ ref_path = os.path.join(os.path.dirname(os.path.abspath(__file__)), "retina_coar
 opts = ["-case", "retina", "-alpha_deg", "8", "-buckle_height", "0.08333333333333333", "-grid_refine", "0.75",
         "-dt", "5e-4", "-max_steps", "200", "-pressure_ksp_rtol", "1e-10", "-run_monitor_interval", "0",
         "-io_initial_fields", "0", "-io_final_fields", "0"]
-coupling = {"default": [], "subiterated": rftest.COUPLING_SUBITERATED,
-            "multiplier": rftest.COUPLING_MULTIPLIER}[a.variant]
+coupling, reference = VARIANTS[a.variant]
 _, _, out = rftest.run(a, "retina" + suffix, opts + coupling, ranks=2)
 s = rftest.summary(out)
 header, rows = rftest.read_csv(out + "/timeseries.csv")
@@ -68,23 +78,19 @@ for k, v in ref.items():
         F.check(abs(got[k] / v - 1) <= 1e-6, "%s: %.12g vs stored %.12g (relative 1e-6)" % (k, got[k], v))
     else:
         F.check(abs(got[k] - v) <= 1e-7, "%s: %.12g vs stored %.12g (absolute 1e-7)" % (k, got[k], v))
-if a.variant == "subiterated":
-    _, _, out1 = rftest.run(a, "retina_one_pass", opts + rftest.COUPLING_ONE_PASS, ranks=2)
+if reference:
+    name, coupling1, label, limits = reference
+    _, _, out1 = rftest.run(a, name, opts + coupling1, ranks=2)
     h1, r1 = rftest.read_csv(out1 + "/timeseries.csv")
     i, i1 = header.index("flap_slip"), h1.index("flap_slip")
-    m, m1 = statistics.median(r[i] for r in rows[100:]), statistics.median(r[i1] for r in r1[100:])
-    F.check(m < 0.8 * m1, "median flap slip, steps 100-200: %.4f sub-iterated < 0.8 x %.4f in one pass" % (m, m1))
+    for stat, limit in sorted(limits.items()):
+        m, m1 = STATS[stat](r[i] for r in rows[100:]), STATS[stat](r[i1] for r in r1[100:])
+        F.check(m < limit * m1, "%s flap slip, steps 100-200: %.4f %s < %.2f x %.4f %s"
+                % (stat, m, a.variant, limit, m1, label))
+if a.variant == "subiterated":
     k, c = header.index("coupling_subiterations"), header.index("coupling_subiteration_change")
     done = sum(1 for r in rows[1:] if r[c] < 1e-3) / float(len(rows) - 1)
     F.check(done >= 0.9, "the passes end on -coupling_subiteration_tol at %.1f %% of the steps (>= 90 %%; mean %.2f repeated passes)"
             % (100 * done, sum(r[k] for r in rows[1:]) / float(len(rows) - 1)))
-if a.variant == "multiplier":
-    _, _, out1 = rftest.run(a, "retina_subiterated", opts + rftest.COUPLING_SUBITERATED, ranks=2)
-    h1, r1 = rftest.read_csv(out1 + "/timeseries.csv")
-    i, i1 = header.index("flap_slip"), h1.index("flap_slip")
-    for name, f in (("median", statistics.median), ("largest", max)):
-        m, m1 = f(r[i] for r in rows[100:]), f(r[i1] for r in r1[100:])
-        F.check(m < LIMIT[name] * m1, "%s flap slip, steps 100-200: %.4f with the multiplier < %.2f x %.4f without"
-                % (name, m, LIMIT[name], m1))
 F.check(s["flaps"]["tip_spring_max_excess"] < 0.01, "tip spring excess %.2e < 1 %%" % s["flaps"]["tip_spring_max_excess"])
 F.exit()

@@ -16,6 +16,14 @@ ENV = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIR
            OMPI_MCA_rmaps_base_oversubscribe="1", OMP_NUM_THREADS="1")
 
 
+# The coarse retina case of the regression, rank-independence and restart
+# tests: the production case (H = 1/12, alpha = 8 deg) on the grid 0.75 times
+# the paper's, dt = 5e-4, without progress lines. Each test adds its run
+# length, its Poisson tolerance and its output.
+RETINA_COARSE = ["-case", "retina", "-alpha_deg", "8", "-buckle_height", "0.08333333333333333",
+                 "-grid_refine", "0.75", "-dt", "5e-4", "-run_monitor_interval", "0"]
+
+
 # The sub-iterated coupling as the coarse retina tests run it (regression,
 # rank independence): gains -1e7 / -3e5 with 30 forcing iterations, in one pass
 # or with up to 20 repeats to a tolerance of 1e-3, with or without the

@@ -14,9 +14,8 @@ import rftest
 
 a = rftest.parse_args()
 F = rftest.Failures()
-opts = ["-case", "retina", "-alpha_deg", "8", "-buckle_height", "0.08333333333333333", "-grid_refine", "0.75",
-        "-dt", "5e-4", "-max_steps", "200", "-pressure_ksp_rtol", "1e-12", "-run_monitor_interval", "0",
-        "-io_initial_fields", "0", "-io_final_fields", "0"]
+opts = rftest.RETINA_COARSE + ["-max_steps", "200", "-pressure_ksp_rtol", "1e-12", "-io_initial_fields", "0",
+                               "-io_final_fields", "0"]
 for variant, extra in (("", []), ("subiterated_", rftest.COUPLING_SUBITERATED),
                        ("multiplier_", rftest.COUPLING_MULTIPLIER)):
     series = {}

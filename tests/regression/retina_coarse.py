@@ -56,9 +56,8 @@ a = rftest.parse_args(extra)
 F = rftest.Failures()
 suffix = "" if a.variant == "default" else "_" + a.variant
 ref_path = os.path.join(os.path.dirname(os.path.abspath(__file__)), "retina_coarse%s.json" % suffix)
-opts = ["-case", "retina", "-alpha_deg", "8", "-buckle_height", "0.08333333333333333", "-grid_refine", "0.75",
-        "-dt", "5e-4", "-max_steps", "200", "-pressure_ksp_rtol", "1e-10", "-run_monitor_interval", "0",
-        "-io_initial_fields", "0", "-io_final_fields", "0"]
+opts = rftest.RETINA_COARSE + ["-max_steps", "200", "-pressure_ksp_rtol", "1e-10", "-io_initial_fields", "0",
+                               "-io_final_fields", "0"]
 coupling, reference = VARIANTS[a.variant]
 _, _, out = rftest.run(a, "retina" + suffix, opts + coupling, ranks=2)
 s = rftest.summary(out)

@@ -31,8 +31,7 @@ import rftest
 
 a = rftest.parse_args()
 F = rftest.Failures()
-O = ["-case", "retina", "-alpha_deg", "8", "-buckle_height", "0.08333333333333333", "-grid_refine", "0.75",
-     "-dt", "5e-4", "-run_monitor_interval", "0", "-io_field_interval", "50", "-pressure_ksp_rtol", "1e-10"]
+O = rftest.RETINA_COARSE + ["-io_field_interval", "50", "-pressure_ksp_rtol", "1e-10"]
 
 
 def run(name, opts, ranks=2, fresh=True):

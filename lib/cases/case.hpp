@@ -64,6 +64,10 @@ class Case {
   // Checkpoint of the case's own state (its diagnostics' accumulators).
   virtual void SaveState(StateBag *) const {}
   virtual PetscErrorCode LoadState(MPI_Comm, const StateBag &) { return PETSC_SUCCESS; }
+  // Called on a restart after LoadState, before any output file is reopened:
+  // refuses options that cannot continue the checkpoint's run (nothing is
+  // written then) and adapts the case's state to the options.
+  virtual PetscErrorCode Resume(Simulation &) { return PETSC_SUCCESS; }
   // Re-opens the case's own output files after a restart, truncated to their
   // length at the checkpoint (the bag holds it).
   virtual PetscErrorCode ReopenOutput(Simulation &, const StateBag &) { return PETSC_SUCCESS; }

@@ -263,6 +263,25 @@ PetscErrorCode RetinaCase::LoadState(MPI_Comm comm, const StateBag &bag) {
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
+PetscErrorCode RetinaCase::Resume(Simulation &sim) {
+  PetscFunctionBeginUser;
+  // A period is a whole number of steps: a restart may change -dt only where
+  // a period begins, and the periods then count the new steps.
+  const PetscInt steps = (PetscInt)std::lround(phys_.period / sim.run.dt);
+  if (steps != period_steps_) {
+    PetscCheck(steps_in_period_ == 0, sim.comm, kErrInput,
+               "-restart: -dt %g differs from the checkpoint's (%g, %" PetscInt_FMT " steps per period) and the "
+               "checkpoint lies %" PetscInt_FMT " steps into period %d; -dt may change only at a checkpoint that ends "
+               "a period (use the checkpoint of the end of a period, or the run's -dt)",
+               (double)sim.run.dt, (double)(phys_.period / period_steps_), period_steps_, steps_in_period_,
+               (int)periods_.size() + 1);
+    PetscCall(PetscPrintf(sim.comm, "restart: -dt %g, %" PetscInt_FMT " steps per period from period %d on (%" PetscInt_FMT
+                          " before)\n", (double)sim.run.dt, steps, (int)periods_.size() + 1, period_steps_));
+    period_steps_ = steps;
+  }
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
 PetscErrorCode RetinaCase::ReopenOutput(Simulation &sim, const StateBag &bag) {
   PetscFunctionBeginUser;
   double bytes;

@@ -50,6 +50,7 @@ class RetinaCase : public Case {
   PetscErrorCode AddSummary(Simulation &sim, JsonObject *summary) override;
   void SaveState(StateBag *bag) const override;
   PetscErrorCode LoadState(MPI_Comm comm, const StateBag &bag) override;
+  PetscErrorCode Resume(Simulation &sim) override;
   PetscErrorCode ReopenOutput(Simulation &sim, const StateBag &bag) override;
 
   // Mean height of flap i above the wall beneath it at time t.

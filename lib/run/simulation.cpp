@@ -930,6 +930,7 @@ PetscErrorCode Simulation::RestartFromCheckpoint() {
   if (flaps) PetscCall(flaps->LoadState(comm, bag));
   if (wall) PetscCall(wall->LoadState(comm, bag));
   PetscCall(problem->LoadState(comm, bag));
+  PetscCall(problem->Resume(*this));
   PetscCall(fields_.LoadState(comm, bag, Bodies()));
   double bytes;
   PetscCall(bag.Get(comm, "timeseries_bytes", &bytes));

@@ -15,7 +15,11 @@ The coarse retina set-up (refine 0.75, H = 1/12, alpha = 8 deg), Poisson rtol
      periods.csv and timeseries.csv bitwise identical to the uninterrupted run;
   7. a run that stopped itself at its periodic state (-run_until_periodic with a
      loose tolerance) extended by -restart with -run_until_periodic false and one
-     more period: it runs that period (one more row in periods.csv).
+     more period: it runs that period (one more row in periods.csv);
+  8. a changed -dt on restart: refused, naming -dt, from a checkpoint inside a
+     period (and the run's files are left as they were); from the checkpoint
+     that ends a period, accepted, and the next period is a whole period of
+     the new steps (it ends at t = n T).
 """
 import filecmp
 import json
@@ -166,4 +170,25 @@ status, out, d = run("periodic_extend", P + ["-periods", str(rows1 + 1), "-run_u
 rows2 = period_rows(d)
 F.check(status == 0 and rows2 == rows1 + 1, "extended by one period without -run_until_periodic: %d -> %d rows "
         "of periods.csv (%s)" % (rows1, rows2, [l for l in out.splitlines() if "error" in l or "done" in l][:1]))
+
+# 8. a changed -dt on restart
+T = 2.631894506957162  # the retina case's period in the paper's scaling (alpha-independent)
+d = os.path.join(a.workdir, "period_restart")  # its last checkpoint: step 1400, 84 steps into period 2
+before = {f: open(os.path.join(d, f), "rb").read() for f in ("timeseries.csv", "periods.csv")}
+status, out, _ = run("period_restart", ["-dt", "1e-3", "-io_field_interval", "1000", "-max_steps", "1600",
+                                        "-restart", "latest"], fresh=False)
+after = {f: open(os.path.join(d, f), "rb").read() for f in before}
+F.check(status == 1 and re.search(r"-dt 0\.000999[0-9]* differs from the checkpoint's .* 84 steps into period 2", out)
+        and before == after, "a changed -dt from a checkpoint inside a period is refused, the files untouched "
+        "(status %d: %s)" % (status, [l for l in out.splitlines() if "error" in l.lower()][:1]))
+d = os.path.join(a.workdir, "periodic_extend")  # ends with period rows2
+status, out, d = run("periodic_extend", ["-dt", "1e-3", "-io_field_interval", "0", "-run_periodic_tol", "0.5",
+                                         "-periods", str(rows2 + 1), "-run_until_periodic", "false",
+                                         "-restart", "latest"], fresh=False)
+with open(os.path.join(d, "periods.csv")) as f:
+    last = f.readlines()[-1].split(",")
+F.check(status == 0 and period_rows(d) == rows2 + 1 and abs(float(last[1]) - (rows2 + 1) * T) < 1e-9
+        and "2632 steps per period" in out,
+        "a changed -dt from the checkpoint that ends period %d: period %d ends at t = %s (expected %.10f) "
+        "with 2632 steps" % (rows2, rows2 + 1, last[1], (rows2 + 1) * T))
 F.exit()

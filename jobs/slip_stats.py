@@ -1,0 +1,146 @@
+"""Statistics of the flaps' slip in finished or running retina runs, as docs/VERIFICATION.md
+quotes them: per run (and with --per-period, per period of the wall motion), over the steps
+after the first N periods, the largest slip over the flaps' points at each step -- median,
+mean, 99th percentile, maximum, the share of steps above the target -- where those steps
+lie (next to a clamp, at a free end, elsewhere), the wall's largest slip, the tip spring's
+largest excess and, for the sub-iterated coupling, the repeated passes per step and the
+share of steps that end on the limit.
+
+    /usr/bin/python3 jobs/slip_stats.py [--after-periods N] [--per-period] [--target 0.01]
+                                        [--near 0.1] <run_dir> [<run_dir> ...]
+
+Reads <run_dir>/timeseries.csv and summary.json (docs/OUTPUT.md; summary.json of a run
+still going is that of its start, which holds the period). The statistics are over the
+rows of timeseries.csv: per step only when the run wrote every step
+(-io_timeseries_interval 1); the interval found is printed. Prints only.
+"""
+import argparse
+import csv
+import json
+import math
+import os
+import sys
+
+import numpy as np
+
+
+def read_run(d):
+    """The columns of d/timeseries.csv as arrays, and d/summary.json."""
+    with open(os.path.join(d, "timeseries.csv")) as f:
+        rows = list(csv.DictReader(f))
+    if not rows:
+        raise ValueError("%s/timeseries.csv has no rows" % d)
+    cols = {k: np.array([float(r[k]) for r in rows]) for k in rows[0]}
+    with open(os.path.join(d, "summary.json")) as f:
+        summary = json.load(f)
+    return cols, summary
+
+
+def period_of(summary, d):
+    try:
+        return float(summary["parameters"]["derived"]["period_T"])
+    except (KeyError, TypeError, ValueError):
+        raise ValueError("%s/summary.json has no parameters.derived.period_T (not a retina run?)" % d)
+
+
+def pass_limit(summary):
+    """The coupling's limit on the repeated passes (0: not sub-iterated)."""
+    try:
+        return int(summary["flaps"]["coupling_subiterations"])
+    except (KeyError, TypeError, ValueError):
+        return 0
+
+
+def stats(cols, mask, target, near, limit):
+    """The figures of one set of rows (a dict; None if the set is empty)."""
+    if not mask.any():
+        return None
+    s = cols["flap_slip"][mask]
+    where = cols["flap_slip_s"][mask] if "flap_slip_s" in cols else np.full(s.shape, math.nan)
+    big = s > target
+    out = {
+        "rows": int(mask.sum()),
+        "median": float(np.median(s)),
+        "mean": float(s.mean()),
+        "p99": float(np.percentile(s, 99)),
+        "max": float(s.max()),
+        "above": float(big.mean()),
+        "clamp": int((big & (where < near)).sum()),
+        "free_end": int((big & (where > 1 - near)).sum()),
+        "elsewhere": int((big & (where >= near) & (where <= 1 - near)).sum()),
+        "wall_max": float(cols["wall_slip"][mask].max()) if "wall_slip" in cols else math.nan,
+        "excess_max": float(cols["tip_distance_ratio"][mask].max() - 1) if "tip_distance_ratio" in cols else math.nan,
+        "passes": math.nan,
+        "at_limit": math.nan,
+    }
+    if limit > 0 and "coupling_subiterations" in cols:
+        k = cols["coupling_subiterations"][mask]
+        out["passes"] = float(k.mean())
+        out["at_limit"] = float((k >= limit).mean())
+    return out
+
+
+HEADER = ("| run | periods | rows | slip median | mean | p99 | max | steps above target | (clamp, free end, "
+          "elsewhere) | wall slip max | tip excess max | passes per step (at the limit) |")
+
+
+def line(name, label, r):
+    passes = "-" if math.isnan(r["passes"]) else "%.1f (%.0f %%)" % (r["passes"], 100 * r["at_limit"])
+    return "| %s | %s | %d | %.4f | %.4f | %.4f | %.4f | %.2f %% | (%d, %d, %d) | %.4f | %.4f | %s |" % (
+        name, label, r["rows"], r["median"], r["mean"], r["p99"], r["max"], 100 * r["above"], r["clamp"],
+        r["free_end"], r["elsewhere"], r["wall_max"], r["excess_max"], passes)
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p.add_argument("runs", nargs="+", metavar="run_dir")
+    p.add_argument("--after-periods", type=int, default=1,
+                   help="leave out the rows of the first N periods (default 1: the start from rest)")
+    p.add_argument("--per-period", action="store_true", help="one line per period as well")
+    p.add_argument("--target", type=float, default=0.01, help="slip counted as above the target (default 0.01)")
+    p.add_argument("--near", type=float, default=0.1,
+                   help="arclength from a clamp or a free end counted as next to it (default 0.1)")
+    a = p.parse_args(argv)
+    if a.after_periods < 0 or not 0 < a.near < 0.5 or a.target <= 0:
+        p.error("--after-periods must be >= 0, --near in (0, 0.5) and --target > 0")
+    print(HEADER)
+    print("|" + "---|" * (HEADER.count("|") - 1))
+    failed = 0
+    for d in a.runs:
+        name = os.path.basename(os.path.normpath(d))
+        try:
+            cols, summary = read_run(d)
+            T = period_of(summary, d)
+        except (OSError, ValueError, KeyError, json.JSONDecodeError) as e:
+            print("%s: %s" % (d, e), file=sys.stderr)
+            failed += 1
+            continue
+        t = cols["t"]
+        steps = cols["step"]
+        interval = int(np.median(np.diff(steps))) if len(steps) > 1 else 1
+        if interval != 1:
+            print("%s: timeseries.csv holds every %d-th step: the figures are over those rows only" % (name, interval),
+                  file=sys.stderr)
+        # A row at t belongs to the period its step ends in, ceil(t / T); half a
+        # step's tolerance puts the row at t = k T (to rounding) in period k.
+        period = np.ceil((t - 0.5 * cols["dt"]) / T)
+        limit = pass_limit(summary)
+        mask = period > a.after_periods
+        r = stats(cols, mask, a.target, a.near, limit)
+        last = int(period.max())
+        if r is None:
+            print("%s: no rows after period %d (the run reaches period %d)" % (name, a.after_periods, last),
+                  file=sys.stderr)
+            failed += 1
+            continue
+        print(line(name, "%d-%d" % (a.after_periods + 1, last), r))
+        if a.per_period:
+            for k in range(a.after_periods + 1, last + 1):
+                rk = stats(cols, period == k, a.target, a.near, limit)
+                if rk is not None:
+                    print(line(name, "%d" % k, rk))
+    return 1 if failed else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

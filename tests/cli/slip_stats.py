@@ -1,0 +1,114 @@
+"""jobs/slip_stats.py on a synthetic run (no run of the application).
+
+A timeseries.csv of 3 periods (T = 1, dt = 0.01, rows at t = 0, 0.01, ..., 3) with a
+slip of 0.005 everywhere except rows placed by construction:
+  - the row at t = 1 (the end of period 1, to rounding) and one inside period 1: slip 0.5,
+    which --after-periods 1 must leave out;
+  - period 2: three rows of 0.02 next to a clamp (s = 0.05), two of 0.03 at a free end
+    (s = 0.97), the row at t = 2 (the end of period 2) 0.015 in the middle (s = 0.5);
+  - period 3: one row of 0.011 at s = 0.08.
+Expected over periods 2-3 (200 rows): median 0.005, max 0.03, 7 rows above 1 % (3.50 %),
+(4, 2, 1) next to a clamp / at a free end / elsewhere; per period 2: 100 rows, 6 above,
+max 0.03; period 3: 100 rows, 1 above, max 0.011. Passes: 20 (the limit) on 10 rows of
+period 2, 5 elsewhere: 5.75 per step, 5 % at the limit. Wall slip 0.007 in period 1, 0.004
+in period 3: max 0.0040. Tip ratio 1.002 in period 2: excess 0.0020. Then: a directory
+without summary.json and a run shorter than --after-periods give exit status 1 and a
+message naming the cause.
+
+Usage: /usr/bin/python3 tests/cli/slip_stats.py [--workdir DIR] [--app X] [--mpiexec Y]
+(--app and --mpiexec, passed by the project's test driver, are ignored).
+"""
+import argparse
+import csv
+import json
+import os
+import subprocess
+import sys
+
+REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+SCRIPT = os.path.join(REPO, "jobs", "slip_stats.py")
+PYTHON = "/usr/bin/python3"
+
+p = argparse.ArgumentParser()
+p.add_argument("--workdir", default="/tmp/slip_stats_test")
+p.add_argument("--app")
+p.add_argument("--mpiexec")
+a = p.parse_args()
+run = os.path.join(a.workdir, "synthetic")
+os.makedirs(run, exist_ok=True)
+
+T, DT, N = 1.0, 0.01, 300
+rows = []
+for n in range(N + 1):
+    t = n * DT * (1 + 1e-15 * (n % 3 - 1))  # rounding either side of k T
+    r = {"t": t, "step": n, "dt": DT, "flap_slip": 0.005, "flap_slip_s": 0.3, "wall_slip": 0.001,
+         "tip_distance_ratio": 0.99, "coupling_subiterations": 5}
+    rows.append(r)
+rows[100].update(flap_slip=0.5)  # t = 1: period 1
+rows[40].update(flap_slip=0.5, wall_slip=0.007)
+for n in (120, 121, 122):
+    rows[n].update(flap_slip=0.02, flap_slip_s=0.05)
+for n in (150, 151):
+    rows[n].update(flap_slip=0.03, flap_slip_s=0.97)
+rows[200].update(flap_slip=0.015, flap_slip_s=0.5)  # t = 2: period 2
+rows[250].update(flap_slip=0.011, flap_slip_s=0.08, wall_slip=0.004)
+rows[160].update(tip_distance_ratio=1.002)
+for n in range(170, 180):
+    rows[n].update(coupling_subiterations=20)
+with open(os.path.join(run, "timeseries.csv"), "w", newline="") as f:
+    w = csv.DictWriter(f, fieldnames=list(rows[0]))
+    w.writeheader()
+    for r in rows:
+        w.writerow({k: repr(v) for k, v in r.items()})
+with open(os.path.join(run, "summary.json"), "w") as f:
+    json.dump({"parameters": {"derived": {"period_T": T}}, "flaps": {"coupling_subiterations": 20}}, f)
+
+failures = []
+
+
+def check(ok, what):
+    print("%s  %s" % ("ok  " if ok else "FAIL", what))
+    if not ok:
+        failures.append(what)
+
+
+def table(args):
+    p = subprocess.run([PYTHON, SCRIPT] + args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    lines = [l for l in p.stdout.splitlines() if l.startswith("| synthetic")]
+    return p.returncode, [[c.strip() for c in l.strip("|").split("|")] for l in lines], p.stderr
+
+
+status, t, err = table(["--per-period", run])
+print("\n".join(" | ".join(r) for r in t))
+check(status == 0 and len(t) == 3, "exit status 0 and three lines (periods 2-3, 2, 3): status %d, %d lines %s"
+      % (status, len(t), err.strip()))
+if len(t) == 3:
+    expect = [
+        ["synthetic", "2-3", "200", "0.0050", None, None, "0.0300", "3.50 %", "(4, 2, 1)", "0.0040", "0.0020",
+         "5.8 (5 %)"],
+        ["synthetic", "2", "100", "0.0050", None, None, "0.0300", "6.00 %", "(3, 2, 1)", "0.0010", "0.0020",
+         "6.5 (10 %)"],
+        ["synthetic", "3", "100", "0.0050", None, None, "0.0110", "1.00 %", "(1, 0, 0)", "0.0040", "-0.0100",
+         "5.0 (0 %)"],
+    ]
+    for got, want in zip(t, expect):
+        bad = [(g, w) for g, w in zip(got, want) if w is not None and g != w]
+        check(not bad, "period(s) %s: %s" % (want[1], "as constructed" if not bad else "got/expected %s" % bad))
+    mean = (193 * 0.005 + 3 * 0.02 + 2 * 0.03 + 0.015 + 0.011) / 200
+    check(abs(float(t[0][4]) - mean) < 5e-5, "mean over periods 2-3: %s (expected %.4f)" % (t[0][4], mean))
+
+# Bad input: no summary.json; a run shorter than --after-periods.
+empty = os.path.join(a.workdir, "no_summary")
+os.makedirs(empty, exist_ok=True)
+with open(os.path.join(empty, "timeseries.csv"), "w") as f:
+    f.write("t,step,dt,flap_slip\n0,0,0.01,0\n")
+if os.path.exists(os.path.join(empty, "summary.json")):
+    os.remove(os.path.join(empty, "summary.json"))
+status, _, err = table([empty])
+check(status == 1 and "summary.json" in err, "a run without summary.json: status %d, %s" % (status, err.strip()))
+status, _, err = table(["--after-periods", "5", run])
+check(status == 1 and "no rows after period 5" in err, "--after-periods beyond the run: status %d, %s"
+      % (status, err.strip()))
+
+print("%d failure(s)" % len(failures) if failures else "all checks passed")
+sys.exit(1 if failures else 0)

@@ -172,7 +172,7 @@ F.check(status == 0 and rows2 == rows1 + 1, "extended by one period without -run
         "of periods.csv (%s)" % (rows1, rows2, [l for l in out.splitlines() if "error" in l or "done" in l][:1]))
 
 # 8. a changed -dt on restart
-T = 2.631894506957162  # the retina case's period in the paper's scaling (alpha-independent)
+T = 2.631894506957162  # the period of the case (alpha = 8 deg) in the paper's scaling
 d = os.path.join(a.workdir, "period_restart")  # its last checkpoint: step 1400, 84 steps into period 2
 before = {f: open(os.path.join(d, f), "rb").read() for f in ("timeseries.csv", "periods.csv")}
 status, out, _ = run("period_restart", ["-dt", "1e-3", "-io_field_interval", "1000", "-max_steps", "1600",
@@ -181,7 +181,7 @@ after = {f: open(os.path.join(d, f), "rb").read() for f in before}
 F.check(status == 1 and re.search(r"-dt 0\.000999[0-9]* differs from the checkpoint's .* 84 steps into period 2", out)
         and before == after, "a changed -dt from a checkpoint inside a period is refused, the files untouched "
         "(status %d: %s)" % (status, [l for l in out.splitlines() if "error" in l.lower()][:1]))
-d = os.path.join(a.workdir, "periodic_extend")  # ends with period rows2
+# periodic_extend (case 7) ends with period rows2: its last checkpoint ends a period.
 status, out, d = run("periodic_extend", ["-dt", "1e-3", "-io_field_interval", "0", "-run_periodic_tol", "0.5",
                                          "-periods", str(rows2 + 1), "-run_until_periodic", "false",
                                          "-restart", "latest"], fresh=False)

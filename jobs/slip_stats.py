@@ -1,4 +1,4 @@
-"""Statistics of the flaps' slip in finished or running retina runs, as docs/VERIFICATION.md
+"""Statistics of the flaps' slip in finished retina runs, as docs/VERIFICATION.md
 quotes them: per run (and with --per-period, per period of the wall motion), over the steps
 after the first N periods, the largest slip over the flaps' points at each step -- median,
 mean, 99th percentile, maximum, the share of steps above the target -- where those steps
@@ -9,46 +9,40 @@ share of steps that end on the limit.
     /usr/bin/python3 jobs/slip_stats.py [--after-periods N] [--per-period] [--target 0.01]
                                         [--near 0.1] <run_dir> [<run_dir> ...]
 
-Reads <run_dir>/timeseries.csv and summary.json (docs/OUTPUT.md; summary.json of a run
-still going is that of its start, which holds the period). The statistics are over the
+Reads <run_dir>/timeseries.csv and summary.json (docs/OUTPUT.md). summary.json is written
+when a run ends; a restarted run still going has that of its previous part, which gives
+the period, and a half-written last line of timeseries.csv is left out. The statistics are over the
 rows of timeseries.csv: per step only when the run wrote every step
-(-io_timeseries_interval 1); the interval found is printed. Prints only.
+(-io_timeseries_interval 1); another interval is named on stderr. Prints only.
 """
 import argparse
-import csv
-import json
 import math
 import os
 import sys
 
 import numpy as np
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import postprocess as pp  # noqa: E402  (the CSV and JSON readers of the sweep's post-processing)
+
 
 def read_run(d):
-    """The columns of d/timeseries.csv as arrays, and d/summary.json."""
-    with open(os.path.join(d, "timeseries.csv")) as f:
-        rows = list(csv.DictReader(f))
-    if not rows:
-        raise ValueError("%s/timeseries.csv has no rows" % d)
-    cols = {k: np.array([float(r[k]) for r in rows]) for k in rows[0]}
-    with open(os.path.join(d, "summary.json")) as f:
-        summary = json.load(f)
-    return cols, summary
-
-
-def period_of(summary, d):
-    try:
-        return float(summary["parameters"]["derived"]["period_T"])
-    except (KeyError, TypeError, ValueError):
+    """The columns of d/timeseries.csv (a half-written last line dropped), d/summary.json's
+    period T and the coupling's limit on the repeated passes (0: not sub-iterated)."""
+    path = os.path.join(d, "timeseries.csv")
+    if not os.path.isfile(path):
+        raise ValueError("%s: no timeseries.csv" % d)
+    cols = pp.read_columns(path)
+    if not cols or len(cols["t"]) == 0:
+        raise ValueError("%s has no rows" % path)
+    summary, why = pp.load_json(os.path.join(d, "summary.json"))
+    if summary is None:
+        raise ValueError("%s/summary.json: %s" % (d, why))
+    T = pp.dig(summary, "parameters", "derived", "period_T")
+    if not isinstance(T, (int, float)) or not T > 0:
         raise ValueError("%s/summary.json has no parameters.derived.period_T (not a retina run?)" % d)
-
-
-def pass_limit(summary):
-    """The coupling's limit on the repeated passes (0: not sub-iterated)."""
-    try:
-        return int(summary["flaps"]["coupling_subiterations"])
-    except (KeyError, TypeError, ValueError):
-        return 0
+    limit = pp.dig(summary, "flaps", "coupling_subiterations")
+    return cols, float(T), int(limit) if isinstance(limit, (int, float)) else 0
 
 
 def stats(cols, mask, target, near, limit):
@@ -109,9 +103,8 @@ def main(argv=None):
     for d in a.runs:
         name = os.path.basename(os.path.normpath(d))
         try:
-            cols, summary = read_run(d)
-            T = period_of(summary, d)
-        except (OSError, ValueError, KeyError, json.JSONDecodeError) as e:
+            cols, T, limit = read_run(d)
+        except (OSError, ValueError, KeyError) as e:
             print("%s: %s" % (d, e), file=sys.stderr)
             failed += 1
             continue
@@ -124,7 +117,6 @@ def main(argv=None):
         # A row at t belongs to the period its step ends in, ceil(t / T); half a
         # step's tolerance puts the row at t = k T (to rounding) in period k.
         period = np.ceil((t - 0.5 * cols["dt"]) / T)
-        limit = pass_limit(summary)
         mask = period > a.after_periods
         r = stats(cols, mask, a.target, a.near, limit)
         last = int(period.max())

@@ -158,13 +158,17 @@ double RetinaCase::MeanHeight(const Simulation &sim, int i) const {
   return h / f.Points();
 }
 
+PetscInt RetinaCase::StepsPerPeriod(const Simulation &sim) const {
+  return (PetscInt)std::lround(phys_.period / sim.run.dt);
+}
+
 PetscErrorCode RetinaCase::SetInitialCondition(Simulation &sim) {
   PetscFunctionBeginUser;
   PetscCall(VecSet(sim.fluid->u, 0));
   PetscCall(VecSet(sim.fluid->v, 0));
   PetscCall(VecSet(sim.fluid->p, 0));
   for (int i = 0; i < 2; ++i) hbar0_[i] = hbar_[i] = MeanHeight(sim, i);
-  period_steps_ = (PetscInt)std::lround(phys_.period / sim.run.dt);
+  period_steps_ = StepsPerPeriod(sim);
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -267,7 +271,7 @@ PetscErrorCode RetinaCase::Resume(Simulation &sim) {
   PetscFunctionBeginUser;
   // A period is a whole number of steps: a restart may change -dt only where
   // a period begins, and the periods then count the new steps.
-  const PetscInt steps = (PetscInt)std::lround(phys_.period / sim.run.dt);
+  const PetscInt steps = StepsPerPeriod(sim);
   if (steps != period_steps_) {
     PetscCheck(steps_in_period_ == 0, sim.comm, kErrInput,
                "-restart: -dt %g differs from the checkpoint's (%g, %" PetscInt_FMT " steps per period) and the "

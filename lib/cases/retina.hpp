@@ -55,6 +55,8 @@ class RetinaCase : public Case {
 
   // Mean height of flap i above the wall beneath it at time t.
   double MeanHeight(const Simulation &sim, int i) const;
+  // Steps per period at the run's -dt (adjusted by the Simulation to T / n).
+  PetscInt StepsPerPeriod(const Simulation &sim) const;
 
  private:
   PhysicalParameters phys_;

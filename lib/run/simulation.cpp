@@ -436,6 +436,12 @@ PetscErrorCode Simulation::CoupleFlaps(PetscReal h) {
     }
     return v;
   };
+  // max |a - b| over the flaps' points' velocity components.
+  auto max_difference = [](const std::vector<double> &a, const std::vector<double> &b) {
+    double d = 0;
+    for (size_t m = 0; m < a.size(); ++m) d = std::fmax(d, std::fabs(a[m] - b[m]));
+    return d;
+  };
   // I += c (W - V) at every flap point (W = flap_W_, V = flap_V_, concatenated).
   auto add_to_integral = [&](double c) {
     PetscInt off = 0;
@@ -477,13 +483,10 @@ PetscErrorCode Simulation::CoupleFlaps(PetscReal h) {
         for (size_t m = 0; m < dF.size(); ++m) wall_force[m] += dF[m];
         PetscCall(flap_transfer_.Interpolate(fluid->u_star, fluid->v_star, &flap_W_));
       }
-      change = 0;
-      for (size_t m = 0; m < target.size(); ++m) change = std::fmax(change, std::fabs(flap_W_[m] - target[m]));
+      change = max_difference(flap_W_, target);
       // With -coupling_multiplier: the slip at the flaps' points after this
       // pass, W - V, which the passes then also bring below the tolerance.
-      double pass_slip = 0;
-      if (flap_drive.multiplier > 0)
-        for (size_t m = 0; m < flap_W_.size(); ++m) pass_slip = std::fmax(pass_slip, std::fabs(flap_W_[m] - flap_V_[m]));
+      const double pass_slip = flap_drive.multiplier > 0 ? max_difference(flap_W_, flap_V_) : 0.0;
       if ((change < flap_drive.subiteration_tol && pass_slip < flap_drive.subiteration_tol) || k == kmax) break;
       // Uzawa update of the multiplier beta1 I by omega beta2 (W - V).
       if (flap_drive.multiplier > 0)

@@ -33,29 +33,5 @@ for pr in "${pairs[@]}"; do
     -periods 2 -run_until_periodic false -pressure_fft -io_field_dt 0 -io_initial_fields 0 -io_final_fields 0 \
     -run_monitor_interval 0 "${extra[@]}"
 done
-/usr/bin/python3 - "$out" <<'PY'
-import glob, json, os, sys
-import numpy as np
-print("| beta1 | beta2 | flap slip: median, mean, max | free ends: median | RMS: median, mean | wall slip: max"
-      " | tip excess | hhat_L, hhat_R (period 2) |")
-print("|---|---|---|---|---|---|---|---|")
-for d in sorted(glob.glob(os.path.join(sys.argv[1], "b1_*")), key=lambda p: (p.count("e"), p)):
-    if not os.path.isdir(d):
-        continue
-    s = json.load(open(os.path.join(d, "summary.json"))) if os.path.exists(os.path.join(d, "summary.json")) else {}
-    f = s.get("parameters", {}).get("flaps", {})
-    if s.get("status") != "completed":
-        print("| %s | | %s |" % (os.path.basename(d), s.get("status", "no summary")[:60]))
-        continue
-    ts = np.genfromtxt(os.path.join(d, "timeseries.csv"), delimiter=",", names=True)
-    m = ts["t"] > ts["t"][-1] / 2
-    slip, tip, rms, wall = (ts[c][m] for c in ("flap_slip", "flap_slip_tip", "flap_slip_rms", "wall_slip"))
-    p = np.atleast_1d(np.genfromtxt(os.path.join(d, "periods.csv"), delimiter=",", names=True))
-    if p.size == 0 or p.dtype.names is None:
-        print("| %g | %g | | | | | | no completed period |" % (f["beta1"], f["beta2"]))
-        continue
-    p = p[-1]
-    print("| %g | %g | %.3f, %.3f, %.2f | %.3f | %.4f, %.4f | %.3f | %.2f %% | %.4f, %.4f |" % (
-        f["beta1"], f["beta2"], np.median(slip), slip.mean(), slip.max(), np.median(tip), np.median(rms), rms.mean(),
-        wall.max(), 100 * p["tip_excess_max"], p["hhat_left"], p["hhat_right"]))
-PY
+# The table (jobs/slip_stats.py --gains): the second period of every run in $out.
+/usr/bin/python3 jobs/slip_stats.py --gains --after-periods 1 "$out"/b1_*

@@ -8,6 +8,12 @@ share of steps that end on the limit.
 
     /usr/bin/python3 jobs/slip_stats.py [--after-periods N] [--per-period] [--target 0.01]
                                         [--near 0.1] <run_dir> [<run_dir> ...]
+    /usr/bin/python3 jobs/slip_stats.py --gains [--after-periods N] <run_dir> [<run_dir> ...]
+
+With --gains it prints instead the table of jobs/gain_study.sh, one line per run (the runs
+sorted by their gains): beta1, beta2, the largest slip's median, mean and max, the free
+ends' median, the RMS slip's median and mean, the wall's largest slip, and, from
+periods.csv, the last completed period's tip excess and hhat_L, hhat_R.
 
 Reads <run_dir>/timeseries.csv and summary.json (docs/OUTPUT.md). summary.json is written
 when a run ends; a restarted run still going has that of its previous part, which gives
@@ -85,6 +91,54 @@ def line(name, label, r):
         r["free_end"], r["elsewhere"], r["wall_max"], r["excess_max"], passes)
 
 
+GAIN_HEADER = ("| beta1 | beta2 | flap slip: median, mean, max | free ends: median | RMS: median, mean | wall slip: max"
+               " | tip excess | hhat_L, hhat_R (last period) |")
+
+
+def gain_line(d, after_periods):
+    """The gain study's line of run d, and its sort key (beta1, beta2); ValueError when d
+    has no usable rows or no completed period."""
+    cols, T, _ = read_run(d)
+    summary, _ = pp.load_json(os.path.join(d, "summary.json"))
+    if summary.get("status") != "completed":
+        raise ValueError("%s: the run is not completed (%s)" % (d, str(summary.get("status", "no status"))[:60]))
+    b1 = pp.dig(summary, "parameters", "flaps", "beta1")
+    b2 = pp.dig(summary, "parameters", "flaps", "beta2")
+    if not isinstance(b1, (int, float)) or not isinstance(b2, (int, float)):
+        raise ValueError("%s/summary.json has no parameters.flaps.beta1 and beta2" % d)
+    missing = [c for c in ("flap_slip", "flap_slip_tip", "flap_slip_rms", "wall_slip") if c not in cols]
+    if missing:
+        raise ValueError("%s/timeseries.csv has no column %s" % (d, ", ".join(missing)))
+    m = np.ceil((cols["t"] - 0.5 * cols["dt"]) / T) > after_periods
+    if not m.any():
+        raise ValueError("%s: no rows after period %d" % (d, after_periods))
+    per = os.path.join(d, "periods.csv")
+    p = pp.read_columns(per) if os.path.isfile(per) else {}
+    if not p or len(p.get("hhat_left", [])) == 0:
+        raise ValueError("%s: no completed period in periods.csv" % d)
+    slip, tip, rms, wall = (cols[c][m] for c in ("flap_slip", "flap_slip_tip", "flap_slip_rms", "wall_slip"))
+    text = "| %g | %g | %.3f, %.3f, %.2f | %.3f | %.4f, %.4f | %.3f | %.2f %% | %.4f, %.4f |" % (
+        b1, b2, np.median(slip), slip.mean(), slip.max(), np.median(tip), np.median(rms), rms.mean(), wall.max(),
+        100 * p["tip_excess_max"][-1], p["hhat_left"][-1], p["hhat_right"][-1])
+    return (abs(b1), abs(b2)), text
+
+
+def gain_table(runs, after_periods):
+    """Prints the gain study's table; returns the number of runs left out."""
+    print(GAIN_HEADER)
+    print("|" + "---|" * (GAIN_HEADER.count("|") - 1))
+    lines, failed = [], 0
+    for d in runs:
+        try:
+            lines.append(gain_line(d, after_periods))
+        except (OSError, ValueError, KeyError) as e:
+            print(e, file=sys.stderr)  # the messages name the run
+            failed += 1
+    for _, text in sorted(lines):
+        print(text)
+    return failed
+
+
 def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("runs", nargs="+", metavar="run_dir")
@@ -94,9 +148,12 @@ def main(argv=None):
     p.add_argument("--target", type=float, default=0.01, help="slip counted as above the target (default 0.01)")
     p.add_argument("--near", type=float, default=0.1,
                    help="arclength from a clamp or a free end counted as next to it (default 0.1)")
+    p.add_argument("--gains", action="store_true", help="the table of jobs/gain_study.sh instead")
     a = p.parse_args(argv)
     if a.after_periods < 0 or not 0 < a.near < 0.5 or a.target <= 0:
         p.error("--after-periods must be >= 0, --near in (0, 0.5) and --target > 0")
+    if a.gains:
+        return 1 if gain_table(a.runs, a.after_periods) else 0
     print(HEADER)
     print("|" + "---|" * (HEADER.count("|") - 1))
     failed = 0

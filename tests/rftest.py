@@ -32,6 +32,8 @@ COUPLING_ONE_PASS = ["-coupling_beta1", "-1e7", "-coupling_beta2", "-3e5", "-cou
 COUPLING_SUBITERATED = COUPLING_ONE_PASS + ["-coupling_subiterations", "20", "-coupling_subiteration_tol", "1e-3"]
 # The same passes with the Uzawa update of the multiplier (-coupling_multiplier).
 COUPLING_MULTIPLIER = COUPLING_SUBITERATED + ["-coupling_multiplier", "0.35"]
+# The same passes with the wall's and the flaps' points forced together (-coupling_joint_forcing).
+COUPLING_JOINT = COUPLING_SUBITERATED + ["-coupling_joint_forcing", "true", "-coupling_joint_regularization", "1"]
 
 
 def parse_args(extra=None):

@@ -38,6 +38,12 @@ PetscErrorCode RetinaCase::SetFromOptions(MPI_Comm comm) {
   PetscCall(PetscOptionsReal("-coupling_multiplier",
                              "Uzawa factor omega of the passes: beta1 I += omega beta2 (W - V) after each (0: off)", nullptr,
                              multiplier_, &multiplier_, nullptr));
+  PetscCall(PetscOptionsBool("-coupling_joint_forcing",
+                             "In each pass, force the wall's and the flaps' points together (one sparse solve)", nullptr,
+                             joint_, &joint_, nullptr));
+  PetscCall(PetscOptionsReal("-coupling_joint_regularization",
+                             "Regularisation of the joint forcing's matrix, relative to its diagonal", nullptr,
+                             joint_reg_, &joint_reg_, nullptr));
   PetscCall(PetscOptionsBool("-flap_coupling", "Couple the flaps to the flow (false: they follow their bases only)",
                              nullptr, coupling_, &coupling_, nullptr));
   PetscCall(PetscOptionsBool("-run_until_periodic", "Stop at the first periodic period (at most -periods)", nullptr,
@@ -65,6 +71,9 @@ PetscErrorCode RetinaCase::SetFromOptions(MPI_Comm comm) {
              "-coupling_multiplier must lie in [0, 1] (got %g)", multiplier_);
   PetscCheck(multiplier_ == 0 || (subiterations_ > 0 && beta1_ < 0), comm, kErrInput,
              "-coupling_multiplier needs -coupling_subiterations > 0 and -coupling_beta1 < 0");
+  PetscCheck(!joint_ || (subiterations_ > 0 && beta1_ < 0), comm, kErrInput,
+             "-coupling_joint_forcing needs -coupling_subiterations > 0 and -coupling_beta1 < 0");
+  PetscCheck(joint_reg_ > 0, comm, kErrInput, "-coupling_joint_regularization must be positive (got %g)", joint_reg_);
   PetscCheck(periodic_tol_ > 0, comm, kErrInput, "-run_periodic_tol must be positive (got %g)", periodic_tol_);
   PetscCheck(periodic_cycles_ >= 1, comm, kErrInput, "-run_periodic_cycles must be >= 1 (got %" PetscInt_FMT ")",
              periodic_cycles_);
@@ -122,6 +131,8 @@ PetscErrorCode RetinaCase::Build(Simulation &sim) {
   drive.subiterations = subiterations_;
   drive.subiteration_tol = subiteration_tol_;
   drive.multiplier = multiplier_;
+  drive.joint = joint_;
+  drive.joint_regularization = joint_reg_;
   PetscCall(sim.CreateFlaps(std::move(sys), drive));
   PetscFunctionReturn(PETSC_SUCCESS);
 }

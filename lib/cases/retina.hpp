@@ -71,6 +71,8 @@ class RetinaCase : public Case {
   PetscInt subiterations_ = 0;
   double subiteration_tol_ = 1e-3;
   double multiplier_ = 0;
+  PetscBool joint_ = PETSC_FALSE;
+  double joint_reg_ = 1;
   PetscBool coupling_ = PETSC_TRUE;
   PetscBool until_periodic_ = PETSC_FALSE;
   double periodic_tol_ = 0.01;

@@ -44,6 +44,7 @@ PetscErrorCode IBTransfer::SetPoints(const std::vector<double> &xy, const std::v
   entries_v_.clear();
   first_u_.assign(npoints_ + 1, 0);
   first_v_.assign(npoints_ + 1, 0);
+  for (auto &st : stencils_) st.resize(npoints_);
   for (PetscInt k = 0; k < npoints_; ++k) {
     const double X = xy[2 * k], Y = xy[2 * k + 1];
     if (!(Y - hw * g.dy >= 0.0 && Y + hw * g.dy <= g.y_uniform) || !std::isfinite(X)) {
@@ -61,12 +62,53 @@ PetscErrorCode IBTransfer::SetPoints(const std::vector<double> &xy, const std::v
     Stencil(Y, g.dy, 0.5, &uy);  //    ... at y-centres
     Stencil(X, g.dx, 0.5, &vx);  // v: x-centres ...
     Stencil(Y, g.dy, 0.0, &vy);  //    ... at y-faces
+    stencils_[0][k] = ux;
+    stencils_[1][k] = uy;
+    stencils_[2][k] = vx;
+    stencils_[3][k] = vy;
     AddEntries(ux, uy, &entries_u_);
     AddEntries(vx, vy, &entries_v_);
     first_u_[k + 1] = (PetscInt)entries_u_.size();
     first_v_[k + 1] = (PetscInt)entries_v_.size();
   }
   PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+// sum_i a.w[i] b.w[i - d] over the common nodes of two 1-D stencils whose
+// starts differ by d = b.start - a.start (in x reduced modulo the period).
+static double Overlap(const double *wa, int na, const double *wb, int nb, PetscInt d) {
+  double s = 0;
+  for (int i = 0; i < na; ++i) {
+    const PetscInt j = i - d;
+    if (j >= 0 && j < nb) s += wa[i] * wb[j];
+  }
+  return s;
+}
+
+void IBTransfer::AppendGram(const IBTransfer &other, int c, PetscInt row0, PetscInt col0,
+                            std::vector<GramEntry> *out) const {
+  const StaggeredGrid &g = *g_;
+  const std::vector<Stencil1D> &ax = stencils_[2 * c], &ay = stencils_[2 * c + 1];
+  const std::vector<Stencil1D> &bx = other.stencils_[2 * c], &by = other.stencils_[2 * c + 1];
+  const double c0 = 1.0 / (g.dx * g.dy);
+  auto wrap = [&](PetscInt i) { return (i % g.nx + g.nx) % g.nx; };
+  // other's points by the first x-index of their stencil (wrapped), so that
+  // each point meets only those within a stencil's width.
+  std::vector<std::vector<PetscInt>> by_start(g.nx);
+  for (PetscInt l = 0; l < other.npoints_; ++l) by_start[wrap(bx[l].start)].push_back(l);
+  const int w = 6;  // the widest stencil
+  for (PetscInt k = 0; k < npoints_; ++k) {
+    for (PetscInt d = -w + 1; d < w; ++d) {
+      if (d >= ax[k].n) break;
+      for (PetscInt l : by_start[wrap(ax[k].start + d)]) {
+        if (-d >= bx[l].n) continue;
+        const PetscInt dy = by[l].start - ay[k].start;
+        if (dy >= ay[k].n || -dy >= by[l].n) continue;
+        const double v = Overlap(ax[k].w, ax[k].n, bx[l].w, bx[l].n, d) * Overlap(ay[k].w, ay[k].n, by[l].w, by[l].n, dy);
+        if (v != 0) out->push_back({row0 + k, col0 + l, v * c0});
+      }
+    }
+  }
 }
 
 PetscErrorCode IBTransfer::RowSums(PetscInt offset, PetscInt count, const double *ds, Vec fx, Vec fy,

@@ -23,6 +23,12 @@
 
 namespace rf {
 
+// One entry of a block of J S (IBTransfer::AppendGram).
+struct GramEntry {
+  PetscInt row, col;
+  double value;
+};
+
 // A named range of the concatenated point list (for error messages).
 struct PointGroup {
   std::string name;
@@ -54,6 +60,15 @@ class IBTransfer {
   PetscErrorCode RowSums(PetscInt offset, PetscInt count, const double *ds, Vec fx, Vec fy,
                          std::vector<double> *r) const;
 
+  // The block of J S between the points of this transfer (rows) and those of
+  // other (columns), without the weights ds: entry (k, l) = sum over the grid
+  // of w_k w_l / (dx dy), for the velocity component c (0: u, 1: v), for
+  // every pair whose supports overlap, appended with rows + row0 and columns
+  // + col0. From the 1-D weights (both transfers on the same grid and kernel):
+  // the same on every rank, no communication. The matrix of the joint direct
+  // forcing (ib/joint_forcing.hpp).
+  void AppendGram(const IBTransfer &other, int c, PetscInt row0, PetscInt col0, std::vector<GramEntry> *out) const;
+
   PetscInt Points() const { return npoints_; }
   const DeltaKernel &Kernel() const { return kernel_; }
 
@@ -78,6 +93,8 @@ class IBTransfer {
   PetscInt npoints_ = 0;
   std::vector<Entry> entries_u_, entries_v_;
   std::vector<PetscInt> first_u_, first_v_;
+  // Every point's 1-D weights: [0] u in x, [1] u in y, [2] v in x, [3] v in y.
+  std::vector<Stencil1D> stencils_[4];
 };
 
 }  // namespace rf

@@ -466,6 +466,8 @@ PetscErrorCode Simulation::CoupleFlaps(PetscReal h) {
     if (wall) wall_force.assign(2 * wall->Points(), 0.0);
     PetscInt k = 0;
     double change = 0;
+    if (wall && flap_drive.joint)
+      PetscCall(joint_forcing_.Factor(comm, wall_transfer_, flap_transfer_, flap_drive.joint_regularization));
     for (;; ++k) {
       flap_V_ = velocities(true);
       if (k > 0) {
@@ -476,7 +478,22 @@ PetscErrorCode Simulation::CoupleFlaps(PetscReal h) {
                                           fluid->v_star, h));
       }
       PetscCall(SpreadFlapForces(h, flap_V_));
-      if (wall) {
+      if (wall && flap_drive.joint) {
+        // The wall's and the flaps' points forced together to the wall's
+        // velocity and the flaps' (ib/joint_forcing.hpp); the flaps' share
+        // joins their integral term, so that the force on the flaps is the
+        // force on the fluid.
+        PetscCall(joint_forcing_.Apply(wall_transfer_, wall->ds, wall_target_, flap_transfer_, flap_dsall_, flap_V_, h,
+                                       fluid->u_star, fluid->v_star, &dF, &flap_joint_F_, &wall_residual_));
+        for (size_t m = 0; m < dF.size(); ++m) wall_force[m] += dF[m];
+        PetscInt off = 0;
+        for (Filament &f : flaps->flaps) {
+          for (PetscInt m = 0; m < 2 * f.Points(); ++m)
+            f.feedback_integral[m] += flap_joint_F_[2 * off + m] / (flap_drive.eps * flap_drive.gains.beta1);
+          off += f.Points();
+        }
+        PetscCall(flap_transfer_.Interpolate(fluid->u_star, fluid->v_star, &flap_W_));
+      } else if (wall) {
         // The wall's forcing on top of its force so far, and the flaps'
         // velocity after it (their target in the next pass).
         PetscCall(ForceWall(h, &dF));
@@ -486,7 +503,8 @@ PetscErrorCode Simulation::CoupleFlaps(PetscReal h) {
       change = max_difference(flap_W_, target);
       // With -coupling_multiplier: the slip at the flaps' points after this
       // pass, W - V, which the passes then also bring below the tolerance.
-      const double pass_slip = flap_drive.multiplier > 0 ? max_difference(flap_W_, flap_V_) : 0.0;
+      const double pass_slip =
+          (flap_drive.multiplier > 0 || flap_drive.joint) ? max_difference(flap_W_, flap_V_) : 0.0;
       if ((change < flap_drive.subiteration_tol && pass_slip < flap_drive.subiteration_tol) || k == kmax) break;
       // Uzawa update of the multiplier beta1 I by omega beta2 (W - V).
       if (flap_drive.multiplier > 0)
@@ -502,8 +520,10 @@ PetscErrorCode Simulation::CoupleFlaps(PetscReal h) {
   // flap_V_ is the committed velocity in both branches (Commit sets V to the
   // last pass's trial velocity).
   PetscInt offset = 0;
+  const bool joint = wall && flap_drive.joint && kmax > 0;
   for (Filament &f : flaps->flaps) {
-    for (PetscInt m = 0; m < 2 * f.Points(); ++m) f.F[m] = flap_G_[2 * offset + m] / flap_drive.eps;
+    for (PetscInt m = 0; m < 2 * f.Points(); ++m)
+      f.F[m] = (flap_G_[2 * offset + m] + (joint ? flap_joint_F_[2 * offset + m] : 0.0)) / flap_drive.eps;
     offset += f.Points();
   }
   add_to_integral(h);
@@ -760,6 +780,8 @@ PetscErrorCode Simulation::WriteSummary(const std::string &status) {
       fo2.Add("coupling_subiterations", (long long)flap_drive.subiterations);
       fo2.Add("coupling_subiteration_tol", flap_drive.subiteration_tol);
       fo2.Add("coupling_multiplier", flap_drive.multiplier);
+      fo2.Add("coupling_joint_forcing", flap_drive.joint);
+      if (flap_drive.joint) fo2.Add("coupling_joint_regularization", flap_drive.joint_regularization);
     }
     fo2.Add("length_error_max", flap_length_error_max);
     fo2.Add("projection_iterations_max", (long long)flap_iterations_max);

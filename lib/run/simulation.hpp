@@ -11,6 +11,7 @@
 #include "cases/case.hpp"
 #include "fluid/fluid_solver.hpp"
 #include "ib/direct_forcing.hpp"
+#include "ib/joint_forcing.hpp"
 #include "ib/feedback.hpp"
 #include "ib/penalty_forcing.hpp"
 #include "ib/transfer.hpp"
@@ -37,6 +38,8 @@ struct FlapDrive {
   PetscInt subiterations = 0;        // -coupling_subiterations: most repeats per step of flap step <-> forcing
   double subiteration_tol = 1e-3;    // -coupling_subiteration_tol: on the change of J u** (velocity scale U)
   double multiplier = 0;             // -coupling_multiplier: Uzawa factor of the passes (0: off)
+  bool joint = false;                // -coupling_joint_forcing: the wall's and the flaps' points forced together
+  double joint_regularization = 1;   // -coupling_joint_regularization: of its matrix, relative to the diagonal
 };
 
 class Simulation {
@@ -126,6 +129,8 @@ class Simulation {
   std::vector<std::vector<double>> flap_ds_;
   Vec flap_fx_ = nullptr, flap_fy_ = nullptr;
   DirectForcing wall_forcing_;
+  JointForcing joint_forcing_;
+  std::vector<double> flap_joint_F_;  // the joint forcing's last increment at the flaps' points (fluid force)
   std::vector<double> wall_xy_, wall_target_, wall_U_;
   double wall_residual_ = 0;
   PetscLogDouble wall_start_ = 0, wall_loop_start_ = 0, wall_last_monitor_ = 0;

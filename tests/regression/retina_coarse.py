@@ -25,6 +25,13 @@ below 0.9 times, those of the sub-iterated run without the update (measured
 2026-12-16: median 0.0063 against 0.0092, ratio 0.68; largest 0.0106 against
 0.0139, ratio 0.76). On this grid and dt the passes end on their limit at most
 steps (94 %), so the test does not ask them to end on the tolerance.
+
+--variant joint: the same passes with the wall's and the flaps' points forced
+together (rftest.COUPLING_JOINT, -coupling_joint_forcing, regularisation 1),
+against its own stored numbers (regression/retina_coarse_joint.json), with the
+same limits as the multiplier against the sub-iterated run without it
+(measured 2026-12-16: median 0.0056 against 0.0092, ratio 0.61; largest 0.0107
+against 0.0139, ratio 0.77).
 """
 import json
 import os
@@ -44,6 +51,9 @@ VARIANTS = {
     "multiplier": (rftest.COUPLING_MULTIPLIER,
                    ("retina_subiterated", rftest.COUPLING_SUBITERATED, "without the multiplier update",
                     {"median": 0.8, "largest": 0.9})),
+    "joint": (rftest.COUPLING_JOINT,
+              ("retina_subiterated", rftest.COUPLING_SUBITERATED, "without the joint forcing",
+               {"median": 0.8, "largest": 0.9})),
 }
 
 

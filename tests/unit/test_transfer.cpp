@@ -3,10 +3,17 @@
 //    random u, v, F, with points near the periodic seam (x < 0, x ~ 0, x ~ lx,
 //    x > lx) and near the subdomain edges of every rank;
 //  * a constant field interpolates exactly (both kernels);
-//  * a point whose support leaves the uniform band is an error.
+//  * a point whose support leaves the uniform band is an error;
+//  * the blocks of J S from IBTransfer::AppendGram, for two sets of points,
+//    give the same velocities as spreading and interpolating (to round-off);
+//  * the joint direct forcing of two sets (ib/joint_forcing.hpp) meets both
+//    targets to round-off without regularisation, and with the regularisation
+//    reg leaves exactly J u - U_target = -reg diag(B) m at every point
+//    (m_l = dt ds_l F_l), the diagonal taken from the Gram blocks.
 #include <cmath>
 #include <random>
 
+#include "ib/joint_forcing.hpp"
 #include "ib/transfer.hpp"
 #include "testing.hpp"
 
@@ -120,6 +127,87 @@ static PetscErrorCode TestTransfer() {
     std::vector<double> bad = {1.0, 1.49};
     PetscErrorCode e = rftest::Quietly([&] { return T.SetPoints(bad, {{"bad", 0, 1}}); });
     RF_CHECK(e == rf::kErrRuntime);
+
+    // AppendGram: the test points split into two sets a, b.
+    {
+      const PetscInt na = np / 2, nb = np - na;
+      std::vector<double> xa(xy.begin(), xy.begin() + 2 * na), xb(xy.begin() + 2 * na, xy.end());
+      IBTransfer A, B;
+      PetscCall(A.Create(g, kernel));
+      PetscCall(B.Create(g, kernel));
+      PetscCall(A.SetPoints(xa, {{"a", 0, na}}));
+      PetscCall(B.SetPoints(xb, {{"b", 0, nb}}));
+      PetscCall(VecSet(fx, 0));
+      PetscCall(VecSet(fy, 0));
+      PetscCall(A.Spread(0, na, F.data(), ds.data(), fx, fy));
+      PetscCall(B.Spread(0, nb, F.data() + 2 * na, ds.data() + na, fx, fy));
+      std::vector<double> Ua, Ub;
+      PetscCall(A.Interpolate(fx, fy, &Ua));
+      PetscCall(B.Interpolate(fx, fy, &Ub));
+      double worst = 0, scale = 0;
+      for (int c = 0; c < 2; ++c) {
+        std::vector<GramEntry> ent;
+        A.AppendGram(A, c, 0, 0, &ent);
+        A.AppendGram(B, c, 0, na, &ent);
+        B.AppendGram(A, c, na, 0, &ent);
+        B.AppendGram(B, c, na, na, &ent);
+        std::vector<double> JSF(np, 0.0);
+        for (const GramEntry &e : ent) JSF[e.row] += e.value * ds[e.col] * F[2 * e.col + c];
+        for (PetscInt k = 0; k < np; ++k) {
+          const double ref = k < na ? Ua[2 * k + c] : Ub[2 * (k - na) + c];
+          worst = std::fmax(worst, std::fabs(JSF[k] - ref));
+          scale = std::fmax(scale, std::fabs(ref));
+        }
+      }
+      PetscCall(PetscPrintf(PETSC_COMM_WORLD, "%s: J S F from the Gram blocks against spreading and interpolating: "
+                            "max difference %.2e (values up to %.2e)\n", kernel.Name(), worst, scale));
+      RF_CHECK(scale > 0 && worst <= 1e-12 * scale);
+    }
+
+    // JointForcing: a row of points along y = 0.3 and one 1.5 dy above it,
+    // both dx apart, with random targets on a random field.
+    for (double reg : {0.0, 1.0}) {
+      std::vector<double> xa, xb, dsa, dsb, Ta, Tb;
+      for (int k = 0; k < 40; ++k) {
+        xa.insert(xa.end(), {5.5 + k * g.dx, 0.3});
+        xb.insert(xb.end(), {5.7 + k * g.dx, 0.3 + 1.5 * g.dy});
+        dsa.push_back(g.dx);
+        dsb.push_back(0.5 * g.dx);
+        Ta.insert(Ta.end(), {uf(gen), uf(gen)});
+        Tb.insert(Tb.end(), {uf(gen), uf(gen)});
+      }
+      IBTransfer A, B;
+      PetscCall(A.Create(g, kernel));
+      PetscCall(B.Create(g, kernel));
+      PetscCall(A.SetPoints(xa, {{"a", 0, 40}}));
+      PetscCall(B.SetPoints(xb, {{"b", 0, 40}}));
+      std::vector<double> diag(160, 0.0);  // (point, component), a then b
+      for (int c = 0; c < 2; ++c) {
+        std::vector<GramEntry> ent;
+        A.AppendGram(A, c, 0, 0, &ent);
+        B.AppendGram(B, c, 40, 40, &ent);
+        for (const GramEntry &e : ent)
+          if (e.row == e.col) diag[2 * e.row + c] = e.value;
+      }
+      PetscCall(VecSetRandom(u, rnd));
+      PetscCall(VecSetRandom(v, rnd));
+      JointForcing joint;
+      PetscCall(joint.Factor(PETSC_COMM_WORLD, A, B, reg));
+      const double dt = 0.01;
+      std::vector<double> Fa, Fb, Ua, Ub;
+      double res0;
+      PetscCall(joint.Apply(A, dsa, Ta, B, dsb, Tb, dt, u, v, &Fa, &Fb, &res0));
+      PetscCall(A.Interpolate(u, v, &Ua));
+      PetscCall(B.Interpolate(u, v, &Ub));
+      double ea = 0, eb = 0;
+      for (int m = 0; m < 80; ++m) {
+        ea = std::fmax(ea, std::fabs(Ua[m] - Ta[m] + reg * diag[m] * dt * dsa[m / 2] * Fa[m]));
+        eb = std::fmax(eb, std::fabs(Ub[m] - Tb[m] + reg * diag[80 + m] * dt * dsb[m / 2] * Fb[m]));
+      }
+      PetscCall(PetscPrintf(PETSC_COMM_WORLD, "%s: joint forcing (reg = %g): residual %.2e before; after, against "
+                            "-reg diag(B) m, %.2e on a, %.2e on b\n", kernel.Name(), reg, res0, ea, eb));
+      RF_CHECK(res0 > 0.1 && ea < 1e-9 && eb < 1e-9);
+    }
   }
   PetscCall(PetscRandomDestroy(&rnd));
   Vec *vecs[] = {&u, &v, &fx, &fy};

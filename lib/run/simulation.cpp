@@ -424,8 +424,12 @@ PetscErrorCode Simulation::SpreadFlapForces(PetscReal h, const std::vector<doubl
 // multiplier within the step: after each pass beta1 I += omega beta2 (W - V)
 // (Uzawa's update, the penalty beta2 its augmentation), so that the fixed
 // point has W = V, no slip at u**, whatever force the flaps need; the passes
-// then end only when the slip W - V is below the tolerance too. Finally
-// F = G / eps and the integrated slip.
+// then end only when the slip W - V is below the tolerance too. With
+// -coupling_joint_forcing the wall's forcing of each pass is replaced by one
+// solve that holds the fluid at the wall's and the flaps' points together
+// (ib/joint_forcing.hpp); the flaps' share is added to their integral term
+// and to F, and the passes end on the slip as well. Finally F = G / eps
+// and the integrated slip.
 PetscErrorCode Simulation::CoupleFlaps(PetscReal h) {
   PetscFunctionBeginUser;
   auto velocities = [&](bool trial) {

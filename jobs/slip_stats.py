@@ -34,7 +34,8 @@ import postprocess as pp  # noqa: E402  (the CSV and JSON readers of the sweep's
 
 def read_run(d):
     """The columns of d/timeseries.csv (a half-written last line dropped), d/summary.json's
-    period T and the coupling's limit on the repeated passes (0: not sub-iterated)."""
+    period T, the coupling's limit on the repeated passes (0: not sub-iterated) and the
+    summary itself."""
     path = os.path.join(d, "timeseries.csv")
     if not os.path.isfile(path):
         raise ValueError("%s: no timeseries.csv" % d)
@@ -48,7 +49,13 @@ def read_run(d):
     if not isinstance(T, (int, float)) or not T > 0:
         raise ValueError("%s/summary.json has no parameters.derived.period_T (not a retina run?)" % d)
     limit = pp.dig(summary, "flaps", "coupling_subiterations")
-    return cols, float(T), int(limit) if isinstance(limit, (int, float)) else 0
+    return cols, float(T), int(limit) if isinstance(limit, (int, float)) else 0, summary
+
+
+def periods_of(cols, T):
+    """The period each row of the time series belongs to: that its step ends in, ceil(t / T);
+    half a step's tolerance puts the row at t = k T (to rounding) in period k."""
+    return np.ceil((cols["t"] - 0.5 * cols["dt"]) / T)
 
 
 def stats(cols, mask, target, near, limit):
@@ -98,8 +105,7 @@ GAIN_HEADER = ("| beta1 | beta2 | flap slip: median, mean, max | free ends: medi
 def gain_line(d, after_periods):
     """The gain study's line of run d, and its sort key (beta1, beta2); ValueError when d
     has no usable rows or no completed period."""
-    cols, T, _ = read_run(d)
-    summary, _ = pp.load_json(os.path.join(d, "summary.json"))
+    cols, T, _, summary = read_run(d)
     if summary.get("status") != "completed":
         raise ValueError("%s: the run is not completed (%s)" % (d, str(summary.get("status", "no status"))[:60]))
     b1 = pp.dig(summary, "parameters", "flaps", "beta1")
@@ -109,7 +115,7 @@ def gain_line(d, after_periods):
     missing = [c for c in ("flap_slip", "flap_slip_tip", "flap_slip_rms", "wall_slip") if c not in cols]
     if missing:
         raise ValueError("%s/timeseries.csv has no column %s" % (d, ", ".join(missing)))
-    m = np.ceil((cols["t"] - 0.5 * cols["dt"]) / T) > after_periods
+    m = periods_of(cols, T) > after_periods
     if not m.any():
         raise ValueError("%s: no rows after period %d" % (d, after_periods))
     per = os.path.join(d, "periods.csv")
@@ -160,20 +166,17 @@ def main(argv=None):
     for d in a.runs:
         name = os.path.basename(os.path.normpath(d))
         try:
-            cols, T, limit = read_run(d)
+            cols, T, limit, _ = read_run(d)
         except (OSError, ValueError, KeyError) as e:
             print("%s: %s" % (d, e), file=sys.stderr)
             failed += 1
             continue
-        t = cols["t"]
         steps = cols["step"]
         interval = int(np.median(np.diff(steps))) if len(steps) > 1 else 1
         if interval != 1:
             print("%s: timeseries.csv holds every %d-th step: the figures are over those rows only" % (name, interval),
                   file=sys.stderr)
-        # A row at t belongs to the period its step ends in, ceil(t / T); half a
-        # step's tolerance puts the row at t = k T (to rounding) in period k.
-        period = np.ceil((t - 0.5 * cols["dt"]) / T)
+        period = periods_of(cols, T)
         mask = period > a.after_periods
         r = stats(cols, mask, a.target, a.near, limit)
         last = int(period.max())

@@ -20,7 +20,7 @@ void IBTransfer::Stencil(double X, double h, double offset, Stencil1D *s) const 
   PetscInt i = (PetscInt)std::floor(xi - hw) + 1;
   s->start = i;
   s->n = 0;
-  for (; (double)i < xi + hw && s->n < 6; ++i) s->w[s->n++] = kernel_((double)i - xi);
+  for (; (double)i < xi + hw && s->n < Stencil1D::kMax; ++i) s->w[s->n++] = kernel_((double)i - xi);
 }
 
 void IBTransfer::AddEntries(const Stencil1D &sx, const Stencil1D &sy, std::vector<Entry> *out) const {
@@ -29,7 +29,7 @@ void IBTransfer::AddEntries(const Stencil1D &sx, const Stencil1D &sy, std::vecto
     const PetscInt j = sy.start + jj;
     if (j < g.ys || j >= g.ys + g.ym) continue;
     for (int ii = 0; ii < sx.n; ++ii) {
-      const PetscInt i = ((sx.start + ii) % g.nx + g.nx) % g.nx;
+      const PetscInt i = WrapX(sx.start + ii);
       if (i >= g.xs && i < g.xs + g.xm) out->push_back({(j - g.ys) * g.xm + (i - g.xs), sx.w[ii] * sy.w[jj]});
     }
   }
@@ -91,16 +91,15 @@ void IBTransfer::AppendGram(const IBTransfer &other, int c, PetscInt row0, Petsc
   const std::vector<Stencil1D> &ax = stencils_[2 * c], &ay = stencils_[2 * c + 1];
   const std::vector<Stencil1D> &bx = other.stencils_[2 * c], &by = other.stencils_[2 * c + 1];
   const double c0 = 1.0 / (g.dx * g.dy);
-  auto wrap = [&](PetscInt i) { return (i % g.nx + g.nx) % g.nx; };
   // other's points by the first x-index of their stencil (wrapped), so that
   // each point meets only those within a stencil's width.
   std::vector<std::vector<PetscInt>> by_start(g.nx);
-  for (PetscInt l = 0; l < other.npoints_; ++l) by_start[wrap(bx[l].start)].push_back(l);
-  const int w = 6;  // the widest stencil
+  for (PetscInt l = 0; l < other.npoints_; ++l) by_start[WrapX(bx[l].start)].push_back(l);
+  const int w = Stencil1D::kMax;
   for (PetscInt k = 0; k < npoints_; ++k) {
     for (PetscInt d = -w + 1; d < w; ++d) {
       if (d >= ax[k].n) break;
-      for (PetscInt l : by_start[wrap(ax[k].start + d)]) {
+      for (PetscInt l : by_start[WrapX(ax[k].start + d)]) {
         if (-d >= bx[l].n) continue;
         const PetscInt dy = by[l].start - ay[k].start;
         if (dy >= ay[k].n || -dy >= by[l].n) continue;

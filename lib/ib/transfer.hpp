@@ -76,7 +76,8 @@ class IBTransfer {
   struct Stencil1D {
     PetscInt start = 0;  // first grid index (unwrapped for x)
     int n = 0;
-    double w[6] = {0, 0, 0, 0, 0, 0};
+    static constexpr int kMax = 6;  // nodes of the widest support
+    double w[kMax] = {0, 0, 0, 0, 0, 0};
   };
   void Stencil(double X, double h, double offset, Stencil1D *s) const;
   // The weights of the grid values this rank owns, as (position in the local
@@ -87,6 +88,8 @@ class IBTransfer {
     double w;
   };
   void AddEntries(const Stencil1D &sx, const Stencil1D &sy, std::vector<Entry> *out) const;
+  // A node index in x reduced to [0, nx) (x is periodic).
+  PetscInt WrapX(PetscInt i) const { return (i % g_->nx + g_->nx) % g_->nx; }
 
   const StaggeredGrid *g_ = nullptr;
   DeltaKernel kernel_;

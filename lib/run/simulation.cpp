@@ -446,14 +446,18 @@ PetscErrorCode Simulation::CoupleFlaps(PetscReal h) {
     for (size_t m = 0; m < a.size(); ++m) d = std::fmax(d, std::fabs(a[m] - b[m]));
     return d;
   };
-  // I += c (W - V) at every flap point (W = flap_W_, V = flap_V_, concatenated).
-  auto add_to_integral = [&](double c) {
+  // I += increment(i) at every flap point, i its index in the concatenated
+  // arrays (flap_W_, flap_V_, flap_joint_F_).
+  auto add_to_integral_each = [&](auto increment) {
     PetscInt off = 0;
     for (Filament &f : flaps->flaps) {
-      for (PetscInt m = 0; m < 2 * f.Points(); ++m)
-        f.feedback_integral[m] += c * (flap_W_[2 * off + m] - flap_V_[2 * off + m]);
+      for (PetscInt m = 0; m < 2 * f.Points(); ++m) f.feedback_integral[m] += increment(2 * off + m);
       off += f.Points();
     }
+  };
+  // I += c (W - V) at every flap point (W = flap_W_, V = flap_V_).
+  auto add_to_integral = [&](double c) {
+    add_to_integral_each([&](PetscInt i) { return c * (flap_W_[i] - flap_V_[i]); });
   };
   const PetscInt kmax = flap_drive.subiterations;
   if (kmax == 0) {
@@ -490,12 +494,8 @@ PetscErrorCode Simulation::CoupleFlaps(PetscReal h) {
         PetscCall(joint_forcing_.Apply(wall_transfer_, wall->ds, wall_target_, flap_transfer_, flap_dsall_, flap_V_, h,
                                        fluid->u_star, fluid->v_star, &dF, &flap_joint_F_, &wall_residual_));
         for (size_t m = 0; m < dF.size(); ++m) wall_force[m] += dF[m];
-        PetscInt off = 0;
-        for (Filament &f : flaps->flaps) {
-          for (PetscInt m = 0; m < 2 * f.Points(); ++m)
-            f.feedback_integral[m] += flap_joint_F_[2 * off + m] / (flap_drive.eps * flap_drive.gains.beta1);
-          off += f.Points();
-        }
+        const double to_integral = 1.0 / (flap_drive.eps * flap_drive.gains.beta1);
+        add_to_integral_each([&](PetscInt i) { return to_integral * flap_joint_F_[i]; });
         PetscCall(flap_transfer_.Interpolate(fluid->u_star, fluid->v_star, &flap_W_));
       } else if (wall) {
         // The wall's forcing on top of its force so far, and the flaps'

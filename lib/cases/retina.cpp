@@ -29,6 +29,9 @@ PetscErrorCode RetinaCase::SetFromOptions(MPI_Comm comm) {
                             coupling_iterations_, &coupling_iterations_, nullptr));
   PetscCall(PetscOptionsReal("-coupling_rtol", "Relative tolerance of the implicit fluid-side coupling force",
                              nullptr, coupling_rtol_, &coupling_rtol_, nullptr));
+  PetscCall(PetscOptionsBool("-coupling_penalty_direct",
+                             "Solve the implicit fluid-side coupling force exactly (sparse LDL^T) instead of iterating",
+                             nullptr, penalty_direct_, &penalty_direct_, nullptr));
   PetscCall(PetscOptionsInt("-coupling_subiterations",
                             "Largest number of repeats per step of the flaps' step and forcing and the wall's forcing (0: none)",
                             nullptr, subiterations_, &subiterations_, nullptr));
@@ -128,6 +131,7 @@ PetscErrorCode RetinaCase::Build(Simulation &sim) {
   drive.length_error_max = flap_opt_.length_error_max;
   drive.coupling_iterations = coupling_iterations_;
   drive.coupling_rtol = coupling_rtol_;
+  drive.penalty_direct = penalty_direct_;
   drive.subiterations = subiterations_;
   drive.subiteration_tol = subiteration_tol_;
   drive.multiplier = multiplier_;

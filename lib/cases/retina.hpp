@@ -68,6 +68,7 @@ class RetinaCase : public Case {
   double beta1_ = -1e6, beta2_ = -3e4;
   PetscInt coupling_iterations_ = 6;
   double coupling_rtol_ = 1e-3;
+  PetscBool penalty_direct_ = PETSC_FALSE;
   PetscInt subiterations_ = 0;
   double subiteration_tol_ = 1e-3;
   double multiplier_ = 0;

@@ -13,8 +13,36 @@ PenaltyForcing::~PenaltyForcing() {
 
 PetscErrorCode PenaltyForcing::Create(const StaggeredGrid &g) {
   PetscFunctionBeginUser;
+  comm_ = g.comm;
   PetscCall(DMCreateGlobalVector(g.da, &fx_));
   PetscCall(VecDuplicate(fx_, &fy_));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode PenaltyForcing::Factor(const IBTransfer &T, const std::vector<double> &ds, double alpha) {
+  PetscFunctionBeginUser;
+  if (factored_for_ == &T && factored_generation_ == T.Generation() && factored_alpha_ == alpha)
+    PetscFunctionReturn(PETSC_SUCCESS);
+  const PetscInt n = T.Points();
+  for (int c = 0; c < 2; ++c) {
+    gram_.clear();
+    T.AppendGram(T, c, 0, 0, &gram_);
+    std::vector<Eigen::Triplet<double>> t;
+    t.reserve(gram_.size() + n);
+    for (const GramEntry &e : gram_) t.emplace_back(e.row, e.col, alpha * ds[e.row] * e.value * ds[e.col]);
+    for (PetscInt k = 0; k < n; ++k) t.emplace_back(k, k, ds[k]);
+    Eigen::SparseMatrix<double> K(n, n);
+    K.setFromTriplets(t.begin(), t.end());
+    if (!solver_[c]) solver_[c] = std::make_unique<Solver>();
+    solver_[c]->compute(K);
+    PetscCheck(solver_[c]->info() == Eigen::Success, comm_, kErrRuntime,
+               "the flaps' penalty forcing's matrix (%s component, %d points) could not be factored; use "
+               "-coupling_penalty_direct false",
+               c == 0 ? "u" : "v", (int)n);
+  }
+  factored_for_ = &T;
+  factored_generation_ = T.Generation();
+  factored_alpha_ = alpha;
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -26,18 +54,37 @@ PetscErrorCode PenaltyForcing::Apply(const IBTransfer &T, const std::vector<doub
   PetscCall(PetscLogEventBegin(Events().flap_forcing, 0, 0, 0, 0));
   const PetscInt n = T.Points();
   const double alpha = -dt * eps * beta2;  // > 0
-  PetscCall(T.RowSums(0, n, ds.data(), fx_, fy_, &r_));
-  dG_.assign(2 * n, 0.0);
   // c0 = eps [beta1 I + beta2 (J u* - V)], the explicit force.
   PetscCall(T.Interpolate(ustar, vstar, W));
   c0_.resize(2 * n);
   for (PetscInt m = 0; m < 2 * n; ++m) c0_[m] = eps * (beta1 * I[m] + beta2 * ((*W)[m] - V[m]));
   G->assign(2 * n, 0.0);
+  double norm0 = 0;
+  for (double c : c0_) norm0 = std::fmax(norm0, std::fabs(c));
+  if (direct_) {
+    PetscCall(Factor(T, ds, alpha));
+    for (int c = 0; c < 2; ++c) {
+      Eigen::VectorXd rhs(n);
+      for (PetscInt k = 0; k < n; ++k) rhs[k] = ds[k] * c0_[2 * k + c];
+      const Eigen::VectorXd g = solver_[c]->solve(rhs);
+      for (PetscInt k = 0; k < n; ++k) (*G)[2 * k + c] = g[k];
+    }
+    const std::vector<double> JuStar = *W;
+    PetscCall(T.Spread(0, n, G->data(), ds.data(), ustar, vstar, dt));  // u** = u* + dt S G
+    PetscCall(T.Interpolate(ustar, vstar, W));
+    double res = 0;
+    for (PetscInt m = 0; m < 2 * n; ++m)
+      res = std::fmax(res, std::fabs(c0_[m] - ((*G)[m] + alpha * ((*W)[m] - JuStar[m]) / dt)));
+    last_iterations = 1;
+    last_residual = norm0 > 0 ? res / norm0 : 0;
+    PetscCall(PetscLogEventEnd(Events().flap_forcing, 0, 0, 0, 0));
+    PetscFunctionReturn(PETSC_SUCCESS);
+  }
+  PetscCall(T.RowSums(0, n, ds.data(), fx_, fy_, &r_));
+  dG_.assign(2 * n, 0.0);
   // Iterate G += D^{-1} (c0 - (I + alpha J S) G); u** = u* + dt S G is kept
   // current, so that (J S) G = (J u** - J u*) / dt costs one interpolation.
   std::vector<double> JuStar = *W;
-  double norm0 = 0;
-  for (double c : c0_) norm0 = std::fmax(norm0, std::fabs(c));
   last_iterations = 0;
   last_residual = 0;
   for (PetscInt it = 0; it <= max_iterations; ++it) {

@@ -9,8 +9,22 @@
 // by Richardson iteration preconditioned with the row sums of its matrix, as
 // the wall's direct forcing (ib/direct_forcing.hpp), to a relative tolerance
 // or a number of iterations. Each iteration: one spreading, one interpolation.
+//
+// With SetDirect(true) (-coupling_penalty_direct) the same system is solved
+// exactly instead: with D = diag(ds) and B the Gram matrix of the points
+// (J S G = B D G; IBTransfer::AppendGram),
+//     (D + alpha D B D) G = D c0,   alpha = -dt eps beta2 > 0,
+// symmetric positive definite, assembled from the 1-D weights on every rank
+// (no communication) and factored by Eigen's sparse LDL^T once per set of
+// points and alpha (each pass of a sub-iterated step reuses it). Then one
+// spreading and one interpolation, which also give the residual. The
+// Richardson iteration converges slowly in the modes that alternate from
+// point to point (nearly in the null space of J S), so that a few tens of
+// iterations leave them damped; the direct solve does not.
 #pragma once
 
+#include <Eigen/SparseCholesky>
+#include <memory>
 #include <vector>
 
 #include "ib/transfer.hpp"
@@ -32,12 +46,25 @@ class PenaltyForcing {
                        const std::vector<double> &I, double eps, double beta1, double beta2, double dt,
                        PetscInt max_iterations, double rtol, Vec ustar, Vec vstar, std::vector<double> *G,
                        std::vector<double> *W);
-  PetscInt last_iterations = 0;
+  // The exact solve instead of the iteration (max_iterations, rtol unused).
+  void SetDirect(bool direct) { direct_ = direct; }
+  bool Direct() const { return direct_; }
+  PetscInt last_iterations = 0;  // 1 for the direct solve
   double last_residual = 0;
 
  private:
+  // Assembles and factors D + alpha D B D for T's current points, unless done.
+  PetscErrorCode Factor(const IBTransfer &T, const std::vector<double> &ds, double alpha);
+  using Solver = Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>>;
+  MPI_Comm comm_ = MPI_COMM_NULL;
   Vec fx_ = nullptr, fy_ = nullptr;
   std::vector<double> r_, c0_, dG_;
+  bool direct_ = false;
+  std::unique_ptr<Solver> solver_[2];  // u, v
+  const IBTransfer *factored_for_ = nullptr;
+  unsigned long factored_generation_ = 0;
+  double factored_alpha_ = 0;
+  std::vector<GramEntry> gram_;
 };
 
 }  // namespace rf

@@ -39,6 +39,7 @@ PetscErrorCode IBTransfer::SetPoints(const std::vector<double> &xy, const std::v
   PetscFunctionBeginUser;
   const StaggeredGrid &g = *g_;
   npoints_ = (PetscInt)(xy.size() / 2);
+  ++generation_;
   const double hw = kernel_.HalfWidth();
   entries_u_.clear();
   entries_v_.clear();

@@ -71,6 +71,9 @@ class IBTransfer {
 
   PetscInt Points() const { return npoints_; }
   const DeltaKernel &Kernel() const { return kernel_; }
+  // Incremented by every SetPoints(): weights derived from the points (a
+  // factored matrix) are current while it is unchanged.
+  unsigned long Generation() const { return generation_; }
 
  private:
   struct Stencil1D {
@@ -94,6 +97,7 @@ class IBTransfer {
   const StaggeredGrid *g_ = nullptr;
   DeltaKernel kernel_;
   PetscInt npoints_ = 0;
+  unsigned long generation_ = 0;
   std::vector<Entry> entries_u_, entries_v_;
   std::vector<PetscInt> first_u_, first_v_;
   // Every point's 1-D weights: [0] u in x, [1] u in y, [2] v in x, [3] v in y.

@@ -313,6 +313,7 @@ PetscErrorCode Simulation::CreateFlaps(std::unique_ptr<FilamentSystem> system, c
     PetscCall(DMCreateGlobalVector(grid->da, &flap_fx_));
     PetscCall(VecDuplicate(flap_fx_, &flap_fy_));
     PetscCall(flap_forcing_.Create(*grid));
+    flap_forcing_.SetDirect(flap_drive.penalty_direct);
     flap_dsall_.clear();
     for (const auto &w : flap_ds_) flap_dsall_.insert(flap_dsall_.end(), w.begin(), w.end());
   }
@@ -781,6 +782,7 @@ PetscErrorCode Simulation::WriteSummary(const std::string &status) {
     if (flap_drive.fluid && fluid) {
       fo2.Add("beta1", flap_drive.gains.beta1).Add("beta2", flap_drive.gains.beta2).Add("eps", flap_drive.eps);
       fo2.Add("slip_max", flap_slip_max).Add("slip_last", flap_slip);
+      fo2.Add("coupling_penalty_direct", flap_drive.penalty_direct);
       fo2.Add("coupling_subiterations", (long long)flap_drive.subiterations);
       fo2.Add("coupling_subiteration_tol", flap_drive.subiteration_tol);
       fo2.Add("coupling_multiplier", flap_drive.multiplier);

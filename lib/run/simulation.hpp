@@ -35,6 +35,7 @@ struct FlapDrive {
   double length_error_max = 1e-3;    // -flap_length_error_max: a larger |X_s.X_s - 1| stops the run
   PetscInt coupling_iterations = 6;  // -coupling_iterations: of the implicit fluid-side forcing
   double coupling_rtol = 1e-3;       // -coupling_rtol
+  bool penalty_direct = false;       // -coupling_penalty_direct: that forcing solved exactly (sparse LDL^T)
   PetscInt subiterations = 0;        // -coupling_subiterations: most repeats per step of flap step <-> forcing
   double subiteration_tol = 1e-3;    // -coupling_subiteration_tol: on the change of J u** (velocity scale U)
   double multiplier = 0;             // -coupling_multiplier: Uzawa factor of the passes (0: off)

@@ -9,11 +9,15 @@
 //  * the joint direct forcing of two sets (ib/joint_forcing.hpp) meets both
 //    targets to round-off without regularisation, and with the regularisation
 //    reg leaves exactly J u - U_target = -reg diag(B) m at every point
-//    (m_l = dt ds_l F_l), the diagonal taken from the Gram blocks.
+//    (m_l = dt ds_l F_l), the diagonal taken from the Gram blocks;
+//  * the flaps' penalty forcing solved directly (ib/penalty_forcing.hpp) gives
+//    the force and the velocity of its Richardson iteration run to
+//    convergence, on points dx/2 apart, also with the factor reused.
 #include <cmath>
 #include <random>
 
 #include "ib/joint_forcing.hpp"
+#include "ib/penalty_forcing.hpp"
 #include "ib/transfer.hpp"
 #include "testing.hpp"
 
@@ -207,6 +211,58 @@ static PetscErrorCode TestTransfer() {
       PetscCall(PetscPrintf(PETSC_COMM_WORLD, "%s: joint forcing (reg = %g): residual %.2e before; after, against "
                             "-reg diag(B) m, %.2e on a, %.2e on b\n", kernel.Name(), reg, res0, ea, eb));
       RF_CHECK(res0 > 0.1 && ea < 1e-9 && eb < 1e-9);
+    }
+
+    // PenaltyForcing: the direct solve against the Richardson iteration run
+    // to convergence, on a flap-like row of points dx/2 apart (nearly
+    // singular J S) across the seam, with random u*, V and I; then the
+    // factor reused for a second V (one pass of a sub-iterated step).
+    {
+      std::vector<double> xf, dsf, V(160), I(160);
+      for (int k = 0; k < 80; ++k) {
+        xf.insert(xf.end(), {5.6 + 0.5 * k * g.dx, 0.4 + 0.2 * k * g.dy});
+        dsf.push_back(k == 0 || k == 79 ? 0.25 * g.dx : 0.5 * g.dx);
+      }
+      IBTransfer T;
+      PetscCall(T.Create(g, kernel));
+      PetscCall(T.SetPoints(xf, {{"flap", 0, 80}}));
+      PetscCall(VecSetRandom(u, rnd));
+      PetscCall(VecSetRandom(v, rnd));
+      Vec u0, v0;
+      PetscCall(VecDuplicate(u, &u0));
+      PetscCall(VecDuplicate(v, &v0));
+      PenaltyForcing iter, direct;
+      PetscCall(iter.Create(g));
+      PetscCall(direct.Create(g));
+      direct.SetDirect(true);
+      const double eps = 0.018, beta1 = -1e3, beta2 = -3e3, dt = 0.01;  // alpha = dt eps |beta2| = 0.54
+      for (int pass = 0; pass < 2; ++pass) {
+        for (int m = 0; m < 160; ++m) {
+          V[m] = uf(gen);
+          if (pass == 0) I[m] = 1e-3 * uf(gen);
+        }
+        std::vector<double> Gi, Wi, Gd, Wd;
+        PetscCall(VecCopy(u, u0));
+        PetscCall(VecCopy(v, v0));
+        PetscCall(iter.Apply(T, dsf, V, I, eps, beta1, beta2, dt, 20000, 1e-13, u0, v0, &Gi, &Wi));
+        PetscCall(VecCopy(u, u0));
+        PetscCall(VecCopy(v, v0));
+        PetscCall(direct.Apply(T, dsf, V, I, eps, beta1, beta2, dt, 0, 1, u0, v0, &Gd, &Wd));
+        double eG = 0, eW = 0, sG = 0;
+        for (int m = 0; m < 160; ++m) {
+          eG = std::fmax(eG, std::fabs(Gd[m] - Gi[m]));
+          eW = std::fmax(eW, std::fabs(Wd[m] - Wi[m]));
+          sG = std::fmax(sG, std::fabs(Gi[m]));
+        }
+        PetscCall(PetscPrintf(PETSC_COMM_WORLD, "%s: penalty forcing, pass %d: direct against %d Richardson "
+                              "iterations (residual %.1e): G differs by %.2e (values up to %.2e), J u** by %.2e; "
+                              "direct residual %.1e\n", kernel.Name(), pass, (int)iter.last_iterations,
+                              iter.last_residual, eG, sG, eW, direct.last_residual));
+        RF_CHECK(iter.last_residual < 1e-13 && sG > 0.1 && eG < 1e-10 * sG && eW < 1e-10 &&
+                 direct.last_residual < 1e-12 && direct.last_iterations == 1);
+      }
+      PetscCall(VecDestroy(&u0));
+      PetscCall(VecDestroy(&v0));
     }
   }
   PetscCall(PetscRandomDestroy(&rnd));

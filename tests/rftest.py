@@ -34,6 +34,8 @@ COUPLING_SUBITERATED = COUPLING_ONE_PASS + ["-coupling_subiterations", "20", "-c
 COUPLING_MULTIPLIER = COUPLING_SUBITERATED + ["-coupling_multiplier", "0.35"]
 # The same passes with the wall's and the flaps' points forced together (-coupling_joint_forcing).
 COUPLING_JOINT = COUPLING_SUBITERATED + ["-coupling_joint_forcing", "true", "-coupling_joint_regularization", "1"]
+# The same with the flaps' penalty forcing solved exactly (-coupling_penalty_direct).
+COUPLING_JOINT_DIRECT = COUPLING_JOINT + ["-coupling_penalty_direct", "true"]
 
 
 def parse_args(extra=None):

@@ -32,6 +32,13 @@ against its own stored numbers (regression/retina_coarse_joint.json), with the
 same limits as the multiplier against the sub-iterated run without it
 (measured 2026-12-16: median 0.0056 against 0.0092, ratio 0.61; largest 0.0107
 against 0.0139, ratio 0.77).
+
+--variant joint_direct: the joint forcing with the flaps' penalty forcing solved
+exactly (rftest.COUPLING_JOINT_DIRECT, -coupling_penalty_direct) instead of by
+30 Richardson iterations, against its own stored numbers
+(regression/retina_coarse_joint_direct.json), with the same limits (measured
+2026-12-17: median 0.0056 against 0.0092, ratio 0.61; largest 0.0104 against
+0.0139, ratio 0.75).
 """
 import json
 import os
@@ -54,6 +61,9 @@ VARIANTS = {
     "joint": (rftest.COUPLING_JOINT,
               ("retina_subiterated", rftest.COUPLING_SUBITERATED, "without the joint forcing",
                {"median": 0.8, "largest": 0.9})),
+    "joint_direct": (rftest.COUPLING_JOINT_DIRECT,
+                     ("retina_subiterated", rftest.COUPLING_SUBITERATED, "without the joint forcing",
+                      {"median": 0.8, "largest": 0.9})),
 }
 
 

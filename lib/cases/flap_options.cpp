@@ -18,6 +18,9 @@ PetscErrorCode FlapOptions::SetFromOptions(MPI_Comm comm, double gamma_default, 
                                   &gset));
   PetscCall(PetscOptionsReal("-flap_damping", "Damping: acceleration -c X_t on the flaps (verification cases)", nullptr,
                              damping, &damping, nullptr));
+  PetscCall(PetscOptionsReal("-flap_bending_damping",
+                             "Kelvin-Voigt damping eta of the bending moment (eta X_sst; paper's scaling, 0: none)", nullptr,
+                             bending_damping, &bending_damping, nullptr));
   PetscCall(PetscOptionsReal("-flap_length_error_max", "A larger max |X_s.X_s - 1| stops the run as diverging",
                              nullptr, length_error_max, &length_error_max, nullptr));
   PetscOptionsEnd();
@@ -27,6 +30,7 @@ PetscErrorCode FlapOptions::SetFromOptions(MPI_Comm comm, double gamma_default, 
   PetscCheck(points <= 100000, comm, kErrInput, "-flap_points %" PetscInt_FMT " is unreasonably large", points);
   PetscCheck(gamma_default == 0 || gamma > 0, comm, kErrInput, "-flap_gamma must be positive (got %g)", gamma);
   PetscCheck(damping >= 0, comm, kErrInput, "-flap_damping must be >= 0 (got %g)", damping);
+  PetscCheck(bending_damping >= 0, comm, kErrInput, "-flap_bending_damping must be >= 0 (got %g)", bending_damping);
   PetscCheck(length_error_max > 0, comm, kErrInput, "-flap_length_error_max must be positive");
   PetscFunctionReturn(PETSC_SUCCESS);
 }

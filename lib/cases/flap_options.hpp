@@ -12,6 +12,7 @@ struct FlapOptions {
   double gamma = 0;                 // -flap_gamma (structure-only cases: the stiffness itself)
   Eigen::Vector2d gravity{0, 0};    // -gravity gx,gy
   double damping = 0;               // -flap_damping
+  double bending_damping = 0;       // -flap_bending_damping
   double length_error_max = 1e-3;   // -flap_length_error_max
   // Reads the options; gamma_default is the structure-only case's default
   // stiffness (0: the case reads -flap_gamma elsewhere, with the physical parameters).

@@ -114,6 +114,7 @@ PetscErrorCode RetinaCase::Build(Simulation &sim) {
                    names[i], (int)k, X[2 * k], X[2 * k + 1], w.SurfaceHeight(X[2 * k], 0.0));
     }
     PetscCall(sys->flaps[i].Init(sim.comm, names[i], X, phys_.gamma, BaseCondition::Clamped, tau));
+    sys->flaps[i].bending_damping = flap_opt_.bending_damping;
   }
   PetscCheck(sys->flaps[0].Tip()[0] < sys->flaps[1].Tip()[0], sim.comm, kErrInput,
              "the flaps would cross each other (tips at x = %g and %g)", sys->flaps[0].Tip()[0], sys->flaps[1].Tip()[0]);

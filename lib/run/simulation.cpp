@@ -776,7 +776,7 @@ PetscErrorCode Simulation::WriteSummary(const std::string &status) {
   if (flaps) {
     JsonObject fo2;
     fo2.Add("count", (long long)flaps->flaps.size()).Add("points", (long long)flaps->flaps[0].Points());
-    fo2.Add("gamma", flaps->flaps[0].gamma);
+    fo2.Add("gamma", flaps->flaps[0].gamma).Add("bending_damping", flaps->flaps[0].bending_damping);
     fo2.Add("base", flaps->flaps[0].base == BaseCondition::Clamped ? "clamped" : "hinged");
     fo2.Add("fluid_coupling", flap_drive.fluid && fluid != nullptr);
     if (flap_drive.fluid && fluid) {

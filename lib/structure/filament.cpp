@@ -75,9 +75,9 @@ Filament::Ext Filament::Extended(PetscInt j) const {
   return e;
 }
 
-PetscErrorCode Filament::Factor(double c, double diag) {
+PetscErrorCode Filament::Factor(double c, double diag, double stiffness) {
   PetscFunctionBeginUser;
-  Eigen::SparseMatrix<double> A = D4_ * (c * gamma / std::pow(ds_, 4));
+  Eigen::SparseMatrix<double> A = D4_ * (c * stiffness / std::pow(ds_, 4));
   for (PetscInt k = 0; k < n_ - 1; ++k) A.coeffRef(k, k) += diag;
   A.makeCompressed();
   if (!lu_) lu_ = std::make_unique<Eigen::SparseLU<Eigen::SparseMatrix<double>>>();
@@ -86,6 +86,7 @@ PetscErrorCode Filament::Factor(double c, double diag) {
              "filament '%s': factorisation of the bending matrix failed", name.c_str());
   c_factored_ = c;
   diag_factored_ = diag;
+  stiffness_factored_ = stiffness;
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -108,9 +109,11 @@ PetscErrorCode Filament::Predict(double dt, const Eigen::Vector2d &base_new, con
     for (PetscInt k = 0; k < 2 * n_; ++k) v0[k] = -b * X[k] + cc * X_old[k];
   }
   const double diag = 1.0 + c_ * kappa * a;
+  const double stiffness = gamma + bending_damping * a;  // the damping's implicit part, eta D4 (a Y)
   c_proj_ = c_ / diag;
-  if (std::fabs(c_ - c_factored_) > 1e-12 * c_ || std::fabs(diag - diag_factored_) > 1e-12 * diag)
-    PetscCall(Factor(c_, diag));
+  if (std::fabs(c_ - c_factored_) > 1e-12 * c_ || std::fabs(diag - diag_factored_) > 1e-12 * diag ||
+      std::fabs(stiffness - stiffness_factored_) > 1e-12 * stiffness)
+    PetscCall(Factor(c_, diag, stiffness));
   // The constraint forces (tension, and the tip spring of FilamentSystem) are
   // left to the projection; tip holds any other point force on the free end.
   const PetscInt m = n_ - 1;
@@ -128,6 +131,19 @@ PetscErrorCode Filament::Predict(double dt, const Eigen::Vector2d &base_new, con
   const Eigen::Vector2d dtau = ds_ * tangent0;
   for (PetscInt k = 0; k < m; ++k)
     for (int d = 0; d < 2; ++d) R(k, d) -= s * (D4const_(k, 0) * base_new[d] + D4const_(k, 1) * dtau[d]);
+  if (bending_damping > 0) {
+    // -c eta D4 X_t^{n+1} with X_t^{n+1} = a Y + v0: the a Y part is in the
+    // matrix (with the base's a Y_0 = a base_new); here the v0 part, and the
+    // base's a base_new. The clamping direction is fixed: its rate is 0.
+    const double se = c_ * bending_damping / std::pow(ds_, 4);
+    Eigen::MatrixXd v0u(m, 2);
+    for (PetscInt k = 1; k < n_; ++k)
+      for (int d = 0; d < 2; ++d) v0u(k - 1, d) = v0[2 * k + d];
+    const Eigen::MatrixXd Dv0 = D4_ * v0u;
+    for (PetscInt k = 0; k < m; ++k)
+      for (int d = 0; d < 2; ++d)
+        R(k, d) -= se * (Dv0(k, d) + D4const_(k, 0) * (a * base_new[d] + v0[d]));
+  }
   const Eigen::MatrixXd Yu = lu_->solve(R);
   Y.resize(2 * n_);
   Y[0] = base_new[0];

@@ -65,6 +65,10 @@ class Filament {
   // (c = dt^2 for a constant step; c = dt^2/2 and X* = X^0 + dt V^0 on the first),
   // with X_t^{n+1} from the BDF2 formula of Commit(). The relaxation is implicit, so
   // it does not bound dt: (1 + c kappa a) Y + c gamma D4 Y = X* + c (f + kappa (U - v0)).
+  // With bending_damping eta > 0 (Kelvin-Voigt) the bending moment also has a
+  // part eta X_sst, the acceleration -eta D4 X_t^{n+1}, implicit as well:
+  // gamma becomes gamma + eta a in the matrix and c eta D4 v0 joins the right side.
+  double bending_damping = 0;  // eta (-flap_bending_damping), in the scaling of gamma times time
   PetscErrorCode Predict(double dt, const Eigen::Vector2d &base_new, const std::vector<double> &f, double kappa,
                          const std::vector<double> &U_target, const Eigen::Vector2d &tip);
   // Step 3: accepts Y as X^{n+1} (velocity by the variable-step BDF2 formula).
@@ -111,7 +115,7 @@ class Filament {
   PetscInt steps = 0;
 
  private:
-  PetscErrorCode Factor(double c, double diag);
+  PetscErrorCode Factor(double c, double diag, double stiffness);
   // Extended node j in [-1, n+1] as sum_m c_m X_{m+1} + const: the coefficients
   // over the unknowns (nodes 1 .. n-1) and the constant's dependence on X_0, tau0.
   struct Ext {
@@ -124,7 +128,7 @@ class Filament {
   double Weight(PetscInt k) const { return k == 0 ? 0.0 : (k == n_ - 1 ? 2.0 : 1.0); }
 
   PetscInt n_ = 0;
-  double ds_ = 0, c_factored_ = -1, diag_factored_ = -1, c_ = 0, c_proj_ = 0, dt_old_ = 0;
+  double ds_ = 0, c_factored_ = -1, diag_factored_ = -1, stiffness_factored_ = -1, c_ = 0, c_proj_ = 0, dt_old_ = 0;
   std::vector<double> q_;  // edge directions of the iterate (over ds): the directions of the tension forces
   Eigen::SparseMatrix<double> D4_;  // over the unknowns, times ds^4
   Eigen::MatrixXd D4const_;         // (n-1) x 2: coefficient rows of X_0 and ds tau0 (times ds^4)

@@ -8,8 +8,16 @@
     tip deflection q / (8 gamma) = 0.01938 (1.9 % of L) within 2 %;
   * hanging chain, gamma = 1e-3, g = 10, started straight at 0.1 pi from the
     vertical: period 4 pi / (2.4048 sqrt(g)) = 1.652 within 2 %;
-  * inextensibility: max |X_s . X_s - 1| below 1e-4 in every run.
+  * inextensibility: max |X_s . X_s - 1| below 1e-4 in every run;
+  * Kelvin-Voigt bending damping (-flap_bending_damping eta = 0.005): the
+    first mode's amplitude decays at eta omega_1^2 / (2 gamma) = 0.03091 per
+    unit time (modal equation q'' + (eta / gamma) omega_1^2 q' + omega_1^2 q
+    = 0). Measured from the tip's peaks over five periods at dt = 0.01, less
+    the same fit without damping (the time scheme's own damping, 0.0032),
+    within 2 %.
 """
+import math
+
 import rftest
 
 a = rftest.parse_args()
@@ -31,4 +39,33 @@ for name, opts, key, err, tol in runs:
     F.check(e is not None and abs(e) <= tol, "%s: |%s| = %.3e <= %g" % (name, err, abs(e) if e is not None else -1, tol))
     le = s["flaps"]["length_error_max"]
     F.check(le < 1e-4, "%s: inextensibility error %.2e < 1e-4" % (name, le))
+
+
+def decay_rate(out):
+    """Least-squares slope of -log(peak) against time over the tip's upward peaks."""
+    header, rows = rftest.read_csv(out + "/timeseries.csv")
+    it, iy = header.index("t"), header.index("tip_y_left")
+    t, y = [r[it] for r in rows], [r[iy] for r in rows]
+    pk = [i for i in range(1, len(y) - 1) if y[i] > 0 and y[i] > y[i - 1] and y[i] >= y[i + 1]]
+    tp, lp = [t[i] for i in pk], [math.log(y[i]) for i in pk]
+    tm, lm = sum(tp) / len(tp), sum(lp) / len(lp)
+    slope = sum((a - tm) * (b - lm) for a, b in zip(tp, lp)) / sum((a - tm) ** 2 for a in tp)
+    return -slope, len(pk)
+
+
+eta, gamma = 0.005, 0.0516
+expected = eta * (3.5160 ** 2 * gamma) / (2 * gamma)
+rates = {}
+for e in (0.0, eta):
+    _, _, out = rftest.run(a, "cantilever_damped_%g" % e,
+                           ["-case", "cantilever", "-dt", "0.01", "-flap_bending_damping", str(e),
+                            "-run_monitor_interval", "0", "-io_initial_fields", "0", "-io_final_fields", "0",
+                            "-io_timeseries_interval", "1"])
+    rates[e] = decay_rate(out)
+(r0, n0), (r1, n1) = rates[0.0], rates[eta]
+print("bending damping: decay rate %.5f (%d peaks), without it %.5f (%d peaks), expected %.5f"
+      % (r1, n1, r0, n0, expected))
+F.check(n1 >= 4 and abs((r1 - r0) / expected - 1) <= 0.02,
+        "bending damping eta = %g: decay rate %.5f - %.5f = %.5f within 2 %% of eta omega_1^2 / (2 gamma) = %.5f"
+        % (eta, r1, r0, r1 - r0, expected))
 F.exit()

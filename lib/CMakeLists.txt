@@ -27,6 +27,7 @@ add_library(retinaflaps_lib STATIC
   ib/feedback.cpp
   ib/penalty_forcing.cpp
   ib/joint_forcing.cpp
+  ib/sparse_ldlt.cpp
   structure/filament.cpp
   structure/filament_system.cpp
   body/buckle.cpp

@@ -25,15 +25,8 @@ PetscErrorCode JointForcing::Factor(MPI_Comm comm, const IBTransfer &a, const IB
       if (e.row == e.col) diag[e.row] = e.value;
     }
     for (PetscInt k = 0; k < n; ++k) t.emplace_back(k, k, reg * diag[k]);
-    Eigen::SparseMatrix<double> B(n, n);
-    B.setFromTriplets(t.begin(), t.end());
-    if (!solver_[c]) solver_[c] = std::make_unique<Solver>();
-    // The pattern changes as the points move: analysed again each time.
-    solver_[c]->compute(B);
-    PetscCheck(solver_[c]->info() == Eigen::Success, comm, kErrRuntime,
-               "the joint forcing's matrix (%s component, %d points) could not be factored: raise "
-               "-coupling_joint_regularization",
-               c == 0 ? "u" : "v", (int)n);
+    PetscCall(FactorTriplets(comm, n, t, c, "the joint forcing's matrix", "raise -coupling_joint_regularization",
+                             &solver_[c]));
   }
   PetscCall(PetscLogEventEnd(Events().joint_factor, 0, 0, 0, 0));
   PetscCall(PetscLogEventEnd(Events().wall_forcing, 0, 0, 0, 0));

@@ -18,10 +18,10 @@
 // share of the residual.
 #pragma once
 
-#include <Eigen/SparseCholesky>
 #include <memory>
 #include <vector>
 
+#include "ib/sparse_ldlt.hpp"
 #include "ib/transfer.hpp"
 
 namespace rf {
@@ -39,8 +39,7 @@ class JointForcing {
                        Vec u, Vec v, std::vector<double> *Fa, std::vector<double> *Fb, double *residual);
 
  private:
-  using Solver = Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>>;
-  std::unique_ptr<Solver> solver_[2];  // u, v
+  std::unique_ptr<SparseLDLT> solver_[2];  // u, v
   std::vector<GramEntry> entries_;
   std::vector<double> Ja_, Jb_;
 };

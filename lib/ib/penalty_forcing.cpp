@@ -31,14 +31,8 @@ PetscErrorCode PenaltyForcing::Factor(const IBTransfer &T, const std::vector<dou
     t.reserve(gram_.size() + n);
     for (const GramEntry &e : gram_) t.emplace_back(e.row, e.col, alpha * ds[e.row] * e.value * ds[e.col]);
     for (PetscInt k = 0; k < n; ++k) t.emplace_back(k, k, ds[k]);
-    Eigen::SparseMatrix<double> K(n, n);
-    K.setFromTriplets(t.begin(), t.end());
-    if (!solver_[c]) solver_[c] = std::make_unique<Solver>();
-    solver_[c]->compute(K);
-    PetscCheck(solver_[c]->info() == Eigen::Success, comm_, kErrRuntime,
-               "the flaps' penalty forcing's matrix (%s component, %d points) could not be factored; use "
-               "-coupling_penalty_direct false",
-               c == 0 ? "u" : "v", (int)n);
+    PetscCall(FactorTriplets(comm_, n, t, c, "the flaps' penalty forcing's matrix", "use -coupling_penalty_direct false",
+                             &solver_[c]));
   }
   factored_for_ = &T;
   factored_generation_ = T.Generation();

@@ -23,10 +23,10 @@
 // iterations leave them damped; the direct solve does not.
 #pragma once
 
-#include <Eigen/SparseCholesky>
 #include <memory>
 #include <vector>
 
+#include "ib/sparse_ldlt.hpp"
 #include "ib/transfer.hpp"
 
 namespace rf {
@@ -55,12 +55,11 @@ class PenaltyForcing {
  private:
   // Assembles and factors D + alpha D B D for T's current points, unless done.
   PetscErrorCode Factor(const IBTransfer &T, const std::vector<double> &ds, double alpha);
-  using Solver = Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>>;
   MPI_Comm comm_ = MPI_COMM_NULL;
   Vec fx_ = nullptr, fy_ = nullptr;
   std::vector<double> r_, c0_, dG_;
   bool direct_ = false;
-  std::unique_ptr<Solver> solver_[2];  // u, v
+  std::unique_ptr<SparseLDLT> solver_[2];  // u, v
   const IBTransfer *factored_for_ = nullptr;
   unsigned long factored_generation_ = 0;
   double factored_alpha_ = 0;

@@ -19,8 +19,8 @@ PetscErrorCode FlapOptions::SetFromOptions(MPI_Comm comm, double gamma_default, 
   PetscCall(PetscOptionsReal("-flap_damping", "Damping: acceleration -c X_t on the flaps (verification cases)", nullptr,
                              damping, &damping, nullptr));
   PetscCall(PetscOptionsReal("-flap_bending_damping",
-                             "Kelvin-Voigt damping eta of the bending moment (eta X_sst; paper's scaling, 0: none)", nullptr,
-                             bending_damping, &bending_damping, nullptr));
+                             "Kelvin-Voigt damping eta of the bending moment (eta X_sst; paper's scaling, 0: none)",
+                             nullptr, bending_damping, &bending_damping, nullptr));
   PetscCall(PetscOptionsReal("-flap_length_error_max", "A larger max |X_s.X_s - 1| stops the run as diverging",
                              nullptr, length_error_max, &length_error_max, nullptr));
   PetscOptionsEnd();

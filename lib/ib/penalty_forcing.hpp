@@ -48,7 +48,6 @@ class PenaltyForcing {
                        std::vector<double> *W);
   // The exact solve instead of the iteration (max_iterations, rtol unused).
   void SetDirect(bool direct) { direct_ = direct; }
-  bool Direct() const { return direct_; }
   PetscInt last_iterations = 0;  // 1 for the direct solve
   double last_residual = 0;
 

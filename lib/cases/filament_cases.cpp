@@ -80,7 +80,6 @@ JsonObject FilamentCase::Parameters() const {
   JsonObject o;
   o.Add("gamma", opt_.gamma).Add("points", (long long)opt_.points);
   o.Add("gravity", std::vector<double>{opt_.gravity[0], opt_.gravity[1]}).Add("damping", opt_.damping);
-  o.Add("bending_damping", opt_.bending_damping);
   o.Add("period_exact", ExactPeriod());
   if (chain_) o.Add("initial_angle_deg", angle_deg_);
   else o.Add("initial_tip_deflection", deflection_).Add("omega_exact", 2 * kPi / ExactPeriod());

@@ -47,6 +47,10 @@ PetscErrorCode RetinaCase::SetFromOptions(MPI_Comm comm) {
   PetscCall(PetscOptionsReal("-coupling_joint_regularization",
                              "Regularisation of the joint forcing's matrix, relative to its diagonal", nullptr,
                              joint_reg_, &joint_reg_, nullptr));
+  PetscCall(PetscOptionsInt("-coupling_smoothing",
+                            "Passes of a [1 2 1]/4 average along each flap of the fluid's velocity at its points and "
+                            "of the force it gives the fluid (0: none)",
+                            nullptr, smoothing_, &smoothing_, nullptr));
   PetscCall(PetscOptionsBool("-flap_coupling", "Couple the flaps to the flow (false: they follow their bases only)",
                              nullptr, coupling_, &coupling_, nullptr));
   PetscCall(PetscOptionsBool("-run_until_periodic", "Stop at the first periodic period (at most -periods)", nullptr,
@@ -76,6 +80,8 @@ PetscErrorCode RetinaCase::SetFromOptions(MPI_Comm comm) {
              "-coupling_multiplier needs -coupling_subiterations > 0 and -coupling_beta1 < 0");
   PetscCheck(!joint_ || (subiterations_ > 0 && beta1_ < 0), comm, kErrInput,
              "-coupling_joint_forcing needs -coupling_subiterations > 0 and -coupling_beta1 < 0");
+  PetscCheck(smoothing_ >= 0 && smoothing_ <= 4, comm, kErrInput, "-coupling_smoothing must be 0-4 (got %d)",
+             (int)smoothing_);
   PetscCheck(joint_reg_ > 0, comm, kErrInput, "-coupling_joint_regularization must be positive (got %g)", joint_reg_);
   PetscCheck(periodic_tol_ > 0, comm, kErrInput, "-run_periodic_tol must be positive (got %g)", periodic_tol_);
   PetscCheck(periodic_cycles_ >= 1, comm, kErrInput, "-run_periodic_cycles must be >= 1 (got %" PetscInt_FMT ")",
@@ -138,6 +144,7 @@ PetscErrorCode RetinaCase::Build(Simulation &sim) {
   drive.multiplier = multiplier_;
   drive.joint = joint_;
   drive.joint_regularization = joint_reg_;
+  drive.smoothing = smoothing_;
   PetscCall(sim.CreateFlaps(std::move(sys), drive));
   PetscFunctionReturn(PETSC_SUCCESS);
 }

@@ -74,6 +74,7 @@ class RetinaCase : public Case {
   double multiplier_ = 0;
   PetscBool joint_ = PETSC_FALSE;
   double joint_reg_ = 1;
+  PetscInt smoothing_ = 0;
   PetscBool coupling_ = PETSC_TRUE;
   PetscBool until_periodic_ = PETSC_FALSE;
   double periodic_tol_ = 0.01;

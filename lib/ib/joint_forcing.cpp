@@ -22,7 +22,7 @@ PetscErrorCode JointForcing::Factor(MPI_Comm comm, const IBTransfer &a, const IB
     std::vector<double> diag(n, 0.0);
     for (const GramEntry &e : entries_) {
       t.emplace_back(e.row, e.col, e.value);
-      if (e.row == e.col) diag[e.row] = e.value;
+      if (e.row == e.col) diag[e.row] += e.value;
     }
     for (PetscInt k = 0; k < n; ++k) t.emplace_back(k, k, reg * diag[k]);
     PetscCall(FactorTriplets(comm, n, t, c, "the joint forcing's matrix", "raise -coupling_joint_regularization",

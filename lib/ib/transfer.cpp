@@ -1,5 +1,6 @@
 #include "ib/transfer.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "core/log_events.hpp"
@@ -32,6 +33,53 @@ void IBTransfer::AddEntries(const Stencil1D &sx, const Stencil1D &sy, std::vecto
       const PetscInt i = WrapX(sx.start + ii);
       if (i >= g.xs && i < g.xs + g.xm) out->push_back({(j - g.ys) * g.xm + (i - g.xs), sx.w[ii] * sy.w[jj]});
     }
+  }
+}
+
+void IBTransfer::SetSmoothing(int passes, const std::vector<PointGroup> &groups) {
+  smoothing_ = passes;
+  smoothing_groups_ = groups;
+  prow_.clear();
+  pcol_.clear();
+  if (passes <= 0) return;
+  PetscInt n = 0;
+  for (const PointGroup &gr : groups) n = std::max(n, gr.offset + gr.count);
+  prow_.assign(n, {});
+  pcol_.assign(n, {});
+  for (const PointGroup &gr : groups) {
+    const PetscInt m = gr.count;
+    // Q = P^p over the group, dense (a group is one filament's points).
+    std::vector<double> Q(m * m, 0.0), R(m * m);
+    for (PetscInt k = 0; k < m; ++k) Q[k * m + k] = 1.0;
+    for (int pass = 0; pass < passes; ++pass) {
+      for (PetscInt k = 0; k < m; ++k)
+        for (PetscInt l = 0; l < m; ++l)
+          R[k * m + l] = (k == 0 || k == m - 1)
+                             ? Q[k * m + l]
+                             : 0.25 * Q[(k - 1) * m + l] + 0.5 * Q[k * m + l] + 0.25 * Q[(k + 1) * m + l];
+      Q.swap(R);
+    }
+    for (PetscInt k = 0; k < m; ++k)
+      for (PetscInt l = 0; l < m; ++l)
+        if (Q[k * m + l] != 0.0) {
+          prow_[gr.offset + k].push_back({gr.offset + l, Q[k * m + l]});
+          pcol_[gr.offset + l].push_back({gr.offset + k, Q[k * m + l]});
+        }
+  }
+}
+
+void IBTransfer::Smoothed(const std::vector<Entry> &raw, const std::vector<PetscInt> &first, std::vector<Entry> *out,
+                          std::vector<PetscInt> *out_first) const {
+  out->clear();
+  out_first->assign(npoints_ + 1, 0);
+  for (PetscInt k = 0; k < npoints_; ++k) {
+    if (k < (PetscInt)prow_.size() && !prow_[k].empty()) {
+      for (const Entry &p : prow_[k])
+        for (PetscInt e = first[p.index]; e < first[p.index + 1]; ++e) out->push_back({raw[e].index, p.w * raw[e].w});
+    } else {
+      out->insert(out->end(), raw.begin() + first[k], raw.begin() + first[k + 1]);
+    }
+    (*out_first)[k + 1] = (PetscInt)out->size();
   }
 }
 
@@ -72,6 +120,16 @@ PetscErrorCode IBTransfer::SetPoints(const std::vector<double> &xy, const std::v
     first_u_[k + 1] = (PetscInt)entries_u_.size();
     first_v_[k + 1] = (PetscInt)entries_v_.size();
   }
+  if (smoothing_ > 0) {
+    PetscCheck((PetscInt)prow_.size() <= npoints_, g.comm, kErrRuntime,
+               "the smoothing's groups cover %d points, the transfer has %d", (int)prow_.size(), (int)npoints_);
+    raw_u_.swap(entries_u_);
+    raw_v_.swap(entries_v_);
+    raw_first_u_.swap(first_u_);
+    raw_first_v_.swap(first_v_);
+    Smoothed(raw_u_, raw_first_u_, &entries_u_, &first_u_);
+    Smoothed(raw_v_, raw_first_v_, &entries_v_, &first_v_);
+  }
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -88,6 +146,27 @@ static double Overlap(const double *wa, int na, const double *wb, int nb, PetscI
 
 void IBTransfer::AppendGram(const IBTransfer &other, int c, PetscInt row0, PetscInt col0,
                             std::vector<GramEntry> *out) const {
+  if (smoothing_ > 0 || other.smoothing_ > 0) {
+    // P B Q^T from the points' own block B (P, Q: this transfer's and the
+    // other's smoothing; identity where there is none).
+    std::vector<GramEntry> raw;
+    AppendGramUnsmoothed(other, c, 0, 0, &raw);
+    auto column = [](const IBTransfer &t, PetscInt k) -> std::vector<Entry> {
+      if (t.smoothing_ > 0 && k < (PetscInt)t.pcol_.size() && !t.pcol_[k].empty()) return t.pcol_[k];
+      return {{k, 1.0}};
+    };
+    for (const GramEntry &e : raw) {
+      const std::vector<Entry> rows = column(*this, e.row), cols = column(other, e.col);
+      for (const Entry &r : rows)
+        for (const Entry &q : cols) out->push_back({row0 + r.index, col0 + q.index, r.w * e.value * q.w});
+    }
+    return;
+  }
+  AppendGramUnsmoothed(other, c, row0, col0, out);
+}
+
+void IBTransfer::AppendGramUnsmoothed(const IBTransfer &other, int c, PetscInt row0, PetscInt col0,
+                                      std::vector<GramEntry> *out) const {
   const StaggeredGrid &g = *g_;
   const std::vector<Stencil1D> &ax = stencils_[2 * c], &ay = stencils_[2 * c + 1];
   const std::vector<Stencil1D> &bx = other.stencils_[2 * c], &by = other.stencils_[2 * c + 1];
@@ -128,8 +207,25 @@ PetscErrorCode IBTransfer::Interpolate(Vec u, Vec v, std::vector<double> *U) con
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
+PetscErrorCode IBTransfer::InterpolateUnsmoothed(Vec u, Vec v, std::vector<double> *U) const {
+  PetscFunctionBeginUser;
+  if (smoothing_ > 0)
+    PetscCall(InterpolateWith(raw_u_, raw_first_u_, raw_v_, raw_first_v_, u, v, 0, Points(), U));
+  else
+    PetscCall(InterpolateRange(u, v, 0, Points(), U));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
 PetscErrorCode IBTransfer::InterpolateRange(Vec u, Vec v, PetscInt offset, PetscInt count,
                                             std::vector<double> *U) const {
+  PetscFunctionBeginUser;
+  PetscCall(InterpolateWith(entries_u_, first_u_, entries_v_, first_v_, u, v, offset, count, U));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode IBTransfer::InterpolateWith(const std::vector<Entry> &eu, const std::vector<PetscInt> &fu,
+                                           const std::vector<Entry> &ev, const std::vector<PetscInt> &fv, Vec u,
+                                           Vec v, PetscInt offset, PetscInt count, std::vector<double> *U) const {
   PetscFunctionBeginUser;
   PetscCall(PetscLogEventBegin(Events().interpolate, 0, 0, 0, 0));
   std::vector<double> part(2 * count, 0.0);
@@ -139,8 +235,8 @@ PetscErrorCode IBTransfer::InterpolateRange(Vec u, Vec v, PetscInt offset, Petsc
   for (PetscInt m = 0; m < count; ++m) {
     const PetscInt k = offset + m;
     double su = 0, sv = 0;
-    for (PetscInt e = first_u_[k]; e < first_u_[k + 1]; ++e) su += entries_u_[e].w * PetscRealPart(a[entries_u_[e].index]);
-    for (PetscInt e = first_v_[k]; e < first_v_[k + 1]; ++e) sv += entries_v_[e].w * PetscRealPart(b[entries_v_[e].index]);
+    for (PetscInt e = fu[k]; e < fu[k + 1]; ++e) su += eu[e].w * PetscRealPart(a[eu[e].index]);
+    for (PetscInt e = fv[k]; e < fv[k + 1]; ++e) sv += ev[e].w * PetscRealPart(b[ev[e].index]);
     part[2 * m] = su;
     part[2 * m + 1] = sv;
   }

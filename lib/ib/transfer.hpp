@@ -69,6 +69,21 @@ class IBTransfer {
   // forcing (ib/joint_forcing.hpp).
   void AppendGram(const IBTransfer &other, int c, PetscInt row0, PetscInt col0, std::vector<GramEntry> *out) const;
 
+  // Smoothing of the coupling along each group (a filament), for transfers
+  // whose points are closer than the kernel's width: with passes p > 0,
+  // interpolation returns P^p J u and spreading adds S D^-1 (P^p)^T D F (D =
+  // diag(ds)), so that the two stay adjoint, the total force is kept, and
+  // AppendGram returns P^p B (P^p)^T. P averages each point with its two
+  // neighbours by 1/4, 1/2, 1/4 and leaves a group's first and last point
+  // unchanged; a mode alternating from point to point is then neither seen by
+  // the fluid nor given to it. Points outside the groups are not smoothed. Set
+  // before SetPoints(); groups are fixed for the transfer's life.
+  void SetSmoothing(int passes, const std::vector<PointGroup> &groups);
+  int Smoothing() const { return smoothing_; }
+  // U = J (u, v) without the smoothing (the same as Interpolate() when there
+  // is none): the fluid's velocity at the points themselves. Collective.
+  PetscErrorCode InterpolateUnsmoothed(Vec u, Vec v, std::vector<double> *U) const;
+
   PetscInt Points() const { return npoints_; }
   const DeltaKernel &Kernel() const { return kernel_; }
   // Incremented by every SetPoints(): weights derived from the points (a
@@ -91,7 +106,17 @@ class IBTransfer {
     double w;
   };
   void AddEntries(const Stencil1D &sx, const Stencil1D &sy, std::vector<Entry> *out) const;
+  // U (2 count) = the entries' weights applied to (u, v) for points
+  // [offset, offset + count). Collective.
+  PetscErrorCode InterpolateWith(const std::vector<Entry> &eu, const std::vector<PetscInt> &fu,
+                                 const std::vector<Entry> &ev, const std::vector<PetscInt> &fv, Vec u, Vec v,
+                                 PetscInt offset, PetscInt count, std::vector<double> *U) const;
+  // The entries of the smoothed points, sum_l P_kl (entries of l), from raw.
+  void Smoothed(const std::vector<Entry> &raw, const std::vector<PetscInt> &first, std::vector<Entry> *out,
+                std::vector<PetscInt> *out_first) const;
   // A node index in x reduced to [0, nx) (x is periodic).
+  void AppendGramUnsmoothed(const IBTransfer &other, int c, PetscInt row0, PetscInt col0,
+                            std::vector<GramEntry> *out) const;
   PetscInt WrapX(PetscInt i) const { return (i % g_->nx + g_->nx) % g_->nx; }
 
   const StaggeredGrid *g_ = nullptr;
@@ -100,6 +125,14 @@ class IBTransfer {
   unsigned long generation_ = 0;
   std::vector<Entry> entries_u_, entries_v_;
   std::vector<PetscInt> first_u_, first_v_;
+  // With smoothing: the entries of the points themselves (entries_* then hold
+  // the smoothed ones), and P^p by rows and by columns, (index, weight) pairs
+  // over the points of SetSmoothing()'s groups (P_kk = 1 elsewhere).
+  int smoothing_ = 0;
+  std::vector<PointGroup> smoothing_groups_;
+  std::vector<Entry> raw_u_, raw_v_;
+  std::vector<PetscInt> raw_first_u_, raw_first_v_;
+  std::vector<std::vector<Entry>> prow_, pcol_;
   // Every point's 1-D weights: [0] u in x, [1] u in y, [2] v in x, [3] v in y.
   std::vector<Stencil1D> stencils_[4];
 };

@@ -307,6 +307,7 @@ PetscErrorCode Simulation::CreateFlaps(std::unique_ptr<FilamentSystem> system, c
   }
   if (fluid && flap_drive.fluid) {
     PetscCall(flap_transfer_.Create(*grid, kernel));
+    flap_transfer_.SetSmoothing((int)flap_drive.smoothing, groups);
     flap_xy_.clear();
     for (const Filament &f : flaps->flaps) flap_xy_.insert(flap_xy_.end(), f.X.begin(), f.X.end());
     PetscCall(flap_transfer_.SetPoints(flap_xy_, groups));  // checks the kernel's support at t = 0
@@ -337,12 +338,19 @@ PetscErrorCode Simulation::AdvanceFlaps(PetscReal h, bool commit) {
     }
     PetscCall(flap_transfer_.SetPoints(flap_xy_, groups));
     PetscCall(flap_transfer_.Interpolate(fluid->u, fluid->v, &flap_U_));
+    // The slip is measured with the fluid's velocity at the points themselves,
+    // also where the coupling sees it smoothed (-coupling_smoothing).
+    const std::vector<double> *at_points = &flap_U_;
+    if (flap_transfer_.Smoothing() > 0) {
+      PetscCall(flap_transfer_.InterpolateUnsmoothed(fluid->u, fluid->v, &flap_U_points_));
+      at_points = &flap_U_points_;
+    }
     SlipStats slip;
     offset = 0;
     for (size_t i = 0; i < flaps->flaps.size(); ++i) {
       Filament &f = flaps->flaps[i];
       const PetscInt n = f.Points();
-      std::copy(flap_U_.begin() + 2 * offset, flap_U_.begin() + 2 * (offset + n), f.U_ib.begin());
+      std::copy(at_points->begin() + 2 * offset, at_points->begin() + 2 * (offset + n), f.U_ib.begin());
       slip.Add(f.U_ib.data(), f.V, flap_ds_[i]);
       offset += n;
     }
@@ -786,6 +794,7 @@ PetscErrorCode Simulation::WriteSummary(const std::string &status) {
       fo2.Add("coupling_subiterations", (long long)flap_drive.subiterations);
       fo2.Add("coupling_subiteration_tol", flap_drive.subiteration_tol);
       fo2.Add("coupling_multiplier", flap_drive.multiplier);
+      fo2.Add("coupling_smoothing", (long long)flap_drive.smoothing);
       fo2.Add("coupling_joint_forcing", flap_drive.joint);
       if (flap_drive.joint) fo2.Add("coupling_joint_regularization", flap_drive.joint_regularization);
     }

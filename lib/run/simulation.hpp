@@ -41,6 +41,7 @@ struct FlapDrive {
   double multiplier = 0;             // -coupling_multiplier: Uzawa factor of the passes (0: off)
   bool joint = false;                // -coupling_joint_forcing: the wall's and the flaps' points forced together
   double joint_regularization = 1;   // -coupling_joint_regularization: of its matrix, relative to the diagonal
+  PetscInt smoothing = 0;            // -coupling_smoothing: passes of [1 2 1]/4 along the flaps (ib/transfer.hpp)
 };
 
 class Simulation {
@@ -124,7 +125,7 @@ class Simulation {
   PetscInt subiterations_last_ = 0;  // repeated passes of the last step's sub-iterated coupling
   double subiteration_change_last_ = 0;
   IBTransfer wall_transfer_, flap_transfer_;
-  std::vector<double> flap_xy_, flap_U_, flap_V_, flap_I_, flap_dsall_, flap_G_, flap_W_;
+  std::vector<double> flap_xy_, flap_U_, flap_U_points_, flap_V_, flap_I_, flap_dsall_, flap_G_, flap_W_;
   PenaltyForcing flap_forcing_;
   std::vector<Eigen::Vector2d> flap_bases0_;
   std::vector<std::vector<double>> flap_ds_;

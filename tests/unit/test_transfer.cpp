@@ -12,7 +12,11 @@
 //    (m_l = dt ds_l F_l), the diagonal taken from the Gram blocks;
 //  * the flaps' penalty forcing solved directly (ib/penalty_forcing.hpp) gives
 //    the force and the velocity of its Richardson iteration run to
-//    convergence, on points dx/2 apart, also with the factor reused.
+//    convergence, on points dx/2 apart, also with the factor reused;
+//  * with smoothing along groups (IBTransfer::SetSmoothing, 1 and 2 passes):
+//    interpolation is P^p of the points' own values, spreading stays its
+//    adjoint and keeps the total force, the Gram blocks (smoothed, mixed with
+//    an unsmoothed set) match spreading and interpolating.
 #include <cmath>
 #include <random>
 
@@ -263,6 +267,92 @@ static PetscErrorCode TestTransfer() {
       }
       PetscCall(VecDestroy(&u0));
       PetscCall(VecDestroy(&v0));
+    }
+
+    // Smoothing along the groups (-coupling_smoothing): two flap-like rows
+    // of 40 points dx/2 apart, one across the seam, 1 and 2 passes; a row of
+    // unsmoothed points 1.5 dy below them for the mixed Gram blocks.
+    for (int passes : {1, 2}) {
+      std::vector<double> xf, dsf, Ff, xw, dsw, Fw;
+      for (int k = 0; k < 80; ++k) {
+        const double x0 = k < 40 ? 5.8 : 2.0;
+        const int j = k % 40;
+        xf.insert(xf.end(), {x0 + 0.5 * j * g.dx, 0.4 + 0.3 * j * g.dy});
+        dsf.push_back(j == 0 || j == 39 ? 0.25 * g.dx : 0.5 * g.dx);
+        Ff.insert(Ff.end(), {uf(gen), uf(gen)});
+      }
+      for (int k = 0; k < 30; ++k) {
+        xw.insert(xw.end(), {5.7 + k * g.dx, 0.4 - 1.5 * g.dy});
+        dsw.push_back(g.dx);
+        Fw.insert(Fw.end(), {uf(gen), uf(gen)});
+      }
+      const std::vector<PointGroup> groups = {{"flap a", 0, 40}, {"flap b", 40, 40}};
+      IBTransfer S, W;
+      PetscCall(S.Create(g, kernel));
+      PetscCall(W.Create(g, kernel));
+      S.SetSmoothing(passes, groups);
+      PetscCall(S.SetPoints(xf, groups));
+      PetscCall(W.SetPoints(xw, {{"wall", 0, 30}}));
+      // Interpolation: P^p applied to the points' own values, P written out here.
+      PetscCall(VecSetRandom(u, rnd));
+      PetscCall(VecSetRandom(v, rnd));
+      std::vector<double> Us, U0;
+      PetscCall(S.Interpolate(u, v, &Us));
+      PetscCall(S.InterpolateUnsmoothed(u, v, &U0));
+      for (int pass = 0; pass < passes; ++pass) {
+        std::vector<double> next = U0;
+        for (const PointGroup &gr : groups)
+          for (PetscInt j = 1; j + 1 < gr.count; ++j)
+            for (int c = 0; c < 2; ++c) {
+              const PetscInt k = gr.offset + j;
+              next[2 * k + c] = 0.25 * U0[2 * (k - 1) + c] + 0.5 * U0[2 * k + c] + 0.25 * U0[2 * (k + 1) + c];
+            }
+        U0 = next;
+      }
+      double eP = 0;
+      for (size_t m = 0; m < Us.size(); ++m) eP = std::fmax(eP, std::fabs(Us[m] - U0[m]));
+      // Adjoint and total force: spread F, compare with the smoothed interpolation.
+      PetscCall(VecSet(fx, 0));
+      PetscCall(VecSet(fy, 0));
+      PetscCall(S.Spread(0, 80, Ff.data(), dsf.data(), fx, fy));
+      PetscScalar dot_u, dot_v, sfx;
+      PetscCall(VecDot(fx, u, &dot_u));
+      PetscCall(VecDot(fy, v, &dot_v));
+      PetscCall(VecSum(fx, &sfx));
+      double lag = 0, sF = 0;
+      for (int k = 0; k < 80; ++k) {
+        lag += (Us[2 * k] * Ff[2 * k] + Us[2 * k + 1] * Ff[2 * k + 1]) * dsf[k];
+        sF += Ff[2 * k] * dsf[k];
+      }
+      const double eul = PetscRealPart(dot_u + dot_v) * g.dx * g.dy;
+      // Gram blocks (smoothed, mixed, unsmoothed) against spreading both sets and interpolating.
+      PetscCall(W.Spread(0, 30, Fw.data(), dsw.data(), fx, fy));
+      std::vector<double> Js, Jw;
+      PetscCall(S.Interpolate(fx, fy, &Js));
+      PetscCall(W.Interpolate(fx, fy, &Jw));
+      double eG = 0, sc = 0;
+      for (int c = 0; c < 2; ++c) {
+        std::vector<GramEntry> ent;
+        S.AppendGram(S, c, 0, 0, &ent);
+        S.AppendGram(W, c, 0, 80, &ent);
+        W.AppendGram(S, c, 80, 0, &ent);
+        W.AppendGram(W, c, 80, 80, &ent);
+        std::vector<double> JSF(110, 0.0);
+        for (const GramEntry &e : ent)
+          JSF[e.row] += e.value * (e.col < 80 ? dsf[e.col] * Ff[2 * e.col + c] : dsw[e.col - 80] * Fw[2 * (e.col - 80) + c]);
+        for (int k = 0; k < 110; ++k) {
+          const double ref = k < 80 ? Js[2 * k + c] : Jw[2 * (k - 80) + c];
+          eG = std::fmax(eG, std::fabs(JSF[k] - ref));
+          sc = std::fmax(sc, std::fabs(ref));
+        }
+      }
+      PetscCall(PetscPrintf(PETSC_COMM_WORLD, "%s: smoothing, %d pass(es): against P^p of the unsmoothed "
+                            "interpolation %.2e; adjoint %.2e (of %.2e); total force %.2e; Gram blocks against "
+                            "spreading and interpolating %.2e (values up to %.2e)\n", kernel.Name(), passes, eP,
+                            std::fabs(lag - eul), std::fabs(lag), std::fabs(PetscRealPart(sfx) * g.dx * g.dy - sF),
+                            eG, sc));
+      RF_CHECK(eP < 1e-14 && std::fabs(lag - eul) < 1e-12 * std::fabs(lag) &&
+               std::fabs(PetscRealPart(sfx) * g.dx * g.dy - sF) < 1e-12 && sc > 0 && eG <= 1e-12 * sc);
     }
   }
   PetscCall(PetscRandomDestroy(&rnd));

@@ -40,6 +40,22 @@ PetscErrorCode PenaltyForcing::Factor(const IBTransfer &T, const std::vector<dou
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
+void PenaltyForcing::AssembleBD(const IBTransfer &T, const std::vector<double> &ds) {
+  if (bd_for_ == &T && bd_generation_ == T.Generation()) return;
+  const PetscInt n = T.Points();
+  for (int c = 0; c < 2; ++c) {
+    gram_.clear();
+    T.AppendGram(T, c, 0, 0, &gram_);
+    std::vector<Eigen::Triplet<double>> t;
+    t.reserve(gram_.size());
+    for (const GramEntry &e : gram_) t.emplace_back(e.row, e.col, e.value * ds[e.col]);
+    BD_[c].resize(n, n);
+    BD_[c].setFromTriplets(t.begin(), t.end());
+  }
+  bd_for_ = &T;
+  bd_generation_ = T.Generation();
+}
+
 PetscErrorCode PenaltyForcing::Apply(const IBTransfer &T, const std::vector<double> &ds, const std::vector<double> &V,
                                      const std::vector<double> &I, double eps, double beta1, double beta2, double dt,
                                      PetscInt max_iterations, double rtol, Vec ustar, Vec vstar,
@@ -74,7 +90,15 @@ PetscErrorCode PenaltyForcing::Apply(const IBTransfer &T, const std::vector<doub
     PetscCall(PetscLogEventEnd(Events().flap_forcing, 0, 0, 0, 0));
     PetscFunctionReturn(PETSC_SUCCESS);
   }
-  PetscCall(T.RowSums(0, n, ds.data(), fx_, fy_, &r_));
+  if (gram_iterations_) {
+    AssembleBD(T, ds);
+    r_.assign(2 * n, 0.0);
+    for (int c = 0; c < 2; ++c)
+      for (PetscInt k = 0; k < n; ++k)
+        for (Eigen::SparseMatrix<double, Eigen::RowMajor>::InnerIterator e(BD_[c], k); e; ++e) r_[2 * k + c] += e.value();
+  } else {
+    PetscCall(T.RowSums(0, n, ds.data(), fx_, fy_, &r_));
+  }
   dG_.assign(2 * n, 0.0);
   // Iterate G += D^{-1} (c0 - (I + alpha J S) G); u** = u* + dt S G is kept
   // current, so that (J S) G = (J u** - J u*) / dt costs one interpolation.
@@ -94,9 +118,22 @@ PetscErrorCode PenaltyForcing::Apply(const IBTransfer &T, const std::vector<doub
       dG_[m] /= 1.0 + alpha * r_[m];
       (*G)[m] += dG_[m];
     }
-    PetscCall(T.Spread(0, n, dG_.data(), ds.data(), ustar, vstar, dt));  // u* += dt S(dG)
-    PetscCall(T.Interpolate(ustar, vstar, W));
+    if (gram_iterations_) {  // J u** += dt B D dG
+      Eigen::VectorXd d(n);
+      for (int c = 0; c < 2; ++c) {
+        for (PetscInt k = 0; k < n; ++k) d[k] = dG_[2 * k + c];
+        const Eigen::VectorXd JS = BD_[c] * d;
+        for (PetscInt k = 0; k < n; ++k) (*W)[2 * k + c] += dt * JS[k];
+      }
+    } else {
+      PetscCall(T.Spread(0, n, dG_.data(), ds.data(), ustar, vstar, dt));  // u* += dt S(dG)
+      PetscCall(T.Interpolate(ustar, vstar, W));
+    }
     last_iterations = it + 1;
+  }
+  if (gram_iterations_) {  // u** = u* + dt S G, and J u** from the grid
+    PetscCall(T.Spread(0, n, G->data(), ds.data(), ustar, vstar, dt));
+    PetscCall(T.Interpolate(ustar, vstar, W));
   }
   PetscCall(PetscLogEventEnd(Events().flap_forcing, 0, 0, 0, 0));
   PetscFunctionReturn(PETSC_SUCCESS);

@@ -21,6 +21,13 @@
 // Richardson iteration converges slowly in the modes that alternate from
 // point to point (nearly in the null space of J S), so that a few tens of
 // iterations leave them damped; the direct solve does not.
+//
+// With SetGramIterations(true) (chosen by the sub-iterated coupling, which
+// applies the forcing many times per set of points) the same Richardson
+// iteration runs on the Gram matrix instead of the grid: J S dG = B D dG, so
+// that each iteration is a sparse product (replicated, no communication) and
+// the force is spread once at the end, followed by one interpolation. Up to
+// round-off it gives the same G, u** and J u** as the transfers.
 #pragma once
 
 #include <memory>
@@ -48,6 +55,8 @@ class PenaltyForcing {
                        std::vector<double> *W);
   // The exact solve instead of the iteration (max_iterations, rtol unused).
   void SetDirect(bool direct) { direct_ = direct; }
+  // The Richardson iteration on B D instead of the grid (same result).
+  void SetGramIterations(bool gram) { gram_iterations_ = gram; }
   PetscInt last_iterations = 0;  // 1 for the direct solve
   double last_residual = 0;
 
@@ -63,6 +72,12 @@ class PenaltyForcing {
   unsigned long factored_generation_ = 0;
   double factored_alpha_ = 0;
   std::vector<GramEntry> gram_;
+  // B D for T's current points (row-major, one per component), unless done.
+  void AssembleBD(const IBTransfer &T, const std::vector<double> &ds);
+  bool gram_iterations_ = false;
+  Eigen::SparseMatrix<double, Eigen::RowMajor> BD_[2];
+  const IBTransfer *bd_for_ = nullptr;
+  unsigned long bd_generation_ = 0;
 };
 
 }  // namespace rf

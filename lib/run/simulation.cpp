@@ -315,6 +315,9 @@ PetscErrorCode Simulation::CreateFlaps(std::unique_ptr<FilamentSystem> system, c
     PetscCall(VecDuplicate(flap_fx_, &flap_fy_));
     PetscCall(flap_forcing_.Create(*grid));
     flap_forcing_.SetDirect(flap_drive.penalty_direct);
+    // Passes apply the forcing many times to the same points: iterate on its
+    // Gram matrix (the same result, without a transfer per iteration).
+    flap_forcing_.SetGramIterations(flap_drive.subiterations > 0);
     flap_dsall_.clear();
     for (const auto &w : flap_ds_) flap_dsall_.insert(flap_dsall_.end(), w.begin(), w.end());
   }

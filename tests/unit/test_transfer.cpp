@@ -12,7 +12,9 @@
 //    (m_l = dt ds_l F_l), the diagonal taken from the Gram blocks;
 //  * the flaps' penalty forcing solved directly (ib/penalty_forcing.hpp) gives
 //    the force and the velocity of its Richardson iteration run to
-//    convergence, on points dx/2 apart, also with the factor reused;
+//    convergence, on points dx/2 apart, also with the factor reused; and its
+//    Richardson iteration on the Gram matrix gives the same G, u** and J u**
+//    as on the grid after the same (unconverged) number of iterations;
 //  * with smoothing along groups (IBTransfer::SetSmoothing, 1 and 2 passes):
 //    interpolation is P^p of the points' own values, spreading stays its
 //    adjoint and keeps the total force, the Gram blocks (smoothed, mixed with
@@ -235,9 +237,10 @@ static PetscErrorCode TestTransfer() {
       Vec u0, v0;
       PetscCall(VecDuplicate(u, &u0));
       PetscCall(VecDuplicate(v, &v0));
-      PenaltyForcing iter, direct;
+      PenaltyForcing iter, direct, gram;
       PetscCall(iter.Create(g));
       PetscCall(direct.Create(g));
+      PetscCall(gram.Create(g));
       direct.SetDirect(true);
       const double eps = 0.018, beta1 = -1e3, beta2 = -3e3, dt = 0.01;  // alpha = dt eps |beta2| = 0.54
       for (int pass = 0; pass < 2; ++pass) {
@@ -264,6 +267,34 @@ static PetscErrorCode TestTransfer() {
                               iter.last_residual, eG, sG, eW, direct.last_residual));
         RF_CHECK(iter.last_residual < 1e-13 && sG > 0.1 && eG < 1e-10 * sG && eW < 1e-10 &&
                  direct.last_residual < 1e-12 && direct.last_iterations == 1);
+        // The Richardson iteration on the Gram matrix: the same G, u** and
+        // J u** as on the grid after the same 30 iterations (unconverged).
+        std::vector<double> Gt, Wt, Gg, Wg;
+        PetscCall(VecCopy(u, u0));
+        PetscCall(VecCopy(v, v0));
+        PetscCall(iter.Apply(T, dsf, V, I, eps, beta1, beta2, dt, 30, 1e-14, u0, v0, &Gt, &Wt));
+        const double res_t = iter.last_residual;
+        Vec u1, v1;
+        PetscCall(VecDuplicate(u, &u1));
+        PetscCall(VecDuplicate(v, &v1));
+        PetscCall(VecCopy(u, u1));
+        PetscCall(VecCopy(v, v1));
+        gram.SetGramIterations(true);
+        PetscCall(gram.Apply(T, dsf, V, I, eps, beta1, beta2, dt, 30, 1e-14, u1, v1, &Gg, &Wg));
+        double eGg = 0, eWg = 0;
+        for (int m = 0; m < 160; ++m) {
+          eGg = std::fmax(eGg, std::fabs(Gg[m] - Gt[m]));
+          eWg = std::fmax(eWg, std::fabs(Wg[m] - Wt[m]));
+        }
+        PetscReal du;
+        PetscCall(VecAXPY(u1, -1.0, u0));
+        PetscCall(VecNorm(u1, NORM_INFINITY, &du));
+        PetscCall(PetscPrintf(PETSC_COMM_WORLD, "%s: penalty forcing, pass %d: 30 iterations on the Gram matrix "
+                              "against 30 on the grid (residual %.1e, unconverged): G differs by %.2e, J u** by "
+                              "%.2e, u** by %.2e\n", kernel.Name(), pass, res_t, eGg, eWg, (double)du));
+        RF_CHECK(res_t > 1e-6 && gram.last_iterations == 30 && eGg < 1e-10 * sG && eWg < 1e-12 && du < 1e-12);
+        PetscCall(VecDestroy(&u1));
+        PetscCall(VecDestroy(&v1));
       }
       PetscCall(VecDestroy(&u0));
       PetscCall(VecDestroy(&v0));

@@ -29,6 +29,39 @@
 
 using namespace rf;
 
+// J S F over two sets A, B (F, ds: A's points then B's) from the four Gram
+// blocks against spreading both sets into fx, fy and interpolating: the largest
+// difference and the largest value.
+static PetscErrorCode GramAgainstTransfers(const IBTransfer &A, const IBTransfer &B, const std::vector<double> &F,
+                                           const std::vector<double> &ds, Vec fx, Vec fy, double *worst,
+                                           double *scale) {
+  PetscFunctionBeginUser;
+  const PetscInt na = A.Points(), np = na + B.Points();
+  PetscCall(VecSet(fx, 0));
+  PetscCall(VecSet(fy, 0));
+  PetscCall(A.Spread(0, na, F.data(), ds.data(), fx, fy));
+  PetscCall(B.Spread(0, np - na, F.data() + 2 * na, ds.data() + na, fx, fy));
+  std::vector<double> Ua, Ub;
+  PetscCall(A.Interpolate(fx, fy, &Ua));
+  PetscCall(B.Interpolate(fx, fy, &Ub));
+  *worst = *scale = 0;
+  for (int c = 0; c < 2; ++c) {
+    std::vector<GramEntry> ent;
+    A.AppendGram(A, c, 0, 0, &ent);
+    A.AppendGram(B, c, 0, na, &ent);
+    B.AppendGram(A, c, na, 0, &ent);
+    B.AppendGram(B, c, na, na, &ent);
+    std::vector<double> JSF(np, 0.0);
+    for (const GramEntry &e : ent) JSF[e.row] += e.value * ds[e.col] * F[2 * e.col + c];
+    for (PetscInt k = 0; k < np; ++k) {
+      const double ref = k < na ? Ua[2 * k + c] : Ub[2 * (k - na) + c];
+      *worst = std::fmax(*worst, std::fabs(JSF[k] - ref));
+      *scale = std::fmax(*scale, std::fabs(ref));
+    }
+  }
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
 static PetscErrorCode TestTransfer() {
   PetscFunctionBeginUser;
   GridSpec spec;  // the paper's grid, coarsened in x so that subdomains are small
@@ -147,28 +180,8 @@ static PetscErrorCode TestTransfer() {
       PetscCall(B.Create(g, kernel));
       PetscCall(A.SetPoints(xa, {{"a", 0, na}}));
       PetscCall(B.SetPoints(xb, {{"b", 0, nb}}));
-      PetscCall(VecSet(fx, 0));
-      PetscCall(VecSet(fy, 0));
-      PetscCall(A.Spread(0, na, F.data(), ds.data(), fx, fy));
-      PetscCall(B.Spread(0, nb, F.data() + 2 * na, ds.data() + na, fx, fy));
-      std::vector<double> Ua, Ub;
-      PetscCall(A.Interpolate(fx, fy, &Ua));
-      PetscCall(B.Interpolate(fx, fy, &Ub));
-      double worst = 0, scale = 0;
-      for (int c = 0; c < 2; ++c) {
-        std::vector<GramEntry> ent;
-        A.AppendGram(A, c, 0, 0, &ent);
-        A.AppendGram(B, c, 0, na, &ent);
-        B.AppendGram(A, c, na, 0, &ent);
-        B.AppendGram(B, c, na, na, &ent);
-        std::vector<double> JSF(np, 0.0);
-        for (const GramEntry &e : ent) JSF[e.row] += e.value * ds[e.col] * F[2 * e.col + c];
-        for (PetscInt k = 0; k < np; ++k) {
-          const double ref = k < na ? Ua[2 * k + c] : Ub[2 * (k - na) + c];
-          worst = std::fmax(worst, std::fabs(JSF[k] - ref));
-          scale = std::fmax(scale, std::fabs(ref));
-        }
-      }
+      double worst, scale;
+      PetscCall(GramAgainstTransfers(A, B, F, ds, fx, fy, &worst, &scale));
       PetscCall(PetscPrintf(PETSC_COMM_WORLD, "%s: J S F from the Gram blocks against spreading and interpolating: "
                             "max difference %.2e (values up to %.2e)\n", kernel.Name(), worst, scale));
       RF_CHECK(scale > 0 && worst <= 1e-12 * scale);
@@ -357,26 +370,11 @@ static PetscErrorCode TestTransfer() {
       }
       const double eul = PetscRealPart(dot_u + dot_v) * g.dx * g.dy;
       // Gram blocks (smoothed, mixed, unsmoothed) against spreading both sets and interpolating.
-      PetscCall(W.Spread(0, 30, Fw.data(), dsw.data(), fx, fy));
-      std::vector<double> Js, Jw;
-      PetscCall(S.Interpolate(fx, fy, &Js));
-      PetscCall(W.Interpolate(fx, fy, &Jw));
-      double eG = 0, sc = 0;
-      for (int c = 0; c < 2; ++c) {
-        std::vector<GramEntry> ent;
-        S.AppendGram(S, c, 0, 0, &ent);
-        S.AppendGram(W, c, 0, 80, &ent);
-        W.AppendGram(S, c, 80, 0, &ent);
-        W.AppendGram(W, c, 80, 80, &ent);
-        std::vector<double> JSF(110, 0.0);
-        for (const GramEntry &e : ent)
-          JSF[e.row] += e.value * (e.col < 80 ? dsf[e.col] * Ff[2 * e.col + c] : dsw[e.col - 80] * Fw[2 * (e.col - 80) + c]);
-        for (int k = 0; k < 110; ++k) {
-          const double ref = k < 80 ? Js[2 * k + c] : Jw[2 * (k - 80) + c];
-          eG = std::fmax(eG, std::fabs(JSF[k] - ref));
-          sc = std::fmax(sc, std::fabs(ref));
-        }
-      }
+      std::vector<double> Fsw = Ff, dssw = dsf;
+      Fsw.insert(Fsw.end(), Fw.begin(), Fw.end());
+      dssw.insert(dssw.end(), dsw.begin(), dsw.end());
+      double eG, sc;
+      PetscCall(GramAgainstTransfers(S, W, Fsw, dssw, fx, fy, &eG, &sc));
       PetscCall(PetscPrintf(PETSC_COMM_WORLD, "%s: smoothing, %d pass(es): against P^p of the unsmoothed "
                             "interpolation %.2e; adjoint %.2e (of %.2e); total force %.2e; Gram blocks against "
                             "spreading and interpolating %.2e (values up to %.2e)\n", kernel.Name(), passes, eP,

@@ -95,7 +95,7 @@ PetscErrorCode PenaltyForcing::Apply(const IBTransfer &T, const std::vector<doub
     r_.assign(2 * n, 0.0);
     for (int c = 0; c < 2; ++c)
       for (PetscInt k = 0; k < n; ++k)
-        for (Eigen::SparseMatrix<double, Eigen::RowMajor>::InnerIterator e(BD_[c], k); e; ++e) r_[2 * k + c] += e.value();
+        for (RowMajorSparse::InnerIterator e(BD_[c], k); e; ++e) r_[2 * k + c] += e.value();
   } else {
     PetscCall(T.RowSums(0, n, ds.data(), fx_, fy_, &r_));
   }

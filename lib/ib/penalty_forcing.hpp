@@ -75,7 +75,8 @@ class PenaltyForcing {
   // B D for T's current points (row-major, one per component), unless done.
   void AssembleBD(const IBTransfer &T, const std::vector<double> &ds);
   bool gram_iterations_ = false;
-  Eigen::SparseMatrix<double, Eigen::RowMajor> BD_[2];
+  using RowMajorSparse = Eigen::SparseMatrix<double, Eigen::RowMajor>;
+  RowMajorSparse BD_[2];
   const IBTransfer *bd_for_ = nullptr;
   unsigned long bd_generation_ = 0;
 };

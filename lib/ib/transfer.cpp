@@ -38,7 +38,6 @@ void IBTransfer::AddEntries(const Stencil1D &sx, const Stencil1D &sy, std::vecto
 
 void IBTransfer::SetSmoothing(int passes, const std::vector<PointGroup> &groups) {
   smoothing_ = passes;
-  smoothing_groups_ = groups;
   prow_.clear();
   pcol_.clear();
   if (passes <= 0) return;

@@ -129,7 +129,6 @@ class IBTransfer {
   // the smoothed ones), and P^p by rows and by columns, (index, weight) pairs
   // over the points of SetSmoothing()'s groups (P_kk = 1 elsewhere).
   int smoothing_ = 0;
-  std::vector<PointGroup> smoothing_groups_;
   std::vector<Entry> raw_u_, raw_v_;
   std::vector<PetscInt> raw_first_u_, raw_first_v_;
   std::vector<std::vector<Entry>> prow_, pcol_;

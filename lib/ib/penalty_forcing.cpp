@@ -23,13 +23,14 @@ PetscErrorCode PenaltyForcing::Factor(const IBTransfer &T, const std::vector<dou
   PetscFunctionBeginUser;
   if (factored_for_ == &T && factored_generation_ == T.Generation() && factored_alpha_ == alpha)
     PetscFunctionReturn(PETSC_SUCCESS);
+  AssembleBD(T, ds);
   const PetscInt n = T.Points();
   for (int c = 0; c < 2; ++c) {
-    gram_.clear();
-    T.AppendGram(T, c, 0, 0, &gram_);
+    // D + alpha D (B D), from the same B D as the Gram iteration.
     std::vector<Eigen::Triplet<double>> t;
-    t.reserve(gram_.size() + n);
-    for (const GramEntry &e : gram_) t.emplace_back(e.row, e.col, alpha * ds[e.row] * e.value * ds[e.col]);
+    t.reserve(BD_[c].nonZeros() + n);
+    for (PetscInt k = 0; k < n; ++k)
+      for (RowMajorSparse::InnerIterator e(BD_[c], k); e; ++e) t.emplace_back(k, e.col(), alpha * ds[k] * e.value());
     for (PetscInt k = 0; k < n; ++k) t.emplace_back(k, k, ds[k]);
     PetscCall(FactorTriplets(comm_, n, t, c, "the flaps' penalty forcing's matrix", "use -coupling_penalty_direct false",
                              &solver_[c]));
@@ -43,12 +44,13 @@ PetscErrorCode PenaltyForcing::Factor(const IBTransfer &T, const std::vector<dou
 void PenaltyForcing::AssembleBD(const IBTransfer &T, const std::vector<double> &ds) {
   if (bd_for_ == &T && bd_generation_ == T.Generation()) return;
   const PetscInt n = T.Points();
+  std::vector<GramEntry> gram;
   for (int c = 0; c < 2; ++c) {
-    gram_.clear();
-    T.AppendGram(T, c, 0, 0, &gram_);
+    gram.clear();
+    T.AppendGram(T, c, 0, 0, &gram);
     std::vector<Eigen::Triplet<double>> t;
-    t.reserve(gram_.size());
-    for (const GramEntry &e : gram_) t.emplace_back(e.row, e.col, e.value * ds[e.col]);
+    t.reserve(gram.size());
+    for (const GramEntry &e : gram) t.emplace_back(e.row, e.col, e.value * ds[e.col]);
     BD_[c].resize(n, n);
     BD_[c].setFromTriplets(t.begin(), t.end());
   }

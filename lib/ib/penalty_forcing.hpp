@@ -71,8 +71,8 @@ class PenaltyForcing {
   const IBTransfer *factored_for_ = nullptr;
   unsigned long factored_generation_ = 0;
   double factored_alpha_ = 0;
-  std::vector<GramEntry> gram_;
-  // B D for T's current points (row-major, one per component), unless done.
+  // B D for T's current points (row-major, one per component), unless done:
+  // the matrix of the Gram iteration, and of Factor().
   void AssembleBD(const IBTransfer &T, const std::vector<double> &ds);
   bool gram_iterations_ = false;
   using RowMajorSparse = Eigen::SparseMatrix<double, Eigen::RowMajor>;

@@ -150,12 +150,15 @@ void IBTransfer::AppendGram(const IBTransfer &other, int c, PetscInt row0, Petsc
     // other's smoothing; identity where there is none).
     std::vector<GramEntry> raw;
     AppendGramUnsmoothed(other, c, 0, 0, &raw);
-    auto column = [](const IBTransfer &t, PetscInt k) -> std::vector<Entry> {
+    // Column k of a transfer's P: its own, or the identity's in *one.
+    auto column = [](const IBTransfer &t, PetscInt k, std::vector<Entry> *one) -> const std::vector<Entry> & {
       if (t.smoothing_ > 0 && k < (PetscInt)t.pcol_.size() && !t.pcol_[k].empty()) return t.pcol_[k];
-      return {{k, 1.0}};
+      (*one)[0] = {k, 1.0};
+      return *one;
     };
+    std::vector<Entry> one_row(1), one_col(1);
     for (const GramEntry &e : raw) {
-      const std::vector<Entry> rows = column(*this, e.row), cols = column(other, e.col);
+      const std::vector<Entry> &rows = column(*this, e.row, &one_row), &cols = column(other, e.col, &one_col);
       for (const Entry &r : rows)
         for (const Entry &q : cols) out->push_back({row0 + r.index, col0 + q.index, r.w * e.value * q.w});
     }

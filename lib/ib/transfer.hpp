@@ -114,9 +114,10 @@ class IBTransfer {
   // The entries of the smoothed points, sum_l P_kl (entries of l), from raw.
   void Smoothed(const std::vector<Entry> &raw, const std::vector<PetscInt> &first, std::vector<Entry> *out,
                 std::vector<PetscInt> *out_first) const;
-  // A node index in x reduced to [0, nx) (x is periodic).
+  // AppendGram() for the points themselves (without the smoothing).
   void AppendGramUnsmoothed(const IBTransfer &other, int c, PetscInt row0, PetscInt col0,
                             std::vector<GramEntry> *out) const;
+  // A node index in x reduced to [0, nx) (x is periodic).
   PetscInt WrapX(PetscInt i) const { return (i % g_->nx + g_->nx) % g_->nx; }
 
   const StaggeredGrid *g_ = nullptr;

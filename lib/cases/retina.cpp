@@ -313,7 +313,7 @@ PetscErrorCode RetinaCase::ReopenOutput(Simulation &sim, const StateBag &bag) {
   PetscFunctionBeginUser;
   double bytes;
   PetscCall(bag.Get(sim.comm, "retina.periods_csv_bytes", &bytes));
-  PetscCall(periods_csv_.Reopen(sim.comm, sim.run.output_dir + "/periods.csv", PeriodColumns().size(), bytes));
+  PetscCall(periods_csv_.Reopen(sim.comm, sim.run.output_dir + "/periods.csv", PeriodColumns(), bytes));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 

@@ -110,14 +110,27 @@ PetscErrorCode CsvWriter::Open(MPI_Comm comm, const std::string &path, const std
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-PetscErrorCode CsvWriter::Reopen(MPI_Comm comm, const std::string &path, size_t columns, double bytes) {
+PetscErrorCode CsvWriter::Reopen(MPI_Comm comm, const std::string &path, const std::vector<std::string> &columns,
+                                 double bytes) {
   PetscFunctionBeginUser;
   comm_ = comm;
   path_ = path;
-  ncol_ = columns;
+  ncol_ = columns.size();
   std::string err;
   if (Rank(comm) == 0) {
-    if (!FileExists(path) || truncate(path.c_str(), (off_t)bytes) != 0)
+    // The header row first: rows of another set of columns (options changed
+    // at the restart) would leave a file no reader can take.
+    std::string header;
+    if (FILE *f = std::fopen(path.c_str(), "r")) {
+      for (int ch; (ch = std::fgetc(f)) != EOF && ch != '\n';) header += (char)ch;
+      std::fclose(f);
+    }
+    const std::string expected = Join(columns, ",");
+    if (FileExists(path) && header != expected)
+      err = Format("'%s' has the columns\n  %s\nbut this run writes\n  %s\n(an option that sets them changed since "
+                   "the checkpoint): restart with the same options, or start a new run",
+                   path.c_str(), header.c_str(), expected.c_str());
+    else if (!FileExists(path) || truncate(path.c_str(), (off_t)bytes) != 0)
       err = Format("cannot continue '%s' from the checkpoint (%s)", path.c_str(),
                    FileExists(path) ? std::strerror(errno) : "the file is missing");
     else if (!(fp_ = std::fopen(path.c_str(), "a")))

@@ -35,8 +35,10 @@ class CsvWriter {
 
   PetscErrorCode Open(MPI_Comm comm, const std::string &path, const std::vector<std::string> &columns);
   // Re-opens a file written before, truncated to `bytes` (its length at a
-  // checkpoint), to append to it.
-  PetscErrorCode Reopen(MPI_Comm comm, const std::string &path, size_t columns, double bytes);
+  // checkpoint), to append to it; an input error if its header row is not
+  // `columns`.
+  PetscErrorCode Reopen(MPI_Comm comm, const std::string &path, const std::vector<std::string> &columns,
+                        double bytes);
   // The file's length now (rank 0's, on every rank). Collective.
   PetscErrorCode Bytes(double *bytes) const;
   PetscErrorCode Row(const std::vector<double> &values);

@@ -97,14 +97,18 @@ PetscErrorCode Probes::Sample(const StaggeredGrid &g, const std::vector<double> 
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-PetscErrorCode Probes::Open(const std::string &path) {
-  PetscFunctionBeginUser;
+std::vector<std::string> Probes::Columns() const {
   std::vector<std::string> cols = {"t"};
   for (PetscInt k = 1; k <= Count(); ++k) {
     cols.push_back(Format("u_%d", (int)k));
     cols.push_back(Format("v_%d", (int)k));
   }
-  PetscCall(csv_.Open(g_->comm, path, cols));
+  return cols;
+}
+
+PetscErrorCode Probes::Open(const std::string &path) {
+  PetscFunctionBeginUser;
+  PetscCall(csv_.Open(g_->comm, path, Columns()));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 

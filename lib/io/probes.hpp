@@ -5,6 +5,7 @@
 // with a flow. Collective: one MPI_Allreduce per sample.
 #pragma once
 
+#include <string>
 #include <vector>
 
 #include "grid/staggered_grid.hpp"
@@ -23,12 +24,13 @@ class Probes {
   static PetscErrorCode Sample(const StaggeredGrid &g, const std::vector<double> &xy, Vec u, Vec v,
                                std::vector<double> *uv);
   PetscErrorCode Open(const std::string &path);
-  PetscErrorCode Reopen(const std::string &path, double bytes) { return csv_.Reopen(g_->comm, path, 1 + 2 * Count(), bytes); }
+  PetscErrorCode Reopen(const std::string &path, double bytes) { return csv_.Reopen(g_->comm, path, Columns(), bytes); }
   PetscErrorCode Bytes(double *bytes) const { return csv_.Bytes(bytes); }
   PetscErrorCode Write(double t, Vec u, Vec v);
   JsonObject ToJson() const;
 
  private:
+  std::vector<std::string> Columns() const;  // t, u_1, v_1, u_2, ...
   const StaggeredGrid *g_ = nullptr;
   std::vector<double> xy_, uv_;
   CsvWriter csv_;

@@ -166,7 +166,7 @@ PetscErrorCode Simulation::Setup() {
   }
   for (const std::string &c : problem->Columns()) cols.push_back(c);
   if (restarted_) {
-    timeseries_columns_ = cols.size();
+    timeseries_columns_ = cols;
     PetscCall(RestartFromCheckpoint());
   } else {
     PetscCall(timeseries_.Open(comm, run.output_dir + "/timeseries.csv", cols));

@@ -147,7 +147,7 @@ class Simulation {
   PetscErrorCode CheckpointDue(bool *due);
   std::vector<std::pair<std::string, Vec>> CheckpointVecs();
   bool restarted_ = false, interrupted_ = false;
-  size_t timeseries_columns_ = 0;
+  std::vector<std::string> timeseries_columns_;
   PetscInt start_step_ = 0;
   double last_checkpoint_wall_ = 0;
   std::vector<std::string> checkpoints_;  // written by this run, oldest first

@@ -47,6 +47,18 @@ PetscErrorCode RetinaCase::SetFromOptions(MPI_Comm comm) {
   PetscCall(PetscOptionsReal("-coupling_joint_regularization",
                              "Regularisation of the joint forcing's matrix, relative to its diagonal", nullptr,
                              joint_reg_, &joint_reg_, nullptr));
+  PetscCall(PetscOptionsInt("-coupling_projection_passes",
+                            "Largest number of joint forcings of the projected velocity, each followed by the projection "
+                            "again, while the flaps' slip after the projection exceeds -coupling_projection_tol (0: none)",
+                            nullptr, projection_passes_, &projection_passes_, nullptr));
+  PetscCall(PetscOptionsReal("-coupling_projection_tol",
+                             "Slip of the projected velocity at the flaps' points (velocity scale U) above which "
+                             "-coupling_projection_passes corrects it",
+                             nullptr, projection_tol_, &projection_tol_, nullptr));
+  PetscCall(PetscOptionsReal("-coupling_projection_reduction",
+                             "A correction of -coupling_projection_passes that lowers the slip by less than this factor "
+                             "ends them",
+                             nullptr, projection_reduction_, &projection_reduction_, nullptr));
   PetscCall(PetscOptionsInt("-coupling_smoothing",
                             "Passes of a [1 2 1]/4 average along each flap of the fluid's velocity at its points and "
                             "of the force it gives the fluid (0: none)",
@@ -82,6 +94,13 @@ PetscErrorCode RetinaCase::SetFromOptions(MPI_Comm comm) {
              "-coupling_joint_forcing needs -coupling_subiterations > 0 and -coupling_beta1 < 0");
   PetscCheck(smoothing_ >= 0 && smoothing_ <= 4, comm, kErrInput, "-coupling_smoothing must be 0-4 (got %d)",
              (int)smoothing_);
+  PetscCheck(projection_passes_ >= 0, comm, kErrInput, "-coupling_projection_passes must be >= 0 (got %" PetscInt_FMT ")",
+             projection_passes_);
+  PetscCheck(projection_passes_ == 0 || joint_, comm, kErrInput,
+             "-coupling_projection_passes needs -coupling_joint_forcing (it corrects with the joint forcing's solve)");
+  PetscCheck(projection_tol_ > 0, comm, kErrInput, "-coupling_projection_tol must be positive (got %g)", projection_tol_);
+  PetscCheck(projection_reduction_ > 0 && projection_reduction_ <= 1, comm, kErrInput,
+             "-coupling_projection_reduction must lie in (0, 1] (got %g)", projection_reduction_);
   PetscCheck(joint_reg_ > 0, comm, kErrInput, "-coupling_joint_regularization must be positive (got %g)", joint_reg_);
   PetscCheck(periodic_tol_ > 0, comm, kErrInput, "-run_periodic_tol must be positive (got %g)", periodic_tol_);
   PetscCheck(periodic_cycles_ >= 1, comm, kErrInput, "-run_periodic_cycles must be >= 1 (got %" PetscInt_FMT ")",
@@ -145,6 +164,9 @@ PetscErrorCode RetinaCase::Build(Simulation &sim) {
   drive.joint = joint_;
   drive.joint_regularization = joint_reg_;
   drive.smoothing = smoothing_;
+  drive.projection_passes = projection_passes_;
+  drive.projection_tol = projection_tol_;
+  drive.projection_reduction = projection_reduction_;
   PetscCall(sim.CreateFlaps(std::move(sys), drive));
   PetscFunctionReturn(PETSC_SUCCESS);
 }

@@ -75,6 +75,9 @@ class RetinaCase : public Case {
   PetscBool joint_ = PETSC_FALSE;
   double joint_reg_ = 1;
   PetscInt smoothing_ = 0;
+  PetscInt projection_passes_ = 0;
+  double projection_tol_ = 3e-3;
+  double projection_reduction_ = 0.8;
   PetscBool coupling_ = PETSC_TRUE;
   PetscBool until_periodic_ = PETSC_FALSE;
   double periodic_tol_ = 0.01;

@@ -76,18 +76,7 @@ PetscErrorCode FluidSolver::Project(PetscReal dt) {
   PetscCall(PetscLogEventBegin(Events().projection, 0, 0, 0, 0));
   if (pressure_in_star_) PetscCall(SubtractGradient(g, pl_, -dt, u_star, v_star));  // pl_ holds p^n (Predict)
   pressure_in_star_ = false;
-  // rhs = -V D u* / dt
-  PetscCall(FillVelocityGhosts(g, u_star, v_star, ul, vl));
-  PetscCall(Divergence(g, ul, vl, rhs_));
-  {
-    PetscScalar **r;
-    PetscCall(DMDAVecGetArray(g.da, rhs_, &r));
-    for (PetscInt j = g.ys; j < g.ys + g.ym; ++j) {
-      const PetscReal s = -g.dx * g.hy[j] / dt;
-      for (PetscInt i = g.xs; i < g.xs + g.xm; ++i) r[j][i] *= s;
-    }
-    PetscCall(DMDAVecRestoreArray(g.da, rhs_, &r));
-  }
+  PetscCall(ProjectionRhs(dt));
   PetscCall(PetscLogEventEnd(Events().projection, 0, 0, 0, 0));
 
   PetscCall(PetscLogEventBegin(Events().poisson, 0, 0, 0, 0));
@@ -102,13 +91,51 @@ PetscErrorCode FluidSolver::Project(PetscReal dt) {
   PetscCall(PetscLogEventEnd(Events().poisson, 0, 0, 0, 0));
 
   PetscCall(PetscLogEventBegin(Events().projection, 0, 0, 0, 0));
-  PetscCall(DMGlobalToLocalBegin(g.da, p, INSERT_VALUES, pl_));
-  PetscCall(DMGlobalToLocalEnd(g.da, p, INSERT_VALUES, pl_));
-  PetscCall(VecCopy(u_star, u));
-  PetscCall(VecCopy(v_star, v));
-  PetscCall(SubtractGradient(g, pl_, dt, u, v));
+  PetscCall(Correct(dt));
   ++steps;
   PetscCall(PetscLogEventEnd(Events().projection, 0, 0, 0, 0));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode FluidSolver::Reproject(PetscReal dt) {
+  PetscFunctionBeginUser;
+  PetscCheck(steps > 0 && !pressure_in_star_, PETSC_COMM_SELF, PETSC_ERR_ORDER, "Reproject() needs Project() first");
+  PetscCall(PetscLogEventBegin(Events().projection, 0, 0, 0, 0));
+  PetscCall(ProjectionRhs(dt));
+  PetscCall(PetscLogEventEnd(Events().projection, 0, 0, 0, 0));
+  PetscCall(PetscLogEventBegin(Events().poisson, 0, 0, 0, 0));
+  PetscCall(pressure.Solve(rhs_, p, steps));  // p^{n+1} of the first solve is the initial guess
+  PetscCall(PetscLogEventEnd(Events().poisson, 0, 0, 0, 0));
+  PetscCall(PetscLogEventBegin(Events().projection, 0, 0, 0, 0));
+  PetscCall(Correct(dt));
+  PetscCall(PetscLogEventEnd(Events().projection, 0, 0, 0, 0));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+// rhs = -V D u* / dt (V the cell's area).
+PetscErrorCode FluidSolver::ProjectionRhs(PetscReal dt) {
+  PetscFunctionBeginUser;
+  const StaggeredGrid &g = *grid;
+  PetscCall(FillVelocityGhosts(g, u_star, v_star, ul, vl));
+  PetscCall(Divergence(g, ul, vl, rhs_));
+  PetscScalar **r;
+  PetscCall(DMDAVecGetArray(g.da, rhs_, &r));
+  for (PetscInt j = g.ys; j < g.ys + g.ym; ++j) {
+    const PetscReal s = -g.dx * g.hy[j] / dt;
+    for (PetscInt i = g.xs; i < g.xs + g.xm; ++i) r[j][i] *= s;
+  }
+  PetscCall(DMDAVecRestoreArray(g.da, rhs_, &r));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+// u = u* - dt G p.
+PetscErrorCode FluidSolver::Correct(PetscReal dt) {
+  PetscFunctionBeginUser;
+  PetscCall(DMGlobalToLocalBegin(grid->da, p, INSERT_VALUES, pl_));
+  PetscCall(DMGlobalToLocalEnd(grid->da, p, INSERT_VALUES, pl_));
+  PetscCall(VecCopy(u_star, u));
+  PetscCall(VecCopy(v_star, v));
+  PetscCall(SubtractGradient(*grid, pl_, dt, u, v));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 

@@ -55,6 +55,11 @@ class FluidSolver {
   // Pressure solve and correction. On return (u, v) is divergence free to the
   // Poisson tolerance and p holds the new pressure; the step counter advances.
   PetscErrorCode Project(PetscReal dt);
+  // After Project() and a further body force added to u_star (which Project
+  // leaves as the forced predictor, without pressure): the pressure solve and
+  // correction again, from the last pressure as the initial guess. The step
+  // counter and the previous pressure (extrapolation) are unchanged.
+  PetscErrorCode Reproject(PetscReal dt);
 
   // Largest dt for which explicit diffusion (AB2) is stable.
   PetscReal DiffusionDtLimit() const;
@@ -82,6 +87,8 @@ class FluidSolver {
   PetscReal dt_old_ = 0;
   bool have_old_ = false;
   bool pressure_in_star_ = false;  // u* holds -dt G p^n (Predict) until Project
+  PetscErrorCode ProjectionRhs(PetscReal dt);
+  PetscErrorCode Correct(PetscReal dt);
 };
 
 }  // namespace rf

@@ -42,6 +42,8 @@ std::string HumanTime(double seconds) {
 Simulation::~Simulation() {
   (void)VecDestroy(&ustar_saved_);
   (void)VecDestroy(&vstar_saved_);
+  (void)VecDestroy(&ucorr_);
+  (void)VecDestroy(&vcorr_);
   (void)VecDestroy(&flap_fx_);
   (void)VecDestroy(&flap_fy_);
 }
@@ -153,6 +155,7 @@ PetscErrorCode Simulation::Setup() {
         cols.push_back("coupling_subiterations");
         cols.push_back("coupling_subiteration_change");
       }
+      if (flap_drive.projection_passes > 0) cols.push_back("coupling_projection_passes");
     }
     if (flaps->spring.enabled) {
       cols.push_back("tip_distance_ratio");
@@ -571,6 +574,77 @@ PetscErrorCode Simulation::Advance(PetscReal h) {
   if (coupled) PetscCall(CoupleFlaps(h));  // u* += dt S G (and the wall's forcing, if iterated)
   if (wall && !iterate) PetscCall(ForceWall(h, &wall->force));
   PetscCall(fluid->Project(h));
+  if (iterate && wall && flap_drive.joint && flap_drive.projection_passes > 0) PetscCall(CorrectAfterProjection(h));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+// -coupling_projection_passes: the projection removes the gradient part of the
+// forcing, and with it part of the velocity the passes gave the fluid at the
+// points: where a load changes within a few steps (the tip spring going taut)
+// the slip of u^{n+1} is several times that of u**. Each correction forces the
+// projected velocity at the wall's and the flaps' points with the joint
+// forcing's solve (the same matrix, factored in CoupleFlaps), adds that force
+// to u_star and projects again, until the flaps' slip after the projection is
+// below -coupling_projection_tol. The projected operator J P S is approximated
+// by J S; the iteration still converges, as P only removes part of each
+// force's effect, but slowly where the slip lies in nearly pressure-balanced
+// modes (a load across a flap that the pressure takes up): there each pass
+// would add a large force for a small gain, so the passes also end when one
+// lowers the slip by less than the factor -coupling_projection_reduction.
+// Without that end the run diverged from rest (slips of 5-20 % in the first
+// steps, every correction at its limit). The correction acts on the fluid
+// only: it is not added to the flaps' integral term (that made the run
+// diverge within a period, the force of those modes kicking the flaps a step
+// late), so it is the part of the force on the fluid that the flaps do not
+// feel. F (the output) includes it; its largest share of F is reported.
+PetscErrorCode Simulation::CorrectAfterProjection(PetscReal h) {
+  PetscFunctionBeginUser;
+  if (!ucorr_) {
+    PetscCall(VecDuplicate(fluid->u, &ucorr_));
+    PetscCall(VecDuplicate(fluid->v, &vcorr_));
+  }
+  std::vector<double> W, dF, dFf, correction(flap_V_.size(), 0.0);
+  PetscInt c = 0;
+  double r_last = 0;
+  for (;; ++c) {
+    PetscCall(flap_transfer_.Interpolate(fluid->u, fluid->v, &W));
+    double r = 0;
+    for (size_t m = 0; m < W.size(); ++m) r = std::fmax(r, std::fabs(W[m] - flap_V_[m]));
+    if (r < flap_drive.projection_tol || c == flap_drive.projection_passes) break;
+    if (c > 0 && r > flap_drive.projection_reduction * r_last) break;  // slip the correction cannot reach
+    r_last = r;
+    // (ucorr, vcorr) = dt S dF, the correction's velocity, from u^{n+1}.
+    PetscCall(VecCopy(fluid->u, ucorr_));
+    PetscCall(VecCopy(fluid->v, vcorr_));
+    double residual;
+    PetscCall(joint_forcing_.Apply(wall_transfer_, wall->ds, wall_target_, flap_transfer_, flap_dsall_, flap_V_, h,
+                                   ucorr_, vcorr_, &dF, &dFf, &residual));
+    PetscCall(VecAXPY(ucorr_, -1.0, fluid->u));
+    PetscCall(VecAXPY(vcorr_, -1.0, fluid->v));
+    PetscCall(VecAXPY(fluid->u_star, 1.0, ucorr_));
+    PetscCall(VecAXPY(fluid->v_star, 1.0, vcorr_));
+    for (size_t m = 0; m < dF.size(); ++m) wall->force[m] += dF[m];
+    for (size_t m = 0; m < dFf.size(); ++m) correction[m] += dFf[m];
+    PetscCall(fluid->Reproject(h));
+  }
+  projection_passes_last_ = c;
+  projection_passes_total_ += c;
+  if (c > 0) {
+    ++projection_steps_;
+    // Share of the correction in the flaps' force on the fluid: sum |.| ds.
+    double fc = 0, ft = 0;
+    PetscInt off = 0;
+    for (Filament &f : flaps->flaps) {
+      for (PetscInt m = 0; m < 2 * f.Points(); ++m) {
+        const double ds = flap_dsall_[off + m / 2];
+        f.F[m] += correction[2 * off + m] / flap_drive.eps;
+        fc += std::fabs(correction[2 * off + m]) * ds;
+        ft += std::fabs(f.F[m] * flap_drive.eps) * ds;
+      }
+      off += f.Points();
+    }
+    if (ft > 0) projection_share_max_ = std::fmax(projection_share_max_, fc / ft);
+  }
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -681,6 +755,7 @@ PetscErrorCode Simulation::WriteTimeSeriesRow() {
         row.push_back((double)subiterations_last_);
         row.push_back(subiteration_change_last_);
       }
+      if (flap_drive.projection_passes > 0) row.push_back((double)projection_passes_last_);
     }
     if (flaps->spring.enabled) {
       row.push_back(flaps->TipDistance() / flaps->spring.rest);
@@ -800,6 +875,15 @@ PetscErrorCode Simulation::WriteSummary(const std::string &status) {
       fo2.Add("coupling_smoothing", (long long)flap_drive.smoothing);
       fo2.Add("coupling_joint_forcing", flap_drive.joint);
       if (flap_drive.joint) fo2.Add("coupling_joint_regularization", flap_drive.joint_regularization);
+      fo2.Add("coupling_projection_passes", (long long)flap_drive.projection_passes);
+      if (flap_drive.projection_passes > 0) {
+        // Counted in this run (since the restart, if any).
+        fo2.Add("coupling_projection_tol", flap_drive.projection_tol);
+        fo2.Add("coupling_projection_reduction", flap_drive.projection_reduction);
+        fo2.Add("projection_corrections", (long long)projection_passes_total_);
+        fo2.Add("projection_corrected_steps", (long long)projection_steps_);
+        fo2.Add("projection_correction_share_max", projection_share_max_);
+      }
     }
     fo2.Add("length_error_max", flap_length_error_max);
     fo2.Add("projection_iterations_max", (long long)flap_iterations_max);

@@ -42,6 +42,9 @@ struct FlapDrive {
   bool joint = false;                // -coupling_joint_forcing: the wall's and the flaps' points forced together
   double joint_regularization = 1;   // -coupling_joint_regularization: of its matrix, relative to the diagonal
   PetscInt smoothing = 0;            // -coupling_smoothing: passes of [1 2 1]/4 along the flaps (ib/transfer.hpp)
+  PetscInt projection_passes = 0;    // -coupling_projection_passes: joint forcings of the projected velocity (0: none)
+  double projection_tol = 3e-3;      // -coupling_projection_tol: the flaps' slip after the projection that calls them
+  double projection_reduction = 0.8; // -coupling_projection_reduction: a pass lowering the slip less ends them
 };
 
 class Simulation {
@@ -120,6 +123,10 @@ class Simulation {
   PetscErrorCode StepFlaps(PetscReal h, const std::vector<double> &U, bool commit);
   PetscErrorCode SpreadFlapForces(PetscReal h, const std::vector<double> &V);
   PetscErrorCode CoupleFlaps(PetscReal h);
+  PetscErrorCode CorrectAfterProjection(PetscReal h);
+  Vec ucorr_ = nullptr, vcorr_ = nullptr;  // a correction's velocity (CorrectAfterProjection)
+  PetscInt projection_passes_last_ = 0, projection_passes_total_ = 0, projection_steps_ = 0;
+  double projection_share_max_ = 0;  // largest share of the correction in the flaps' force on the fluid
   PetscErrorCode ForceWall(PetscReal h, std::vector<double> *F);
   Vec ustar_saved_ = nullptr, vstar_saved_ = nullptr;  // u* before the flaps' forcing (sub-iterations)
   PetscInt subiterations_last_ = 0;  // repeated passes of the last step's sub-iterated coupling

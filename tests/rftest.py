@@ -36,6 +36,8 @@ COUPLING_MULTIPLIER = COUPLING_SUBITERATED + ["-coupling_multiplier", "0.35"]
 COUPLING_JOINT = COUPLING_SUBITERATED + ["-coupling_joint_forcing", "true", "-coupling_joint_regularization", "1"]
 # The same with the flaps' penalty forcing solved exactly (-coupling_penalty_direct).
 COUPLING_JOINT_DIRECT = COUPLING_JOINT + ["-coupling_penalty_direct", "true"]
+# The joint forcing with the projected velocity corrected (-coupling_projection_passes).
+COUPLING_JOINT_PROJECTED = COUPLING_JOINT + ["-coupling_projection_passes", "5"]
 
 
 def parse_args(extra=None):

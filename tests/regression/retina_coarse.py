@@ -33,6 +33,17 @@ same limits as the multiplier against the sub-iterated run without it
 (measured 2026-12-16: median 0.0056 against 0.0092, ratio 0.61; largest 0.0107
 against 0.0139, ratio 0.77).
 
+--variant joint_projected: the joint forcing with the flaps' slip of the
+projected velocity corrected (rftest.COUPLING_JOINT_PROJECTED,
+-coupling_projection_passes 5), against its own stored numbers
+(regression/retina_coarse_joint_projected.json); over steps 100-200 the median
+of the flaps' largest slip below 0.9 times, and its largest value below 0.8
+times, those of the joint forcing without the corrections (measured
+2026-12-17: median 0.0045 against 0.0056, ratio 0.80; largest 0.0070 against
+0.0107, ratio 0.65). Also: the corrections ran (176 of the 200 steps on this
+grid), and the velocity stays divergence free after them (max |D u| at most
+1e-8 at every step; measured 3.8e-10, as without them).
+
 --variant joint_direct: the joint forcing with the flaps' penalty forcing solved
 exactly (rftest.COUPLING_JOINT_DIRECT, -coupling_penalty_direct) instead of by
 30 Richardson iterations, against its own stored numbers
@@ -64,6 +75,9 @@ VARIANTS = {
     "joint_direct": (rftest.COUPLING_JOINT_DIRECT,
                      ("retina_subiterated", rftest.COUPLING_SUBITERATED, "without the joint forcing",
                       {"median": 0.8, "largest": 0.9})),
+    "joint_projected": (rftest.COUPLING_JOINT_PROJECTED,
+                        ("retina_joint", rftest.COUPLING_JOINT, "without the corrections",
+                         {"median": 0.9, "largest": 0.8})),
 }
 
 
@@ -111,5 +125,10 @@ if a.variant == "subiterated":
     done = sum(1 for r in rows[1:] if r[c] < 1e-3) / float(len(rows) - 1)
     F.check(done >= 0.9, "the passes end on -coupling_subiteration_tol at %.1f %% of the steps (>= 90 %%; mean %.2f repeated passes)"
             % (100 * done, sum(r[k] for r in rows[1:]) / float(len(rows) - 1)))
+if a.variant == "joint_projected":
+    steps = s["flaps"]["projection_corrected_steps"]
+    F.check(steps > 0, "the projected velocity was corrected at %d of the %d steps" % (steps, len(rows) - 1))
+    d = max(r[header.index("max_div")] for r in rows)
+    F.check(d <= 1e-8, "max |D u| over the steps %.2e <= 1e-8 with the corrections" % d)
 F.check(s["flaps"]["tip_spring_max_excess"] < 0.01, "tip spring excess %.2e < 1 %%" % s["flaps"]["tip_spring_max_excess"])
 F.exit()

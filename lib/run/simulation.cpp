@@ -37,6 +37,13 @@ std::string HumanTime(double seconds) {
   return Format("%02ld:%02ld:%02ld", s / 3600, (s / 60) % 60, s % 60);
 }
 
+// max |a - b| over the components (velocities at the flaps' points).
+double MaxDifference(const std::vector<double> &a, const std::vector<double> &b) {
+  double d = 0;
+  for (size_t m = 0; m < a.size(); ++m) d = std::fmax(d, std::fabs(a[m] - b[m]));
+  return d;
+}
+
 }  // namespace
 
 Simulation::~Simulation() {
@@ -455,12 +462,6 @@ PetscErrorCode Simulation::CoupleFlaps(PetscReal h) {
     }
     return v;
   };
-  // max |a - b| over the flaps' points' velocity components.
-  auto max_difference = [](const std::vector<double> &a, const std::vector<double> &b) {
-    double d = 0;
-    for (size_t m = 0; m < a.size(); ++m) d = std::fmax(d, std::fabs(a[m] - b[m]));
-    return d;
-  };
   // I += increment(i) at every flap point, i its index in the concatenated
   // arrays (flap_W_, flap_V_, flap_joint_F_).
   auto add_to_integral_each = [&](auto increment) {
@@ -519,11 +520,11 @@ PetscErrorCode Simulation::CoupleFlaps(PetscReal h) {
         for (size_t m = 0; m < dF.size(); ++m) wall_force[m] += dF[m];
         PetscCall(flap_transfer_.Interpolate(fluid->u_star, fluid->v_star, &flap_W_));
       }
-      change = max_difference(flap_W_, target);
+      change = MaxDifference(flap_W_, target);
       // With -coupling_multiplier: the slip at the flaps' points after this
       // pass, W - V, which the passes then also bring below the tolerance.
       const double pass_slip =
-          (flap_drive.multiplier > 0 || flap_drive.joint) ? max_difference(flap_W_, flap_V_) : 0.0;
+          (flap_drive.multiplier > 0 || flap_drive.joint) ? MaxDifference(flap_W_, flap_V_) : 0.0;
       if ((change < flap_drive.subiteration_tol && pass_slip < flap_drive.subiteration_tol) || k == kmax) break;
       // Uzawa update of the multiplier beta1 I by omega beta2 (W - V).
       if (flap_drive.multiplier > 0)
@@ -555,7 +556,9 @@ PetscErrorCode Simulation::CoupleFlaps(PetscReal h) {
 //      (with -coupling_subiterations, 1 and 2 iterated: CoupleFlaps);
 //   3. the wall at t^{n+1}: its points, their weights, and direct forcing of
 //      its velocity on u* (with -coupling_subiterations, inside the passes);
-//   4. projection: pressure Poisson solve and correction.
+//   4. projection: pressure Poisson solve and correction (with
+//      -coupling_projection_passes, then the corrections of the flaps' slip
+//      of the projected velocity: CorrectAfterProjection).
 PetscErrorCode Simulation::Advance(PetscReal h) {
   PetscFunctionBeginUser;
   const bool coupled = flaps && fluid && flap_drive.fluid;
@@ -608,8 +611,7 @@ PetscErrorCode Simulation::CorrectAfterProjection(PetscReal h) {
   double r_last = 0;
   for (;; ++c) {
     PetscCall(flap_transfer_.Interpolate(fluid->u, fluid->v, &W));
-    double r = 0;
-    for (size_t m = 0; m < W.size(); ++m) r = std::fmax(r, std::fabs(W[m] - flap_V_[m]));
+    const double r = MaxDifference(W, flap_V_);
     if (r < flap_drive.projection_tol || c == flap_drive.projection_passes) break;
     if (c > 0 && r > flap_drive.projection_reduction * r_last) break;  // slip the correction cannot reach
     r_last = r;

@@ -121,18 +121,23 @@ PetscErrorCode CsvWriter::Reopen(MPI_Comm comm, const std::string &path, const s
     // The header row first: rows of another set of columns (options changed
     // at the restart) would leave a file no reader can take.
     std::string header;
-    if (FILE *f = std::fopen(path.c_str(), "r")) {
+    FILE *f = std::fopen(path.c_str(), "r");
+    const bool opened = f != nullptr;
+    const int open_errno = errno;
+    if (opened) {
       for (int ch; (ch = std::fgetc(f)) != EOF && ch != '\n';) header += (char)ch;
       std::fclose(f);
     }
     const std::string expected = Join(columns, ",");
-    if (FileExists(path) && header != expected)
+    if (!opened)
+      err = Format("cannot continue '%s' from the checkpoint (%s)", path.c_str(),
+                   FileExists(path) ? std::strerror(open_errno) : "the file is missing");
+    else if (header != expected)
       err = Format("'%s' has the columns\n  %s\nbut this run writes\n  %s\n(an option that sets them changed since "
                    "the checkpoint): restart with the same options, or start a new run",
                    path.c_str(), header.c_str(), expected.c_str());
-    else if (!FileExists(path) || truncate(path.c_str(), (off_t)bytes) != 0)
-      err = Format("cannot continue '%s' from the checkpoint (%s)", path.c_str(),
-                   FileExists(path) ? std::strerror(errno) : "the file is missing");
+    else if (truncate(path.c_str(), (off_t)bytes) != 0)
+      err = Format("cannot continue '%s' from the checkpoint (%s)", path.c_str(), std::strerror(errno));
     else if (!(fp_ = std::fopen(path.c_str(), "a")))
       err = Format("cannot append to '%s': %s", path.c_str(), std::strerror(errno));
   }

@@ -307,20 +307,20 @@ PetscErrorCode Simulation::CreateFlaps(std::unique_ptr<FilamentSystem> system, c
   flap_drive = drive;
   flap_bases0_.clear();
   flap_ds_.clear();
-  std::vector<PointGroup> groups;
+  flap_groups_.clear();
   PetscInt offset = 0;
   for (const Filament &f : flaps->flaps) {
     flap_bases0_.push_back(f.Node(f.X, 0));
     flap_ds_.push_back(f.Weights());
-    groups.push_back({"flap " + f.name, offset, f.Points()});
+    flap_groups_.push_back({"flap " + f.name, offset, f.Points()});
     offset += f.Points();
   }
   if (fluid && flap_drive.fluid) {
     PetscCall(flap_transfer_.Create(*grid, kernel));
-    flap_transfer_.SetSmoothing((int)flap_drive.smoothing, groups);
-    flap_xy_.clear();
-    for (const Filament &f : flaps->flaps) flap_xy_.insert(flap_xy_.end(), f.X.begin(), f.X.end());
-    PetscCall(flap_transfer_.SetPoints(flap_xy_, groups));  // checks the kernel's support at t = 0
+    flap_transfer_.SetSmoothing((int)flap_drive.smoothing, flap_groups_);
+    PetscCall(snapshot_transfer_.Create(*grid, kernel));
+    GatherFlapPositions();
+    PetscCall(flap_transfer_.SetPoints(flap_xy_, flap_groups_));  // checks the kernel's support at t = 0
     PetscCall(DMCreateGlobalVector(grid->da, &flap_fx_));
     PetscCall(VecDuplicate(flap_fx_, &flap_fy_));
     PetscCall(flap_forcing_.Create(*grid));
@@ -341,15 +341,8 @@ PetscErrorCode Simulation::AdvanceFlaps(PetscReal h, bool commit) {
   PetscFunctionBeginUser;
   const bool coupled = fluid && flap_drive.fluid;
   if (coupled) {
-    flap_xy_.clear();
-    std::vector<PointGroup> groups;
-    PetscInt offset = 0;
-    for (const Filament &f : flaps->flaps) {
-      flap_xy_.insert(flap_xy_.end(), f.X.begin(), f.X.end());
-      groups.push_back({"flap " + f.name, offset, f.Points()});
-      offset += f.Points();
-    }
-    PetscCall(flap_transfer_.SetPoints(flap_xy_, groups));
+    GatherFlapPositions();
+    PetscCall(flap_transfer_.SetPoints(flap_xy_, flap_groups_));
     PetscCall(flap_transfer_.Interpolate(fluid->u, fluid->v, &flap_U_));
     // The slip is measured with the fluid's velocity at the points themselves,
     // also where the coupling sees it smoothed (-coupling_smoothing).
@@ -359,7 +352,7 @@ PetscErrorCode Simulation::AdvanceFlaps(PetscReal h, bool commit) {
       at_points = &flap_U_points_;
     }
     SlipStats slip;
-    offset = 0;
+    PetscInt offset = 0;
     for (size_t i = 0; i < flaps->flaps.size(); ++i) {
       Filament &f = flaps->flaps[i];
       const PetscInt n = f.Points();
@@ -675,6 +668,7 @@ PetscErrorCode Simulation::MeasureWallSlip() {
 std::vector<LagrangianSet> Simulation::Bodies() const {
   std::vector<LagrangianSet> bodies;
   if (flaps) {
+    PetscInt offset = 0;
     for (const Filament &f : flaps->flaps) {
       LagrangianSet b;
       b.name = "flap_" + f.name;
@@ -682,7 +676,15 @@ std::vector<LagrangianSet> Simulation::Bodies() const {
       b.scalars.emplace_back("tension", f.NodeTension());
       b.vectors.emplace_back("velocity", f.V);
       b.vectors.emplace_back("force", f.F);
-      if (flap_drive.fluid && fluid) b.vectors.emplace_back("fluid_velocity", f.U_ib);
+      if (flap_drive.fluid && fluid) {
+        const PetscInt n = 2 * f.Points();
+        if (snapshot_U_.size() >= (size_t)(2 * offset + n))
+          b.vectors.emplace_back("fluid_velocity", std::vector<double>(snapshot_U_.begin() + 2 * offset,
+                                                                       snapshot_U_.begin() + 2 * offset + n));
+        else
+          b.vectors.emplace_back("fluid_velocity", f.U_ib);
+      }
+      offset += f.Points();
       bodies.push_back(b);
     }
   }
@@ -776,8 +778,22 @@ PetscErrorCode Simulation::WriteTimeSeriesRow() {
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
+void Simulation::GatherFlapPositions() {
+  flap_xy_.clear();
+  for (const Filament &f : flaps->flaps) flap_xy_.insert(flap_xy_.end(), f.X.begin(), f.X.end());
+}
+
 PetscErrorCode Simulation::WriteFields() {
   PetscFunctionBeginUser;
+  // The flaps' fluid_velocity of the snapshot: u at their points now, the
+  // time of the snapshot's X and velocity (U_ib of the step is u^n at X^n,
+  // one step earlier). The same J u the next step's slip is measured with.
+  snapshot_U_.clear();
+  if (flaps && fluid && flap_drive.fluid) {
+    GatherFlapPositions();
+    PetscCall(snapshot_transfer_.SetPoints(flap_xy_, flap_groups_));
+    PetscCall(snapshot_transfer_.Interpolate(fluid->u, fluid->v, &snapshot_U_));
+  }
   PetscCall(fields_.Write(step, t, fluid.get(), Bodies()));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
@@ -1070,9 +1086,8 @@ PetscErrorCode Simulation::RestartFromCheckpoint() {
   }
   PetscCall(problem->ReopenOutput(*this, bag));
   if (flaps && fluid && flap_drive.fluid) {  // the transfer weights at the restored positions
-    flap_xy_.clear();
-    for (const Filament &f : flaps->flaps) flap_xy_.insert(flap_xy_.end(), f.X.begin(), f.X.end());
-    PetscCall(flap_transfer_.SetPoints(flap_xy_, {}));
+    GatherFlapPositions();
+    PetscCall(flap_transfer_.SetPoints(flap_xy_, flap_groups_));
   }
   PetscCall(UpdateDiagnostics());
   PetscCall(PetscPrintf(comm, "restart: continuing from %s at step %" PetscInt_FMT ", t = %g\n", run.restart.c_str(), step,

@@ -50,9 +50,18 @@ exactly (rftest.COUPLING_JOINT_DIRECT, -coupling_penalty_direct) instead of by
 (regression/retina_coarse_joint_direct.json), with the same limits (measured
 2026-12-17: median 0.0056 against 0.0092, ratio 0.61; largest 0.0104 against
 0.0139, ratio 0.75).
+
+The default variant also writes snapshots every 50 steps and checks that a
+snapshot's flaps hold the fluid's velocity of their own time: the largest
+|fluid_velocity - velocity| over a snapshot's points equals the flap_slip that
+timeseries.csv reports for the next step (measured at its start, from the same
+u and X) to 1e-12.
 """
 import json
 import os
+
+import h5py
+import numpy as np
 import statistics
 import sys
 
@@ -93,7 +102,8 @@ ref_path = os.path.join(os.path.dirname(os.path.abspath(__file__)), "retina_coar
 opts = rftest.RETINA_COARSE + ["-max_steps", "200", "-pressure_ksp_rtol", "1e-10", "-io_initial_fields", "0",
                                "-io_final_fields", "0"]
 coupling, reference = VARIANTS[a.variant]
-_, _, out = rftest.run(a, "retina" + suffix, opts + coupling, ranks=2)
+snapshots = ["-io_field_interval", "50"] if a.variant == "default" else []
+_, _, out = rftest.run(a, "retina" + suffix, opts + coupling + snapshots, ranks=2)
 s = rftest.summary(out)
 header, rows = rftest.read_csv(out + "/timeseries.csv")
 last = dict(zip(header, rows[-1]))
@@ -120,6 +130,19 @@ if reference:
         m, m1 = STATS[stat](r[i] for r in rows[100:]), STATS[stat](r[i1] for r in r1[100:])
         F.check(m < limit * m1, "%s flap slip, steps 100-200: %.4f %s < %.2f x %.4f %s"
                 % (stat, m, a.variant, limit, m1, label))
+if snapshots:
+    slip_of_step = {int(r[header.index("step")]): r[header.index("flap_slip")] for r in rows}
+    k = 0
+    while os.path.exists(os.path.join(out, "fields_%06d.h5" % k)):
+        with h5py.File(os.path.join(out, "fields_%06d.h5" % k), "r") as f:
+            n = int(f.attrs["step"])
+            d = max(np.hypot(*(f["bodies/flap_%s/fluid_velocity" % side][()] - f["bodies/flap_%s/velocity" % side][()]).T).max()
+                    for side in ("left", "right"))
+        if n + 1 in slip_of_step:
+            F.check(abs(d - slip_of_step[n + 1]) <= 1e-12, "snapshot %d (step %d): largest |fluid_velocity - velocity| "
+                    "%.10f = flap_slip of step %d %.10f" % (k, n, d, n + 1, slip_of_step[n + 1]))
+        k += 1
+    F.check(k >= 4, "%d snapshots written (4 expected: steps 50, 100, 150, 200)" % k)
 if a.variant == "subiterated":
     k, c = header.index("coupling_subiterations"), header.index("coupling_subiteration_change")
     done = sum(1 for r in rows[1:] if r[c] < 1e-3) / float(len(rows) - 1)

@@ -665,7 +665,7 @@ PetscErrorCode Simulation::MeasureWallSlip() {
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-std::vector<LagrangianSet> Simulation::Bodies() const {
+std::vector<LagrangianSet> Simulation::Bodies(const std::vector<double> *fluid_at_points) const {
   std::vector<LagrangianSet> bodies;
   if (flaps) {
     PetscInt offset = 0;
@@ -676,14 +676,11 @@ std::vector<LagrangianSet> Simulation::Bodies() const {
       b.scalars.emplace_back("tension", f.NodeTension());
       b.vectors.emplace_back("velocity", f.V);
       b.vectors.emplace_back("force", f.F);
-      if (flap_drive.fluid && fluid) {
-        const PetscInt n = 2 * f.Points();
-        if (snapshot_U_.size() >= (size_t)(2 * offset + n))
-          b.vectors.emplace_back("fluid_velocity", std::vector<double>(snapshot_U_.begin() + 2 * offset,
-                                                                       snapshot_U_.begin() + 2 * offset + n));
-        else
-          b.vectors.emplace_back("fluid_velocity", f.U_ib);
-      }
+      if (flap_drive.fluid && fluid)
+        b.vectors.emplace_back("fluid_velocity",
+                               fluid_at_points ? std::vector<double>(fluid_at_points->begin() + 2 * offset,
+                                                                     fluid_at_points->begin() + 2 * (offset + f.Points()))
+                                               : f.U_ib);
       offset += f.Points();
       bodies.push_back(b);
     }
@@ -788,13 +785,14 @@ PetscErrorCode Simulation::WriteFields() {
   // The flaps' fluid_velocity of the snapshot: u at their points now, the
   // time of the snapshot's X and velocity (U_ib of the step is u^n at X^n,
   // one step earlier). The same J u the next step's slip is measured with.
-  snapshot_U_.clear();
-  if (flaps && fluid && flap_drive.fluid) {
+  std::vector<double> U;
+  const bool coupled = flaps && fluid && flap_drive.fluid;
+  if (coupled) {
     GatherFlapPositions();
     PetscCall(snapshot_transfer_.SetPoints(flap_xy_, flap_groups_));
-    PetscCall(snapshot_transfer_.Interpolate(fluid->u, fluid->v, &snapshot_U_));
+    PetscCall(snapshot_transfer_.Interpolate(fluid->u, fluid->v, &U));
   }
-  PetscCall(fields_.Write(step, t, fluid.get(), Bodies()));
+  PetscCall(fields_.Write(step, t, fluid.get(), Bodies(coupled ? &U : nullptr)));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 

@@ -112,7 +112,10 @@ class Simulation {
   PetscErrorCode CheckUnusedOptions();
   PetscErrorCode CheckMissingValues();
   PetscErrorCode MeasureWallSlip();
-  std::vector<LagrangianSet> Bodies() const;
+  // The Lagrangian sets of a snapshot. fluid_at_points: the fluid's velocity
+  // at the flaps' points of the snapshot (all flaps, interleaved); without it
+  // the step's U_ib stands in (the metadata of a restart only needs shapes).
+  std::vector<LagrangianSet> Bodies(const std::vector<double> *fluid_at_points = nullptr) const;
   PetscErrorCode PrintSetup();
   bool Finished() const;
   PetscReal EndTime() const;
@@ -132,11 +135,10 @@ class Simulation {
   PetscInt subiterations_last_ = 0;  // repeated passes of the last step's sub-iterated coupling
   double subiteration_change_last_ = 0;
   IBTransfer wall_transfer_, flap_transfer_;
-  // The fluid's velocity at the flaps' points of a snapshot (WriteFields):
+  // For the fluid's velocity at the flaps' points of a snapshot (WriteFields):
   // u^{n+1} at X^{n+1}, from a transfer of its own so that the step's weights
   // (flap_transfer_, at X^n) are left as they are.
   IBTransfer snapshot_transfer_;
-  std::vector<double> snapshot_U_;
   std::vector<PointGroup> flap_groups_;  // one per flap, in the order of flaps->flaps
   void GatherFlapPositions();            // flap_xy_ = the flaps' current points
   std::vector<double> flap_xy_, flap_U_, flap_U_points_, flap_V_, flap_I_, flap_dsall_, flap_G_, flap_W_;

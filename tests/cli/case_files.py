@@ -3,15 +3,29 @@
 value or a broken include in a case file is an error here and not in a user's
 run. The included defaults (common.opts, pressure.opts) are not cases of their
 own and are run through the files that include them. Each run must write
-summary.json with status "completed" and the case the file names."""
+summary.json with status "completed" and the case the file sets: the last
+-case along its chain of -options_file includes, read here from the files
+themselves."""
 import glob
 import json
 import os
-import re
 
 import rftest
 
 INCLUDES = {"common.opts", "pressure.opts"}
+
+
+def case_of(path):
+    """The last -case in the file and its includes, in the order they are read (None if none)."""
+    case = None
+    for line in open(path):
+        w = line.split()
+        if len(w) >= 2 and w[0] == "-options_file":
+            case = case_of(w[1]) or case
+        elif len(w) >= 2 and w[0] == "-case":
+            case = w[1]
+    return case
+
 
 a = rftest.parse_args()
 F = rftest.Failures()
@@ -28,9 +42,10 @@ for path in files:
     if status == 0 and os.path.exists(os.path.join(d, "summary.json")):
         with open(os.path.join(d, "summary.json")) as f:
             s = json.load(f)
-    m = re.search(r"case '(\w+)'", out)
-    ok = status == 0 and s.get("status") == "completed" and m is not None and s.get("case") == m.group(1)
-    F.check(ok, "%s: status %d, summary status %s, case %s" % (path, status, s.get("status"), s.get("case")))
+    case = case_of(path)
+    ok = status == 0 and s.get("status") == "completed" and case is not None and s.get("case") == case
+    F.check(ok, "%s: status %d, summary status %s, case %s (the file sets %s)"
+            % (path, status, s.get("status"), s.get("case"), case))
     if not ok:
         print(out[-2000:])
 F.exit()

@@ -59,11 +59,11 @@ u and X) to 1e-12.
 """
 import json
 import os
+import statistics
+import sys
 
 import h5py
 import numpy as np
-import statistics
-import sys
 
 import rftest
 
@@ -132,7 +132,7 @@ if reference:
                 % (stat, m, a.variant, limit, m1, label))
 if snapshots:
     slip_of_step = {int(r[header.index("step")]): r[header.index("flap_slip")] for r in rows}
-    k = 0
+    k = compared = 0
     while os.path.exists(os.path.join(out, "fields_%06d.h5" % k)):
         with h5py.File(os.path.join(out, "fields_%06d.h5" % k), "r") as f:
             n = int(f.attrs["step"])
@@ -141,8 +141,10 @@ if snapshots:
         if n + 1 in slip_of_step:
             F.check(abs(d - slip_of_step[n + 1]) <= 1e-12, "snapshot %d (step %d): largest |fluid_velocity - velocity| "
                     "%.10f = flap_slip of step %d %.10f" % (k, n, d, n + 1, slip_of_step[n + 1]))
+            compared += 1
         k += 1
-    F.check(k >= 4, "%d snapshots written (4 expected: steps 50, 100, 150, 200)" % k)
+    F.check(k >= 4 and compared >= 3, "%d snapshots written (4 expected: steps 50, 100, 150, 200), %d compared with "
+            "the next step's row (3 expected)" % (k, compared))
 if a.variant == "subiterated":
     k, c = header.index("coupling_subiterations"), header.index("coupling_subiteration_change")
     done = sum(1 for r in rows[1:] if r[c] < 1e-3) / float(len(rows) - 1)

@@ -38,6 +38,8 @@ COUPLING_JOINT = COUPLING_SUBITERATED + ["-coupling_joint_forcing", "true", "-co
 COUPLING_JOINT_DIRECT = COUPLING_JOINT + ["-coupling_penalty_direct", "true"]
 # The joint forcing with the projected velocity corrected (-coupling_projection_passes).
 COUPLING_JOINT_PROJECTED = COUPLING_JOINT + ["-coupling_projection_passes", "5"]
+# The same corrections as GMRES iterations (-coupling_projection_krylov).
+COUPLING_JOINT_KRYLOV = COUPLING_JOINT_PROJECTED + ["-coupling_projection_krylov", "true"]
 
 
 def parse_args(extra=None):

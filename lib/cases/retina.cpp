@@ -59,6 +59,10 @@ PetscErrorCode RetinaCase::SetFromOptions(MPI_Comm comm) {
                              "A correction of -coupling_projection_passes that lowers the slip by less than this factor "
                              "ends them",
                              nullptr, projection_reduction_, &projection_reduction_, nullptr));
+  PetscCall(PetscOptionsBool("-coupling_projection_krylov",
+                             "Make the corrections of -coupling_projection_passes preconditioned conjugate gradients "
+                             "on the projected forcing (one projection per iteration) instead of repeated joint forcings",
+                             nullptr, projection_krylov_, &projection_krylov_, nullptr));
   PetscCall(PetscOptionsInt("-coupling_smoothing",
                             "Passes of a [1 2 1]/4 average along each flap of the fluid's velocity at its points and "
                             "of the force it gives the fluid (0: none)",
@@ -167,6 +171,7 @@ PetscErrorCode RetinaCase::Build(Simulation &sim) {
   drive.projection_passes = projection_passes_;
   drive.projection_tol = projection_tol_;
   drive.projection_reduction = projection_reduction_;
+  drive.projection_krylov = projection_krylov_;
   PetscCall(sim.CreateFlaps(std::move(sys), drive));
   PetscFunctionReturn(PETSC_SUCCESS);
 }

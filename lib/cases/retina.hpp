@@ -78,6 +78,7 @@ class RetinaCase : public Case {
   PetscInt projection_passes_ = 0;
   double projection_tol_ = 3e-3;
   double projection_reduction_ = 0.8;
+  PetscBool projection_krylov_ = PETSC_FALSE;
   PetscBool coupling_ = PETSC_TRUE;
   PetscBool until_periodic_ = PETSC_FALSE;
   double periodic_tol_ = 0.01;

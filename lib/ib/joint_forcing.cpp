@@ -33,30 +33,48 @@ PetscErrorCode JointForcing::Factor(MPI_Comm comm, const IBTransfer &a, const IB
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
+void JointForcing::Solve(PetscInt na, PetscInt nb, const std::vector<double> &r, std::vector<double> *m) const {
+  const PetscInt n = na + nb;
+  m->assign(2 * n, 0.0);
+  Eigen::VectorXd rc(n);
+  for (int c = 0; c < 2; ++c) {
+    for (PetscInt k = 0; k < n; ++k) rc[k] = r[2 * k + c];
+    const Eigen::VectorXd mc = solver_[c]->solve(rc);
+    for (PetscInt k = 0; k < n; ++k) (*m)[2 * k + c] = mc[k];
+  }
+}
+
+PetscErrorCode JointForcing::SpreadIncrements(const IBTransfer &a, const std::vector<double> &dsa, const IBTransfer &b,
+                                              const std::vector<double> &dsb, double dt, const std::vector<double> &m,
+                                              Vec u, Vec v, std::vector<double> *Fa, std::vector<double> *Fb) const {
+  PetscFunctionBeginUser;
+  const PetscInt na = a.Points(), nb = b.Points();
+  Fa->assign(2 * na, 0.0);
+  Fb->assign(2 * nb, 0.0);
+  for (PetscInt m2 = 0; m2 < 2 * na; ++m2) (*Fa)[m2] = m[m2] / (dt * dsa[m2 / 2]);
+  for (PetscInt m2 = 0; m2 < 2 * nb; ++m2) (*Fb)[m2] = m[2 * na + m2] / (dt * dsb[m2 / 2]);
+  PetscCall(a.Spread(0, na, Fa->data(), dsa.data(), u, v, dt));
+  PetscCall(b.Spread(0, nb, Fb->data(), dsb.data(), u, v, dt));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
 PetscErrorCode JointForcing::Apply(const IBTransfer &a, const std::vector<double> &dsa, const std::vector<double> &Ua,
                                    const IBTransfer &b, const std::vector<double> &dsb, const std::vector<double> &Ub,
                                    double dt, Vec u, Vec v, std::vector<double> *Fa, std::vector<double> *Fb,
                                    double *residual) {
   PetscFunctionBeginUser;
   PetscCall(PetscLogEventBegin(Events().wall_forcing, 0, 0, 0, 0));
-  const PetscInt na = a.Points(), nb = b.Points(), n = na + nb;
+  const PetscInt na = a.Points(), nb = b.Points();
   PetscCall(a.Interpolate(u, v, &Ja_));
   PetscCall(b.Interpolate(u, v, &Jb_));
-  Fa->assign(2 * na, 0.0);
-  Fb->assign(2 * nb, 0.0);
+  std::vector<double> r(2 * (na + nb)), m;
   double res = 0;
-  for (int c = 0; c < 2; ++c) {
-    Eigen::VectorXd r(n);
-    for (PetscInt k = 0; k < na; ++k) r[k] = Ua[2 * k + c] - Ja_[2 * k + c];
-    for (PetscInt k = 0; k < nb; ++k) r[na + k] = Ub[2 * k + c] - Jb_[2 * k + c];
-    res = std::fmax(res, r.lpNorm<Eigen::Infinity>());
-    const Eigen::VectorXd m = solver_[c]->solve(r);
-    for (PetscInt k = 0; k < na; ++k) (*Fa)[2 * k + c] = m[k] / (dt * dsa[k]);
-    for (PetscInt k = 0; k < nb; ++k) (*Fb)[2 * k + c] = m[na + k] / (dt * dsb[k]);
-  }
+  for (PetscInt k = 0; k < 2 * na; ++k) r[k] = Ua[k] - Ja_[k];
+  for (PetscInt k = 0; k < 2 * nb; ++k) r[2 * na + k] = Ub[k] - Jb_[k];
+  for (double x : r) res = std::fmax(res, std::fabs(x));
   *residual = res;
-  PetscCall(a.Spread(0, na, Fa->data(), dsa.data(), u, v, dt));
-  PetscCall(b.Spread(0, nb, Fb->data(), dsb.data(), u, v, dt));
+  Solve(na, nb, r, &m);
+  PetscCall(SpreadIncrements(a, dsa, b, dsb, dt, m, u, v, Fa, Fb));
   PetscCall(PetscLogEventEnd(Events().wall_forcing, 0, 0, 0, 0));
   PetscFunctionReturn(PETSC_SUCCESS);
 }

@@ -37,6 +37,15 @@ class JointForcing {
   PetscErrorCode Apply(const IBTransfer &a, const std::vector<double> &dsa, const std::vector<double> &Ua,
                        const IBTransfer &b, const std::vector<double> &dsb, const std::vector<double> &Ub, double dt,
                        Vec u, Vec v, std::vector<double> *Fa, std::vector<double> *Fb, double *residual);
+  // The two steps of Apply() on their own, for a residual that is not
+  // U_target - J u (the Krylov corrections of the projected velocity,
+  // run/simulation.cpp). Layout of r and m: a's 2 na values, then b's 2 nb,
+  // u and v interleaved. Solve(): m = (B + reg diag(B))^-1 r, per component.
+  void Solve(PetscInt na, PetscInt nb, const std::vector<double> &r, std::vector<double> *m) const;
+  // Adds dt S F to (u, v) for m = dt ds F; Fa and Fb receive F.
+  PetscErrorCode SpreadIncrements(const IBTransfer &a, const std::vector<double> &dsa, const IBTransfer &b,
+                                  const std::vector<double> &dsb, double dt, const std::vector<double> &m, Vec u,
+                                  Vec v, std::vector<double> *Fa, std::vector<double> *Fb) const;
 
  private:
   std::unique_ptr<SparseLDLT> solver_[2];  // u, v

@@ -50,6 +50,7 @@ Simulation::~Simulation() {
   (void)VecDestroy(&ustar_saved_);
   (void)VecDestroy(&vstar_saved_);
   (void)VecDestroy(&ucorr_);
+  (void)VecDestroy(&pcorr_);
   (void)VecDestroy(&vcorr_);
   (void)VecDestroy(&flap_fx_);
   (void)VecDestroy(&flap_fy_);
@@ -602,7 +603,8 @@ PetscErrorCode Simulation::CorrectAfterProjection(PetscReal h) {
   std::vector<double> W, dF, dFf, correction(flap_V_.size(), 0.0);
   PetscInt c = 0;
   double r_last = 0;
-  for (;; ++c) {
+  if (flap_drive.projection_krylov) PetscCall(CorrectAfterProjectionKrylov(h, &correction, &c));
+  for (; !flap_drive.projection_krylov; ++c) {
     PetscCall(flap_transfer_.Interpolate(fluid->u, fluid->v, &W));
     const double r = MaxDifference(W, flap_V_);
     if (r < flap_drive.projection_tol || c == flap_drive.projection_passes) break;
@@ -640,6 +642,136 @@ PetscErrorCode Simulation::CorrectAfterProjection(PetscReal h) {
     }
     if (ft > 0) projection_share_max_ = std::fmax(projection_share_max_, fc / ft);
   }
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+// -coupling_projection_krylov: the corrections of CorrectAfterProjection as a
+// Krylov solve instead of repeated joint forcings. The unknowns are the
+// increments m = dt ds F at the wall's and the flaps' points, the equation
+// J P S m = r0 = U_target - J u^{n+1} (P the projection), its preconditioner
+// the joint forcing's factored matrix M = J S + reg diag(J S). The repeated
+// forcings are Richardson's iteration m += M^-1 r: where P removes most of a
+// force's effect they stall (the reduction test ends them). Here GMRES,
+// preconditioned on the right, finds in k iterations the increments that
+// minimise |r|_2 over the span of M^-1 r0, (J P S M^-1) M^-1 r0, ... Each
+// iteration costs one projection (of u* plus S z, z the preconditioned
+// direction), the end one more (of u* plus S m). At most
+// -coupling_projection_passes iterations; they end at -coupling_projection_tol
+// (the flaps' largest residual) or when one leaves it above
+// -coupling_projection_reduction times the smallest so far; the increments of
+// the smallest are applied. ucorr_, vcorr_ hold the u* whose projection is
+// u^{n+1}; u* and u^{n+1} become the corrected ones, p stays (below). The
+// flaps' share of F is added to *correction.
+PetscErrorCode Simulation::CorrectAfterProjectionKrylov(PetscReal h, std::vector<double> *correction,
+                                                        PetscInt *passes) {
+  PetscFunctionBeginUser;
+  const PetscInt nw = wall->Points(), nf = (PetscInt)flap_V_.size() / 2, n2 = 2 * (nw + nf);
+  const PetscInt kmax = flap_drive.projection_passes;
+  std::vector<double> Ww, Wf, Jbase(n2), r(n2), w(n2), Fw, Ff;
+  // J u of the current velocity, both sets: wall first, then the flaps.
+  auto interpolate = [&](std::vector<double> *J) -> PetscErrorCode {
+    PetscFunctionBeginUser;
+    PetscCall(wall_transfer_.Interpolate(fluid->u, fluid->v, &Ww));
+    PetscCall(flap_transfer_.Interpolate(fluid->u, fluid->v, &Wf));
+    std::copy(Ww.begin(), Ww.end(), J->begin());
+    std::copy(Wf.begin(), Wf.end(), J->begin() + 2 * nw);
+    PetscFunctionReturn(PETSC_SUCCESS);
+  };
+  auto flap_residual = [&](const std::vector<double> &v) {
+    double m = 0;
+    for (PetscInt k = 2 * nw; k < n2; ++k) m = std::fmax(m, std::fabs(v[k]));
+    return m;
+  };
+  auto dot = [](const std::vector<double> &a, const std::vector<double> &b) {
+    double d = 0;
+    for (size_t k = 0; k < a.size(); ++k) d += a[k] * b[k];
+    return d;
+  };
+  // (u, v) = P (u*_0 + S m).
+  auto project = [&](const std::vector<double> &m) -> PetscErrorCode {
+    PetscFunctionBeginUser;
+    PetscCall(VecCopy(ucorr_, fluid->u_star));
+    PetscCall(VecCopy(vcorr_, fluid->v_star));
+    PetscCall(joint_forcing_.SpreadIncrements(wall_transfer_, wall->ds, flap_transfer_, flap_dsall_, h, m,
+                                              fluid->u_star, fluid->v_star, &Fw, &Ff));
+    PetscCall(fluid->Reproject(h));
+    PetscFunctionReturn(PETSC_SUCCESS);
+  };
+  PetscCall(interpolate(&Jbase));
+  for (PetscInt k = 0; k < 2 * nw; ++k) r[k] = wall_target_[k] - Jbase[k];
+  for (PetscInt k = 0; k < 2 * nf; ++k) r[2 * nw + k] = flap_V_[k] - Jbase[2 * nw + k];
+  double r_best = flap_residual(r);
+  const double beta = std::sqrt(dot(r, r));
+  *passes = 0;
+  if (r_best < flap_drive.projection_tol || kmax == 0 || !(beta > 0)) PetscFunctionReturn(PETSC_SUCCESS);
+  PetscCall(VecCopy(fluid->u_star, ucorr_));
+  PetscCall(VecCopy(fluid->v_star, vcorr_));
+  if (!pcorr_) PetscCall(VecDuplicate(fluid->p, &pcorr_));
+  PetscCall(VecCopy(fluid->p, pcorr_));
+  // Arnoldi: V the orthonormal basis of the residuals, Z = M^-1 V the
+  // directions, H the Hessenberg matrix (A Z_j = sum_i H_ij V_i).
+  std::vector<std::vector<double>> V(1, r), Z;
+  for (double &x : V[0]) x /= beta;
+  Eigen::MatrixXd H = Eigen::MatrixXd::Zero(kmax + 1, kmax);
+  Eigen::VectorXd y_best;
+  std::vector<double> r_predicted = r;  // the residual GMRES gives the increments applied
+  for (PetscInt j = 0; j < kmax; ++j) {
+    *passes = j + 1;
+    Z.emplace_back();
+    joint_forcing_.Solve(nw, nf, V[j], &Z[j]);
+    PetscCall(project(Z[j]));
+    PetscCall(interpolate(&w));
+    for (PetscInt k = 0; k < n2; ++k) w[k] -= Jbase[k];
+    for (PetscInt i = 0; i <= j; ++i) {  // modified Gram-Schmidt
+      H(i, j) = dot(w, V[i]);
+      for (PetscInt k = 0; k < n2; ++k) w[k] -= H(i, j) * V[i][k];
+    }
+    H(j + 1, j) = std::sqrt(dot(w, w));
+    // The least-squares coefficients of the first j + 1 directions and their
+    // residual r = beta V_0 - V H y.
+    Eigen::VectorXd g = Eigen::VectorXd::Zero(j + 2);
+    g[0] = beta;
+    const Eigen::MatrixXd Hj = H.topLeftCorner(j + 2, j + 1);
+    const Eigen::VectorXd y = Hj.colPivHouseholderQr().solve(g);
+    const Eigen::VectorXd c = g - Hj * y;
+    const bool breakdown = !(H(j + 1, j) > 1e-12 * beta);
+    if (!breakdown) {
+      V.push_back(w);
+      for (double &x : V.back()) x /= H(j + 1, j);
+    }
+    std::fill(r.begin(), r.end(), 0.0);
+    for (PetscInt i = 0; i < (PetscInt)V.size() && i < j + 2; ++i)
+      for (PetscInt k = 0; k < n2; ++k) r[k] += c[i] * V[i][k];
+    const double rf = flap_residual(r);
+    PetscCall(PetscInfo(nullptr, "step %" PetscInt_FMT ": GMRES iteration %" PetscInt_FMT ": |r|_2 %g, flaps' largest %g (%g before)\n",
+                        step + 1, j + 1, c.norm(), rf, r_best));
+    const bool better = rf < r_best;
+    if (better) {
+      r_best = rf;
+      y_best = y;
+      r_predicted = r;
+    }
+    if (breakdown || rf < flap_drive.projection_tol || (!better && rf > r_best / flap_drive.projection_reduction))
+      break;
+  }
+  std::vector<double> m(n2, 0.0);
+  for (PetscInt i = 0; i < y_best.size(); ++i)
+    for (PetscInt k = 0; k < n2; ++k) m[k] += y_best[i] * Z[i][k];
+  PetscCall(project(m));
+  // The residual of the corrected velocity against GMRES's own (they differ
+  // by the Poisson solves' tolerance and round-off: the operator is linear).
+  PetscCall(interpolate(&w));
+  for (PetscInt k = 0; k < n2; ++k) {
+    const double target = k < 2 * nw ? wall_target_[k] : flap_V_[k - 2 * nw];
+    krylov_residual_error_max_ = std::fmax(krylov_residual_error_max_, std::fabs(target - w[k] - r_predicted[k]));
+  }
+  // The pressure stays the one of the first projection. The correction acts
+  // on the fluid only; its pressure, carried into the next step's predictor
+  // (-pressure_in_predictor) without the force it balanced, made the run
+  // diverge within 20 steps of a clamp event.
+  PetscCall(VecCopy(pcorr_, fluid->p));
+  for (PetscInt k = 0; k < 2 * nw; ++k) wall->force[k] += Fw[k];
+  for (PetscInt k = 0; k < 2 * nf; ++k) (*correction)[k] += Ff[k];
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -896,6 +1028,8 @@ PetscErrorCode Simulation::WriteSummary(const std::string &status) {
         // Counted in this run (since the restart, if any).
         fo2.Add("coupling_projection_tol", flap_drive.projection_tol);
         fo2.Add("coupling_projection_reduction", flap_drive.projection_reduction);
+        fo2.Add("coupling_projection_krylov", flap_drive.projection_krylov);
+        if (flap_drive.projection_krylov) fo2.Add("projection_krylov_residual_error_max", krylov_residual_error_max_);
         fo2.Add("projection_corrections", (long long)projection_passes_total_);
         fo2.Add("projection_corrected_steps", (long long)projection_steps_);
         fo2.Add("projection_correction_share_max", projection_share_max_);

@@ -45,6 +45,7 @@ struct FlapDrive {
   PetscInt projection_passes = 0;    // -coupling_projection_passes: joint forcings of the projected velocity (0: none)
   double projection_tol = 3e-3;      // -coupling_projection_tol: the flaps' slip after the projection that calls them
   double projection_reduction = 0.8; // -coupling_projection_reduction: a pass lowering the slip less ends them
+  bool projection_krylov = false;    // -coupling_projection_krylov: the corrections as conjugate gradients on J P S
 };
 
 class Simulation {
@@ -127,7 +128,10 @@ class Simulation {
   PetscErrorCode SpreadFlapForces(PetscReal h, const std::vector<double> &V);
   PetscErrorCode CoupleFlaps(PetscReal h);
   PetscErrorCode CorrectAfterProjection(PetscReal h);
+  PetscErrorCode CorrectAfterProjectionKrylov(PetscReal h, std::vector<double> *correction, PetscInt *passes);
   Vec ucorr_ = nullptr, vcorr_ = nullptr;  // a correction's velocity (CorrectAfterProjection)
+  Vec pcorr_ = nullptr;                    // the pressure before the corrections (Krylov)
+  double krylov_residual_error_max_ = 0;   // largest |r_true - r_GMRES| after the Krylov corrections
   PetscInt projection_passes_last_ = 0, projection_passes_total_ = 0, projection_steps_ = 0;
   double projection_share_max_ = 0;  // largest share of the correction in the flaps' force on the fluid
   PetscErrorCode ForceWall(PetscReal h, std::vector<double> *F);

@@ -44,6 +44,17 @@ times, those of the joint forcing without the corrections (measured
 grid), and the velocity stays divergence free after them (max |D u| at most
 1e-8 at every step; measured 3.8e-10, as without them).
 
+--variant joint_krylov: the same corrections as GMRES iterations
+(rftest.COUPLING_JOINT_KRYLOV, -coupling_projection_krylov), against its own
+stored numbers (regression/retina_coarse_joint_krylov.json); over steps 100-200
+the median of the flaps' largest slip below 0.9 times, and its largest value
+below 0.8 times, those of the repeated corrections (measured 2026-12-17:
+median 0.0038 against 0.0045, ratio 0.84; largest 0.0050 against 0.0070, ratio
+0.71). Also: the corrections ran (142 steps), max |D u| at most 1e-8 (3.3e-9),
+and the residual of the corrected velocity equals the one GMRES computed for
+it (summary's projection_krylov_residual_error_max at most 1e-8; measured
+7.0e-11), which checks the Arnoldi process and the linearity of the operator.
+
 --variant joint_direct: the joint forcing with the flaps' penalty forcing solved
 exactly (rftest.COUPLING_JOINT_DIRECT, -coupling_penalty_direct) instead of by
 30 Richardson iterations, against its own stored numbers
@@ -87,6 +98,9 @@ VARIANTS = {
     "joint_projected": (rftest.COUPLING_JOINT_PROJECTED,
                         ("retina_joint", rftest.COUPLING_JOINT, "without the corrections",
                          {"median": 0.9, "largest": 0.8})),
+    "joint_krylov": (rftest.COUPLING_JOINT_KRYLOV,
+                     ("retina_joint_projected", rftest.COUPLING_JOINT_PROJECTED, "with the repeated corrections",
+                      {"median": 0.9, "largest": 0.8})),
 }
 
 
@@ -150,10 +164,13 @@ if a.variant == "subiterated":
     done = sum(1 for r in rows[1:] if r[c] < 1e-3) / float(len(rows) - 1)
     F.check(done >= 0.9, "the passes end on -coupling_subiteration_tol at %.1f %% of the steps (>= 90 %%; mean %.2f repeated passes)"
             % (100 * done, sum(r[k] for r in rows[1:]) / float(len(rows) - 1)))
-if a.variant == "joint_projected":
+if a.variant in ("joint_projected", "joint_krylov"):
     steps = s["flaps"]["projection_corrected_steps"]
     F.check(steps > 0, "the projected velocity was corrected at %d of the %d steps" % (steps, len(rows) - 1))
     d = max(r[header.index("max_div")] for r in rows)
     F.check(d <= 1e-8, "max |D u| over the steps %.2e <= 1e-8 with the corrections" % d)
+if a.variant == "joint_krylov":
+    e = s["flaps"]["projection_krylov_residual_error_max"]
+    F.check(e <= 1e-8, "residual after the GMRES corrections against GMRES's own: largest difference %.2e <= 1e-8" % e)
 F.check(s["flaps"]["tip_spring_max_excess"] < 0.01, "tip spring excess %.2e < 1 %%" % s["flaps"]["tip_spring_max_excess"])
 F.exit()

@@ -102,6 +102,8 @@ PetscErrorCode RetinaCase::SetFromOptions(MPI_Comm comm) {
              projection_passes_);
   PetscCheck(projection_passes_ == 0 || joint_, comm, kErrInput,
              "-coupling_projection_passes needs -coupling_joint_forcing (it corrects with the joint forcing's solve)");
+  PetscCheck(!projection_krylov_ || projection_passes_ > 0, comm, kErrInput,
+             "-coupling_projection_krylov needs -coupling_projection_passes > 0 (its largest number of iterations)");
   PetscCheck(projection_tol_ > 0, comm, kErrInput, "-coupling_projection_tol must be positive (got %g)", projection_tol_);
   PetscCheck(projection_reduction_ > 0 && projection_reduction_ <= 1, comm, kErrInput,
              "-coupling_projection_reduction must lie in (0, 1] (got %g)", projection_reduction_);

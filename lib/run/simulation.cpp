@@ -657,8 +657,8 @@ PetscErrorCode Simulation::CorrectAfterProjection(PetscReal h) {
 // iteration costs one projection (of u* plus S z, z the preconditioned
 // direction), the end one more (of u* plus S m). At most
 // -coupling_projection_passes iterations; they end at -coupling_projection_tol
-// (the flaps' largest residual) or when one leaves it above
-// -coupling_projection_reduction times the smallest so far; the increments of
+// (the flaps' largest residual) or when one leaves it above the smallest so
+// far divided by -coupling_projection_reduction; the increments of
 // the smallest are applied. ucorr_, vcorr_ hold the u* whose projection is
 // u^{n+1}; u* and u^{n+1} become the corrected ones, p stays (below). The
 // flaps' share of F is added to *correction.

@@ -60,8 +60,8 @@ PetscErrorCode RetinaCase::SetFromOptions(MPI_Comm comm) {
                              "ends them",
                              nullptr, projection_reduction_, &projection_reduction_, nullptr));
   PetscCall(PetscOptionsBool("-coupling_projection_krylov",
-                             "Make the corrections of -coupling_projection_passes preconditioned conjugate gradients "
-                             "on the projected forcing (one projection per iteration) instead of repeated joint forcings",
+                             "Make the corrections of -coupling_projection_passes GMRES iterations on the projected "
+                             "forcing (one projection per iteration) instead of repeated joint forcings",
                              nullptr, projection_krylov_, &projection_krylov_, nullptr));
   PetscCall(PetscOptionsInt("-coupling_smoothing",
                             "Passes of a [1 2 1]/4 average along each flap of the fluid's velocity at its points and "

@@ -33,6 +33,16 @@ PetscErrorCode JointForcing::Factor(MPI_Comm comm, const IBTransfer &a, const IB
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
+PetscErrorCode JointForcing::Interpolate(const IBTransfer &a, const IBTransfer &b, Vec u, Vec v,
+                                         std::vector<double> *J) {
+  PetscFunctionBeginUser;
+  std::vector<double> Jb;
+  PetscCall(a.Interpolate(u, v, J));
+  PetscCall(b.Interpolate(u, v, &Jb));
+  J->insert(J->end(), Jb.begin(), Jb.end());
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
 void JointForcing::Solve(PetscInt na, PetscInt nb, const std::vector<double> &r, std::vector<double> *m) const {
   const PetscInt n = na + nb;
   m->assign(2 * n, 0.0);
@@ -65,12 +75,11 @@ PetscErrorCode JointForcing::Apply(const IBTransfer &a, const std::vector<double
   PetscFunctionBeginUser;
   PetscCall(PetscLogEventBegin(Events().wall_forcing, 0, 0, 0, 0));
   const PetscInt na = a.Points(), nb = b.Points();
-  PetscCall(a.Interpolate(u, v, &Ja_));
-  PetscCall(b.Interpolate(u, v, &Jb_));
+  PetscCall(Interpolate(a, b, u, v, &J_));
   std::vector<double> r(2 * (na + nb)), m;
   double res = 0;
-  for (PetscInt k = 0; k < 2 * na; ++k) r[k] = Ua[k] - Ja_[k];
-  for (PetscInt k = 0; k < 2 * nb; ++k) r[2 * na + k] = Ub[k] - Jb_[k];
+  for (PetscInt k = 0; k < 2 * na; ++k) r[k] = Ua[k] - J_[k];
+  for (PetscInt k = 0; k < 2 * nb; ++k) r[2 * na + k] = Ub[k] - J_[2 * na + k];
   for (double x : r) res = std::fmax(res, std::fabs(x));
   *residual = res;
   Solve(na, nb, r, &m);

@@ -37,6 +37,9 @@ class JointForcing {
   PetscErrorCode Apply(const IBTransfer &a, const std::vector<double> &dsa, const std::vector<double> &Ua,
                        const IBTransfer &b, const std::vector<double> &dsb, const std::vector<double> &Ub, double dt,
                        Vec u, Vec v, std::vector<double> *Fa, std::vector<double> *Fb, double *residual);
+  // J u at the points of both sets, concatenated: a's 2 na values, then b's
+  // 2 nb, u and v interleaved (the layout of Solve and SpreadIncrements).
+  static PetscErrorCode Interpolate(const IBTransfer &a, const IBTransfer &b, Vec u, Vec v, std::vector<double> *J);
   // The two steps of Apply() on their own, for a residual that is not
   // U_target - J u (the Krylov corrections of the projected velocity,
   // run/simulation.cpp). Layout of r and m: a's 2 na values, then b's 2 nb,
@@ -50,7 +53,7 @@ class JointForcing {
  private:
   std::unique_ptr<SparseLDLT> solver_[2];  // u, v
   std::vector<GramEntry> entries_;
-  std::vector<double> Ja_, Jb_;
+  std::vector<double> J_;
 };
 
 }  // namespace rf

@@ -603,26 +603,29 @@ PetscErrorCode Simulation::CorrectAfterProjection(PetscReal h) {
   std::vector<double> W, dF, dFf, correction(flap_V_.size(), 0.0);
   PetscInt c = 0;
   double r_last = 0;
-  if (flap_drive.projection_krylov) PetscCall(CorrectAfterProjectionKrylov(h, &correction, &c));
-  for (; !flap_drive.projection_krylov; ++c) {
-    PetscCall(flap_transfer_.Interpolate(fluid->u, fluid->v, &W));
-    const double r = MaxDifference(W, flap_V_);
-    if (r < flap_drive.projection_tol || c == flap_drive.projection_passes) break;
-    if (c > 0 && r > flap_drive.projection_reduction * r_last) break;  // slip the correction cannot reach
-    r_last = r;
-    // (ucorr, vcorr) = dt S dF, the correction's velocity, from u^{n+1}.
-    PetscCall(VecCopy(fluid->u, ucorr_));
-    PetscCall(VecCopy(fluid->v, vcorr_));
-    double residual;
-    PetscCall(joint_forcing_.Apply(wall_transfer_, wall->ds, wall_target_, flap_transfer_, flap_dsall_, flap_V_, h,
-                                   ucorr_, vcorr_, &dF, &dFf, &residual));
-    PetscCall(VecAXPY(ucorr_, -1.0, fluid->u));
-    PetscCall(VecAXPY(vcorr_, -1.0, fluid->v));
-    PetscCall(VecAXPY(fluid->u_star, 1.0, ucorr_));
-    PetscCall(VecAXPY(fluid->v_star, 1.0, vcorr_));
-    for (size_t m = 0; m < dF.size(); ++m) wall->force[m] += dF[m];
-    for (size_t m = 0; m < dFf.size(); ++m) correction[m] += dFf[m];
-    PetscCall(fluid->Reproject(h));
+  if (flap_drive.projection_krylov) {
+    PetscCall(CorrectAfterProjectionKrylov(h, &correction, &c));
+  } else {
+    for (;; ++c) {
+      PetscCall(flap_transfer_.Interpolate(fluid->u, fluid->v, &W));
+      const double r = MaxDifference(W, flap_V_);
+      if (r < flap_drive.projection_tol || c == flap_drive.projection_passes) break;
+      if (c > 0 && r > flap_drive.projection_reduction * r_last) break;  // slip the correction cannot reach
+      r_last = r;
+      // (ucorr, vcorr) = dt S dF, the correction's velocity, from u^{n+1}.
+      PetscCall(VecCopy(fluid->u, ucorr_));
+      PetscCall(VecCopy(fluid->v, vcorr_));
+      double residual;
+      PetscCall(joint_forcing_.Apply(wall_transfer_, wall->ds, wall_target_, flap_transfer_, flap_dsall_, flap_V_, h,
+                                     ucorr_, vcorr_, &dF, &dFf, &residual));
+      PetscCall(VecAXPY(ucorr_, -1.0, fluid->u));
+      PetscCall(VecAXPY(vcorr_, -1.0, fluid->v));
+      PetscCall(VecAXPY(fluid->u_star, 1.0, ucorr_));
+      PetscCall(VecAXPY(fluid->v_star, 1.0, vcorr_));
+      for (size_t m = 0; m < dF.size(); ++m) wall->force[m] += dF[m];
+      for (size_t m = 0; m < dFf.size(); ++m) correction[m] += dFf[m];
+      PetscCall(fluid->Reproject(h));
+    }
   }
   projection_passes_last_ = c;
   projection_passes_total_ += c;
@@ -667,15 +670,10 @@ PetscErrorCode Simulation::CorrectAfterProjectionKrylov(PetscReal h, std::vector
   PetscFunctionBeginUser;
   const PetscInt nw = wall->Points(), nf = (PetscInt)flap_V_.size() / 2, n2 = 2 * (nw + nf);
   const PetscInt kmax = flap_drive.projection_passes;
-  std::vector<double> Ww, Wf, Jbase(n2), r(n2), w(n2), Fw, Ff;
+  std::vector<double> Jbase, r(n2), w, Fw, Ff;
   // J u of the current velocity, both sets: wall first, then the flaps.
-  auto interpolate = [&](std::vector<double> *J) -> PetscErrorCode {
-    PetscFunctionBeginUser;
-    PetscCall(wall_transfer_.Interpolate(fluid->u, fluid->v, &Ww));
-    PetscCall(flap_transfer_.Interpolate(fluid->u, fluid->v, &Wf));
-    std::copy(Ww.begin(), Ww.end(), J->begin());
-    std::copy(Wf.begin(), Wf.end(), J->begin() + 2 * nw);
-    PetscFunctionReturn(PETSC_SUCCESS);
+  auto interpolate = [&](std::vector<double> *J) {
+    return JointForcing::Interpolate(wall_transfer_, flap_transfer_, fluid->u, fluid->v, J);
   };
   auto flap_residual = [&](const std::vector<double> &v) {
     double m = 0;

@@ -45,7 +45,7 @@ struct FlapDrive {
   PetscInt projection_passes = 0;    // -coupling_projection_passes: joint forcings of the projected velocity (0: none)
   double projection_tol = 3e-3;      // -coupling_projection_tol: the flaps' slip after the projection that calls them
   double projection_reduction = 0.8; // -coupling_projection_reduction: a pass lowering the slip less ends them
-  bool projection_krylov = false;    // -coupling_projection_krylov: the corrections as conjugate gradients on J P S
+  bool projection_krylov = false;    // -coupling_projection_krylov: the corrections as GMRES on J P S
 };
 
 class Simulation {

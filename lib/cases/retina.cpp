@@ -63,6 +63,17 @@ PetscErrorCode RetinaCase::SetFromOptions(MPI_Comm comm) {
                              "Make the corrections of -coupling_projection_passes GMRES iterations on the projected "
                              "forcing (one projection per iteration) instead of repeated joint forcings",
                              nullptr, projection_krylov_, &projection_krylov_, nullptr));
+  PetscCall(PetscOptionsReal("-coupling_projection_krylov_weighting",
+                             "Power p of the weights of -coupling_projection_krylov's inner product: each point's rows "
+                             "weighted by (|r0| / max |r0|)^p, r0 the slip before the corrections (0: unweighted)",
+                             nullptr, krylov_weighting_, &krylov_weighting_, nullptr));
+  PetscCall(PetscOptionsReal("-coupling_projection_krylov_flap_weight",
+                             "Weight of the flaps' rows in -coupling_projection_krylov's inner product (the wall's: 1)",
+                             nullptr, krylov_flap_weight_, &krylov_flap_weight_, nullptr));
+  PetscCall(PetscOptionsBool("-coupling_projection_new_positions",
+                             "Make -coupling_projection_krylov's corrections at the flaps' points after the step "
+                             "(X^{n+1}, where the next step measures the slip) instead of those the step spread at (X^n)",
+                             nullptr, projection_new_positions_, &projection_new_positions_, nullptr));
   PetscCall(PetscOptionsInt("-coupling_smoothing",
                             "Passes of a [1 2 1]/4 average along each flap of the fluid's velocity at its points and "
                             "of the force it gives the fluid (0: none)",
@@ -104,6 +115,15 @@ PetscErrorCode RetinaCase::SetFromOptions(MPI_Comm comm) {
              "-coupling_projection_passes needs -coupling_joint_forcing (it corrects with the joint forcing's solve)");
   PetscCheck(!projection_krylov_ || projection_passes_ > 0, comm, kErrInput,
              "-coupling_projection_krylov needs -coupling_projection_passes > 0 (its largest number of iterations)");
+  PetscCheck(!projection_new_positions_ || projection_krylov_, comm, kErrInput,
+             "-coupling_projection_new_positions needs -coupling_projection_krylov");
+  PetscCheck(projection_krylov_ || (krylov_weighting_ == 0 && krylov_flap_weight_ == 1), comm, kErrInput,
+             "-coupling_projection_krylov_weighting and -coupling_projection_krylov_flap_weight need "
+             "-coupling_projection_krylov");
+  PetscCheck(krylov_weighting_ >= 0 && krylov_weighting_ <= 4, comm, kErrInput,
+             "-coupling_projection_krylov_weighting must lie in [0, 4] (got %g)", krylov_weighting_);
+  PetscCheck(krylov_flap_weight_ > 0, comm, kErrInput,
+             "-coupling_projection_krylov_flap_weight must be positive (got %g)", krylov_flap_weight_);
   PetscCheck(projection_tol_ > 0, comm, kErrInput, "-coupling_projection_tol must be positive (got %g)", projection_tol_);
   PetscCheck(projection_reduction_ > 0 && projection_reduction_ <= 1, comm, kErrInput,
              "-coupling_projection_reduction must lie in (0, 1] (got %g)", projection_reduction_);
@@ -174,6 +194,9 @@ PetscErrorCode RetinaCase::Build(Simulation &sim) {
   drive.projection_tol = projection_tol_;
   drive.projection_reduction = projection_reduction_;
   drive.projection_krylov = projection_krylov_;
+  drive.projection_krylov_weighting = krylov_weighting_;
+  drive.projection_krylov_flap_weight = krylov_flap_weight_;
+  drive.projection_new_positions = projection_new_positions_;
   PetscCall(sim.CreateFlaps(std::move(sys), drive));
   PetscFunctionReturn(PETSC_SUCCESS);
 }

@@ -79,6 +79,9 @@ class RetinaCase : public Case {
   double projection_tol_ = 3e-3;
   double projection_reduction_ = 0.8;
   PetscBool projection_krylov_ = PETSC_FALSE;
+  double krylov_weighting_ = 0;
+  double krylov_flap_weight_ = 1;
+  PetscBool projection_new_positions_ = PETSC_FALSE;
   PetscBool coupling_ = PETSC_TRUE;
   PetscBool until_periodic_ = PETSC_FALSE;
   double periodic_tol_ = 0.01;

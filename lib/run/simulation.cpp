@@ -320,6 +320,7 @@ PetscErrorCode Simulation::CreateFlaps(std::unique_ptr<FilamentSystem> system, c
     PetscCall(flap_transfer_.Create(*grid, kernel));
     flap_transfer_.SetSmoothing((int)flap_drive.smoothing, flap_groups_);
     PetscCall(snapshot_transfer_.Create(*grid, kernel));
+    PetscCall(flap_transfer_new_.Create(*grid, kernel));
     GatherFlapPositions();
     PetscCall(flap_transfer_.SetPoints(flap_xy_, flap_groups_));  // checks the kernel's support at t = 0
     PetscCall(DMCreateGlobalVector(grid->da, &flap_fx_));
@@ -671,26 +672,42 @@ PetscErrorCode Simulation::CorrectAfterProjectionKrylov(PetscReal h, std::vector
   const PetscInt nw = wall->Points(), nf = (PetscInt)flap_V_.size() / 2, n2 = 2 * (nw + nf);
   const PetscInt kmax = flap_drive.projection_passes;
   std::vector<double> Jbase, r(n2), w, Fw, Ff;
+  // The flaps' points of the corrections: those of the step (X^n, where its
+  // forcing was spread) or, with -coupling_projection_new_positions, the
+  // flaps' points after it (X^{n+1}, committed), where the next step measures
+  // the slip of u^{n+1} against V^{n+1}. The wall's are at t^{n+1} in both.
+  // The preconditioner stays the matrix factored at X^n.
+  const IBTransfer *flap_points = &flap_transfer_;
+  if (flap_drive.projection_new_positions) {
+    GatherFlapPositions();
+    PetscCall(flap_transfer_new_.SetPoints(flap_xy_, flap_groups_));
+    flap_points = &flap_transfer_new_;
+  }
   // J u of the current velocity, both sets: wall first, then the flaps.
   auto interpolate = [&](std::vector<double> *J) {
-    return JointForcing::Interpolate(wall_transfer_, flap_transfer_, fluid->u, fluid->v, J);
+    return JointForcing::Interpolate(wall_transfer_, *flap_points, fluid->u, fluid->v, J);
   };
   auto flap_residual = [&](const std::vector<double> &v) {
     double m = 0;
     for (PetscInt k = 2 * nw; k < n2; ++k) m = std::fmax(m, std::fabs(v[k]));
     return m;
   };
-  auto dot = [](const std::vector<double> &a, const std::vector<double> &b) {
-    double d = 0;
-    for (size_t k = 0; k < a.size(); ++k) d += a[k] * b[k];
-    return d;
+  // The inner product of the Arnoldi process, sum_k d_k a_k b_k: GMRES
+  // minimises |r|_D. d = 1 by default; -coupling_projection_krylov_weighting
+  // p weights each point by (|r0| / max |r0|)^p (both components alike, at
+  // least 1e-3^p), -coupling_projection_krylov_flap_weight the flaps' rows.
+  std::vector<double> d;
+  auto dot = [&d](const std::vector<double> &a, const std::vector<double> &b) {
+    double s = 0;
+    for (size_t k = 0; k < a.size(); ++k) s += d[k] * a[k] * b[k];
+    return s;
   };
   // (u, v) = P (u*_0 + S m).
   auto project = [&](const std::vector<double> &m) -> PetscErrorCode {
     PetscFunctionBeginUser;
     PetscCall(VecCopy(ucorr_, fluid->u_star));
     PetscCall(VecCopy(vcorr_, fluid->v_star));
-    PetscCall(joint_forcing_.SpreadIncrements(wall_transfer_, wall->ds, flap_transfer_, flap_dsall_, h, m,
+    PetscCall(joint_forcing_.SpreadIncrements(wall_transfer_, wall->ds, *flap_points, flap_dsall_, h, m,
                                               fluid->u_star, fluid->v_star, &Fw, &Ff));
     PetscCall(fluid->Reproject(h));
     PetscFunctionReturn(PETSC_SUCCESS);
@@ -699,6 +716,15 @@ PetscErrorCode Simulation::CorrectAfterProjectionKrylov(PetscReal h, std::vector
   for (PetscInt k = 0; k < 2 * nw; ++k) r[k] = wall_target_[k] - Jbase[k];
   for (PetscInt k = 0; k < 2 * nf; ++k) r[2 * nw + k] = flap_V_[k] - Jbase[2 * nw + k];
   double r_best = flap_residual(r);
+  d.assign(n2, 1.0);
+  if (flap_drive.projection_krylov_weighting > 0) {
+    double rmax = 0;
+    for (PetscInt k = 0; k < n2; k += 2) rmax = std::fmax(rmax, std::hypot(r[k], r[k + 1]));
+    for (PetscInt k = 0; k < n2 && rmax > 0; k += 2)
+      d[k] = d[k + 1] =
+          std::pow(std::fmax(std::hypot(r[k], r[k + 1]) / rmax, 1e-3), flap_drive.projection_krylov_weighting);
+  }
+  for (PetscInt k = 2 * nw; k < n2; ++k) d[k] *= flap_drive.projection_krylov_flap_weight;
   const double beta = std::sqrt(dot(r, r));
   *passes = 0;
   if (r_best < flap_drive.projection_tol || kmax == 0 || !(beta > 0)) PetscFunctionReturn(PETSC_SUCCESS);
@@ -1027,7 +1053,12 @@ PetscErrorCode Simulation::WriteSummary(const std::string &status) {
         fo2.Add("coupling_projection_tol", flap_drive.projection_tol);
         fo2.Add("coupling_projection_reduction", flap_drive.projection_reduction);
         fo2.Add("coupling_projection_krylov", flap_drive.projection_krylov);
-        if (flap_drive.projection_krylov) fo2.Add("projection_krylov_residual_error_max", krylov_residual_error_max_);
+        if (flap_drive.projection_krylov) {
+          fo2.Add("coupling_projection_krylov_weighting", flap_drive.projection_krylov_weighting);
+          fo2.Add("coupling_projection_krylov_flap_weight", flap_drive.projection_krylov_flap_weight);
+          fo2.Add("coupling_projection_new_positions", flap_drive.projection_new_positions);
+          fo2.Add("projection_krylov_residual_error_max", krylov_residual_error_max_);
+        }
         fo2.Add("projection_corrections", (long long)projection_passes_total_);
         fo2.Add("projection_corrected_steps", (long long)projection_steps_);
         fo2.Add("projection_correction_share_max", projection_share_max_);

@@ -46,6 +46,9 @@ struct FlapDrive {
   double projection_tol = 3e-3;      // -coupling_projection_tol: the flaps' slip after the projection that calls them
   double projection_reduction = 0.8; // -coupling_projection_reduction: a pass lowering the slip less ends them
   bool projection_krylov = false;    // -coupling_projection_krylov: the corrections as GMRES on J P S
+  double projection_krylov_weighting = 0;   // -coupling_projection_krylov_weighting: power of |r0| in its weights
+  double projection_krylov_flap_weight = 1; // -coupling_projection_krylov_flap_weight: of the flaps' rows
+  bool projection_new_positions = false;    // -coupling_projection_new_positions: correct at X^{n+1}
 };
 
 class Simulation {
@@ -143,6 +146,9 @@ class Simulation {
   // u^{n+1} at X^{n+1}, from a transfer of its own so that the step's weights
   // (flap_transfer_, at X^n) are left as they are.
   IBTransfer snapshot_transfer_;
+  // The flaps' points at X^{n+1} for the corrections of the projected velocity
+  // (-coupling_projection_new_positions).
+  IBTransfer flap_transfer_new_;
   std::vector<PointGroup> flap_groups_;  // one per flap, in the order of flaps->flaps
   void GatherFlapPositions();            // flap_xy_ = the flaps' current points
   std::vector<double> flap_xy_, flap_U_, flap_U_points_, flap_V_, flap_I_, flap_dsall_, flap_G_, flap_W_;

@@ -15,6 +15,9 @@ a = rftest.parse_args()
 F = rftest.Failures()
 TG = ["-case", "taylor_green", "-run_monitor_interval", "0"]
 RE = ["-case", "retina", "-dt", "5e-4", "-max_steps", "2", "-run_monitor_interval", "0"]
+# The retina case with the GMRES corrections of the projected velocity.
+KRYLOV = RE + ["-coupling_subiterations", "5", "-coupling_joint_forcing", "true", "-coupling_projection_passes", "5",
+               "-coupling_projection_krylov", "true"]
 ST = ["-case", "stokes_layer", "-dt", "5e-4", "-grid_lx", "6", "-grid_nx", "360", "-run_monitor_interval", "0"]
 
 input_errors = [
@@ -76,6 +79,17 @@ input_errors = [
     ("krylov_without_corrections", RE + ["-coupling_subiterations", "5", "-coupling_joint_forcing", "true",
                                          "-coupling_projection_krylov", "true"],
      r"-coupling_projection_krylov needs -coupling_projection_passes > 0"),
+    ("new_positions_without_krylov", RE + ["-coupling_subiterations", "5", "-coupling_joint_forcing", "true",
+                                           "-coupling_projection_passes", "5",
+                                           "-coupling_projection_new_positions", "true"],
+     r"-coupling_projection_new_positions needs -coupling_projection_krylov"),
+    ("krylov_weighting_range", KRYLOV + ["-coupling_projection_krylov_weighting", "5"],
+     r"-coupling_projection_krylov_weighting must lie in \[0, 4\] \(got 5\.?\)"),
+    ("krylov_flap_weight_zero", KRYLOV + ["-coupling_projection_krylov_flap_weight", "0"],
+     r"-coupling_projection_krylov_flap_weight must be positive \(got 0\.?\)"),
+    ("weighting_without_krylov", RE + ["-coupling_projection_krylov_weighting", "1"],
+     r"-coupling_projection_krylov_weighting and -coupling_projection_krylov_flap_weight need "
+     r"-coupling_projection_krylov"),
     ("gravity_one_number", ["-case", "cantilever", "-dt", "0.01", "-gravity", "1"], r"-gravity needs two numbers"),
     ("structure_without_dt", ["-case", "cantilever", "-run_cfl_target", "0.5"], r"case 'cantilever' has no flow: give a fixed -dt"),
     ("periodic_without_dt", ["-case", "retina", "-run_cfl_target", "0.2"], r"follows the wall's period: give a fixed -dt"),

@@ -56,6 +56,7 @@ rf_app_test(retina_coarse_joint regression regression/retina_coarse.py --variant
 rf_app_test(retina_coarse_joint_direct regression regression/retina_coarse.py --variant joint_direct)
 rf_app_test(retina_coarse_joint_projected regression regression/retina_coarse.py --variant joint_projected)
 rf_app_test(retina_coarse_joint_krylov regression regression/retina_coarse.py --variant joint_krylov)
+rf_app_test(retina_coarse_joint_krylov_new regression regression/retina_coarse.py --variant joint_krylov_new)
 rf_app_test(flaps_rank_independence mpi mpi/flaps_rank_independence.py)
 rf_app_test(restart reliability reliability/restart.py)
 rf_app_test(fuzz_options expected-failure expected_failure/fuzz_options.py)

@@ -55,6 +55,17 @@ and the residual of the corrected velocity equals the one GMRES computed for
 it (summary's projection_krylov_residual_error_max at most 1e-8; measured
 7.0e-11), which checks the Arnoldi process and the linearity of the operator.
 
+--variant joint_krylov_new: those GMRES corrections at the flaps' points after
+the step, X^{n+1}, with the weighted inner product
+(rftest.COUPLING_JOINT_KRYLOV_NEW, -coupling_projection_new_positions,
+-coupling_projection_krylov_weighting 1), against its own stored numbers
+(regression/retina_coarse_joint_krylov_new.json); over steps 100-200 the
+median of the flaps' largest slip below 0.9 times, and its largest value below
+0.8 times, those of the corrections at X^n (measured 2026-12-17: median 0.0030
+against 0.0038, ratio 0.79; largest 0.0038 against 0.0050, ratio 0.76); the
+corrections ran (195 steps), max |D u| at most 1e-8 (3.5e-9), and the residual
+check as above (3.8e-11).
+
 --variant joint_direct: the joint forcing with the flaps' penalty forcing solved
 exactly (rftest.COUPLING_JOINT_DIRECT, -coupling_penalty_direct) instead of by
 30 Richardson iterations, against its own stored numbers
@@ -101,6 +112,9 @@ VARIANTS = {
     "joint_krylov": (rftest.COUPLING_JOINT_KRYLOV,
                      ("retina_joint_projected", rftest.COUPLING_JOINT_PROJECTED, "with the repeated corrections",
                       {"median": 0.9, "largest": 0.8})),
+    "joint_krylov_new": (rftest.COUPLING_JOINT_KRYLOV_NEW,
+                         ("retina_joint_krylov", rftest.COUPLING_JOINT_KRYLOV, "at the step's points",
+                          {"median": 0.9, "largest": 0.8})),
 }
 
 
@@ -164,12 +178,12 @@ if a.variant == "subiterated":
     done = sum(1 for r in rows[1:] if r[c] < 1e-3) / float(len(rows) - 1)
     F.check(done >= 0.9, "the passes end on -coupling_subiteration_tol at %.1f %% of the steps (>= 90 %%; mean %.2f repeated passes)"
             % (100 * done, sum(r[k] for r in rows[1:]) / float(len(rows) - 1)))
-if a.variant in ("joint_projected", "joint_krylov"):
+if a.variant in ("joint_projected", "joint_krylov", "joint_krylov_new"):
     steps = s["flaps"]["projection_corrected_steps"]
     F.check(steps > 0, "the projected velocity was corrected at %d of the %d steps" % (steps, len(rows) - 1))
     d = max(r[header.index("max_div")] for r in rows)
     F.check(d <= 1e-8, "max |D u| over the steps %.2e <= 1e-8 with the corrections" % d)
-if a.variant == "joint_krylov":
+if a.variant in ("joint_krylov", "joint_krylov_new"):
     e = s["flaps"]["projection_krylov_residual_error_max"]
     F.check(e <= 1e-8, "residual after the GMRES corrections against GMRES's own: largest difference %.2e <= 1e-8" % e)
 F.check(s["flaps"]["tip_spring_max_excess"] < 0.01, "tip spring excess %.2e < 1 %%" % s["flaps"]["tip_spring_max_excess"])

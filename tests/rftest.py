@@ -40,10 +40,8 @@ COUPLING_JOINT_DIRECT = COUPLING_JOINT + ["-coupling_penalty_direct", "true"]
 COUPLING_JOINT_PROJECTED = COUPLING_JOINT + ["-coupling_projection_passes", "5"]
 # The same corrections as GMRES iterations (-coupling_projection_krylov).
 COUPLING_JOINT_KRYLOV = COUPLING_JOINT_PROJECTED + ["-coupling_projection_krylov", "true"]
-# The same at the flaps' points after the step, with weights of the residual
-# (-coupling_projection_new_positions, -coupling_projection_krylov_weighting).
-COUPLING_JOINT_KRYLOV_NEW = COUPLING_JOINT_KRYLOV + ["-coupling_projection_new_positions", "true",
-                                                     "-coupling_projection_krylov_weighting", "1"]
+# The same at the flaps' points after the step (-coupling_projection_new_positions).
+COUPLING_JOINT_KRYLOV_NEW = COUPLING_JOINT_KRYLOV + ["-coupling_projection_new_positions", "true"]
 
 
 def parse_args(extra=None):

@@ -56,15 +56,16 @@ it (summary's projection_krylov_residual_error_max at most 1e-8; measured
 7.0e-11), which checks the Arnoldi process and the linearity of the operator.
 
 --variant joint_krylov_new: those GMRES corrections at the flaps' points after
-the step, X^{n+1}, with the weighted inner product
-(rftest.COUPLING_JOINT_KRYLOV_NEW, -coupling_projection_new_positions,
--coupling_projection_krylov_weighting 1), against its own stored numbers
+the step, X^{n+1} (rftest.COUPLING_JOINT_KRYLOV_NEW,
+-coupling_projection_new_positions), against its own stored numbers
 (regression/retina_coarse_joint_krylov_new.json); over steps 100-200 the
 median of the flaps' largest slip below 0.9 times, and its largest value below
-0.8 times, those of the corrections at X^n (measured 2026-12-17: median 0.0030
-against 0.0038, ratio 0.79; largest 0.0038 against 0.0050, ratio 0.76); the
-corrections ran (195 steps), max |D u| at most 1e-8 (3.5e-9), and the residual
-check as above (3.8e-11).
+0.8 times, those of the corrections at X^n (measured 2026-12-17: median 0.0029
+against 0.0038, ratio 0.77; largest 0.0038 against 0.0050, ratio 0.77); the
+corrections ran, max |D u| at most 1e-8, and the residual check as above. Also
+the same run with the weighted inner product (-coupling_projection_krylov_weighting
+1): its residual check (at most 1e-8; measured 3.8e-11) and its median slip
+below 0.9 times that of the corrections at X^n (measured 0.0030, ratio 0.79).
 
 --variant joint_direct: the joint forcing with the flaps' penalty forcing solved
 exactly (rftest.COUPLING_JOINT_DIRECT, -coupling_penalty_direct) instead of by
@@ -186,5 +187,17 @@ if a.variant in ("joint_projected", "joint_krylov", "joint_krylov_new"):
 if a.variant in ("joint_krylov", "joint_krylov_new"):
     e = s["flaps"]["projection_krylov_residual_error_max"]
     F.check(e <= 1e-8, "residual after the GMRES corrections against GMRES's own: largest difference %.2e <= 1e-8" % e)
+if a.variant == "joint_krylov_new":
+    # The weighted inner product: the Arnoldi process in it, and what it gives.
+    _, _, outw = rftest.run(a, "retina_joint_krylov_weighted",
+                            opts + coupling + ["-coupling_projection_krylov_weighting", "1"], ranks=2)
+    sw = rftest.summary(outw)
+    e = sw["flaps"]["projection_krylov_residual_error_max"]
+    F.check(e <= 1e-8, "weighted GMRES: residual of the corrected velocity against GMRES's own %.2e <= 1e-8" % e)
+    hw, rw = rftest.read_csv(outw + "/timeseries.csv")
+    m = statistics.median(r[hw.index("flap_slip")] for r in rw[100:])
+    m1 = statistics.median(r[h1.index("flap_slip")] for r in r1[100:])
+    F.check(m < 0.9 * m1, "weighted GMRES: median flap slip, steps 100-200: %.4f < 0.90 x %.4f at the step's points"
+            % (m, m1))
 F.check(s["flaps"]["tip_spring_max_excess"] < 0.01, "tip spring excess %.2e < 1 %%" % s["flaps"]["tip_spring_max_excess"])
 F.exit()

@@ -319,7 +319,6 @@ PetscErrorCode Simulation::CreateFlaps(std::unique_ptr<FilamentSystem> system, c
   if (fluid && flap_drive.fluid) {
     PetscCall(flap_transfer_.Create(*grid, kernel));
     flap_transfer_.SetSmoothing((int)flap_drive.smoothing, flap_groups_);
-    PetscCall(snapshot_transfer_.Create(*grid, kernel));
     PetscCall(flap_transfer_new_.Create(*grid, kernel));
     GatherFlapPositions();
     PetscCall(flap_transfer_.SetPoints(flap_xy_, flap_groups_));  // checks the kernel's support at t = 0
@@ -945,8 +944,8 @@ PetscErrorCode Simulation::WriteFields() {
   const bool coupled = flaps && fluid && flap_drive.fluid;
   if (coupled) {
     GatherFlapPositions();
-    PetscCall(snapshot_transfer_.SetPoints(flap_xy_, flap_groups_));
-    PetscCall(snapshot_transfer_.Interpolate(fluid->u, fluid->v, &U));
+    PetscCall(flap_transfer_new_.SetPoints(flap_xy_, flap_groups_));
+    PetscCall(flap_transfer_new_.Interpolate(fluid->u, fluid->v, &U));
   }
   PetscCall(fields_.Write(step, t, fluid.get(), Bodies(coupled ? &U : nullptr)));
   PetscFunctionReturn(PETSC_SUCCESS);

@@ -142,12 +142,11 @@ class Simulation {
   PetscInt subiterations_last_ = 0;  // repeated passes of the last step's sub-iterated coupling
   double subiteration_change_last_ = 0;
   IBTransfer wall_transfer_, flap_transfer_;
-  // For the fluid's velocity at the flaps' points of a snapshot (WriteFields):
-  // u^{n+1} at X^{n+1}, from a transfer of its own so that the step's weights
-  // (flap_transfer_, at X^n) are left as they are.
-  IBTransfer snapshot_transfer_;
-  // The flaps' points at X^{n+1} for the corrections of the projected velocity
-  // (-coupling_projection_new_positions).
+  // The flaps' points after the step, X^{n+1}, in a transfer of its own so
+  // that the step's weights (flap_transfer_, at X^n) are left as they are:
+  // for the corrections of the projected velocity there
+  // (-coupling_projection_new_positions) and for the fluid's velocity u^{n+1}
+  // at the flaps' points of a snapshot (WriteFields).
   IBTransfer flap_transfer_new_;
   std::vector<PointGroup> flap_groups_;  // one per flap, in the order of flaps->flaps
   void GatherFlapPositions();            // flap_xy_ = the flaps' current points

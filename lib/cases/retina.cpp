@@ -70,6 +70,11 @@ PetscErrorCode RetinaCase::SetFromOptions(MPI_Comm comm) {
   PetscCall(PetscOptionsReal("-coupling_projection_krylov_flap_weight",
                              "Weight of the flaps' rows in -coupling_projection_krylov's inner product (the wall's: 1)",
                              nullptr, krylov_flap_weight_, &krylov_flap_weight_, nullptr));
+  PetscCall(PetscOptionsReal("-coupling_projection_krylov_max_growth",
+                             "Largest ratio of -coupling_projection_krylov's increments to the joint forcing's solve of "
+                             "the slip before them (largest |m| over the points); an iteration beyond it ends the "
+                             "iterations and is not applied (0: no bound)",
+                             nullptr, krylov_max_growth_, &krylov_max_growth_, nullptr));
   PetscCall(PetscOptionsBool("-coupling_projection_new_positions",
                              "Make -coupling_projection_krylov's corrections at the flaps' points after the step "
                              "(X^{n+1}, where the next step measures the slip) instead of those the step spread at (X^n)",
@@ -117,9 +122,12 @@ PetscErrorCode RetinaCase::SetFromOptions(MPI_Comm comm) {
              "-coupling_projection_krylov needs -coupling_projection_passes > 0 (its largest number of iterations)");
   PetscCheck(!projection_new_positions_ || projection_krylov_, comm, kErrInput,
              "-coupling_projection_new_positions needs -coupling_projection_krylov");
-  PetscCheck(projection_krylov_ || (krylov_weighting_ == 0 && krylov_flap_weight_ == 1), comm, kErrInput,
-             "-coupling_projection_krylov_weighting and -coupling_projection_krylov_flap_weight need "
-             "-coupling_projection_krylov");
+  PetscCheck(projection_krylov_ || (krylov_weighting_ == 0 && krylov_flap_weight_ == 1 && krylov_max_growth_ == 0),
+             comm, kErrInput,
+             "-coupling_projection_krylov_weighting, -coupling_projection_krylov_flap_weight and "
+             "-coupling_projection_krylov_max_growth need -coupling_projection_krylov");
+  PetscCheck(krylov_max_growth_ == 0 || krylov_max_growth_ >= 1, comm, kErrInput,
+             "-coupling_projection_krylov_max_growth must be 0 (no bound) or at least 1 (got %g)", krylov_max_growth_);
   PetscCheck(krylov_weighting_ >= 0 && krylov_weighting_ <= 4, comm, kErrInput,
              "-coupling_projection_krylov_weighting must lie in [0, 4] (got %g)", krylov_weighting_);
   PetscCheck(krylov_flap_weight_ > 0, comm, kErrInput,
@@ -196,6 +204,7 @@ PetscErrorCode RetinaCase::Build(Simulation &sim) {
   drive.projection_krylov = projection_krylov_;
   drive.projection_krylov_weighting = krylov_weighting_;
   drive.projection_krylov_flap_weight = krylov_flap_weight_;
+  drive.projection_krylov_max_growth = krylov_max_growth_;
   drive.projection_new_positions = projection_new_positions_;
   PetscCall(sim.CreateFlaps(std::move(sys), drive));
   PetscFunctionReturn(PETSC_SUCCESS);

@@ -81,6 +81,7 @@ class RetinaCase : public Case {
   PetscBool projection_krylov_ = PETSC_FALSE;
   double krylov_weighting_ = 0;
   double krylov_flap_weight_ = 1;
+  double krylov_max_growth_ = 0;
   PetscBool projection_new_positions_ = PETSC_FALSE;
   PetscBool coupling_ = PETSC_TRUE;
   PetscBool until_periodic_ = PETSC_FALSE;

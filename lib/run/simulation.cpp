@@ -737,6 +737,7 @@ PetscErrorCode Simulation::CorrectAfterProjectionKrylov(PetscReal h, std::vector
   for (double &x : V[0]) x /= beta;
   Eigen::MatrixXd H = Eigen::MatrixXd::Zero(kmax + 1, kmax);
   Eigen::VectorXd y_best;
+  double m_ref = 0, growth_best = 0;  // |M^-1 r0|_max; the growth of the increments applied
   std::vector<double> r_predicted = r;  // the residual GMRES gives the increments applied
   for (PetscInt j = 0; j < kmax; ++j) {
     *passes = j + 1;
@@ -766,17 +767,41 @@ PetscErrorCode Simulation::CorrectAfterProjectionKrylov(PetscReal h, std::vector
     for (PetscInt i = 0; i < (PetscInt)V.size() && i < j + 2; ++i)
       for (PetscInt k = 0; k < n2; ++k) r[k] += c[i] * V[i][k];
     const double rf = flap_residual(r);
-    PetscCall(PetscInfo(nullptr, "step %" PetscInt_FMT ": GMRES iteration %" PetscInt_FMT ": |r|_2 %g, flaps' largest %g (%g before)\n",
-                        step + 1, j + 1, c.norm(), rf, r_best));
+    // The increments of this iterate against the joint forcing's own solve of
+    // r0 (M^-1 r0 = beta Z_0): their largest values over the points.
+    std::vector<double> mj(n2, 0.0);
+    for (PetscInt i = 0; i <= j; ++i)
+      for (PetscInt k = 0; k < n2; ++k) mj[k] += y[i] * Z[i][k];
+    if (j == 0) {
+      m_ref = 0;
+      for (double x : Z[0]) m_ref = std::fmax(m_ref, beta * std::fabs(x));
+    }
+    double m_max = 0;
+    for (double x : mj) m_max = std::fmax(m_max, std::fabs(x));
+    const double growth = m_ref > 0 ? m_max / m_ref : 0.0;
+    if (flap_drive.projection_krylov_max_growth > 0 && growth > flap_drive.projection_krylov_max_growth) {
+      ++krylov_growth_stops_;
+      break;
+    }
+    // r = V c is D-orthonormal V's combination only if the Arnoldi process
+    // kept V orthonormal in the inner product dot(): then |r|_D = |c|_2.
+    krylov_orthogonality_error_max_ =
+        std::fmax(krylov_orthogonality_error_max_, std::fabs(std::sqrt(dot(r, r)) - c.norm()) / beta);
+    PetscCall(PetscInfo(nullptr,
+                        "step %" PetscInt_FMT ": GMRES iteration %" PetscInt_FMT
+                        ": |r|_2 %g, flaps' largest %g (%g before), increments %g times M^-1 r0's\n",
+                        step + 1, j + 1, c.norm(), rf, r_best, growth));
     const bool better = rf < r_best;
     if (better) {
       r_best = rf;
       y_best = y;
       r_predicted = r;
+      growth_best = growth;
     }
     if (breakdown || rf < flap_drive.projection_tol || (!better && rf > r_best / flap_drive.projection_reduction))
       break;
   }
+  krylov_growth_max_ = std::fmax(krylov_growth_max_, growth_best);
   std::vector<double> m(n2, 0.0);
   for (PetscInt i = 0; i < y_best.size(); ++i)
     for (PetscInt k = 0; k < n2; ++k) m[k] += y_best[i] * Z[i][k];
@@ -1057,6 +1082,10 @@ PetscErrorCode Simulation::WriteSummary(const std::string &status) {
           fo2.Add("coupling_projection_krylov_flap_weight", flap_drive.projection_krylov_flap_weight);
           fo2.Add("coupling_projection_new_positions", flap_drive.projection_new_positions);
           fo2.Add("projection_krylov_residual_error_max", krylov_residual_error_max_);
+          fo2.Add("projection_krylov_orthogonality_error_max", krylov_orthogonality_error_max_);
+          fo2.Add("coupling_projection_krylov_max_growth", flap_drive.projection_krylov_max_growth);
+          fo2.Add("projection_krylov_growth_max", krylov_growth_max_);
+          fo2.Add("projection_krylov_growth_stops", (long long)krylov_growth_stops_);
         }
         fo2.Add("projection_corrections", (long long)projection_passes_total_);
         fo2.Add("projection_corrected_steps", (long long)projection_steps_);

@@ -48,6 +48,7 @@ struct FlapDrive {
   bool projection_krylov = false;    // -coupling_projection_krylov: the corrections as GMRES on J P S
   double projection_krylov_weighting = 0;   // -coupling_projection_krylov_weighting: power of |r0| in its weights
   double projection_krylov_flap_weight = 1; // -coupling_projection_krylov_flap_weight: of the flaps' rows
+  double projection_krylov_max_growth = 0;  // -coupling_projection_krylov_max_growth: bound on |m| / |M^-1 r0| (0: none)
   bool projection_new_positions = false;    // -coupling_projection_new_positions: correct at X^{n+1}
 };
 
@@ -135,6 +136,9 @@ class Simulation {
   Vec ucorr_ = nullptr, vcorr_ = nullptr;  // a correction's velocity (CorrectAfterProjection)
   Vec pcorr_ = nullptr;                    // the pressure before the corrections (Krylov)
   double krylov_residual_error_max_ = 0;   // largest |r_true - r_GMRES| after the Krylov corrections
+  double krylov_growth_max_ = 0;         // largest |m| / |M^-1 r0| of the increments applied (Krylov)
+  long long krylov_growth_stops_ = 0;    // GMRES iterations ended by -coupling_projection_krylov_max_growth
+  double krylov_orthogonality_error_max_ = 0;  // largest ||r|_D - |c|_2| / |r0|_D in the GMRES iterations
   PetscInt projection_passes_last_ = 0, projection_passes_total_ = 0, projection_steps_ = 0;
   double projection_share_max_ = 0;  // largest share of the correction in the flaps' force on the fluid
   PetscErrorCode ForceWall(PetscReal h, std::vector<double> *F);

@@ -88,8 +88,12 @@ input_errors = [
     ("krylov_flap_weight_zero", KRYLOV + ["-coupling_projection_krylov_flap_weight", "0"],
      r"-coupling_projection_krylov_flap_weight must be positive \(got 0\.?\)"),
     ("weighting_without_krylov", RE + ["-coupling_projection_krylov_weighting", "1"],
-     r"-coupling_projection_krylov_weighting and -coupling_projection_krylov_flap_weight need "
-     r"-coupling_projection_krylov"),
+     r"-coupling_projection_krylov_weighting, -coupling_projection_krylov_flap_weight and "
+     r"-coupling_projection_krylov_max_growth need -coupling_projection_krylov"),
+    ("max_growth_without_krylov", RE + ["-coupling_projection_krylov_max_growth", "4"],
+     r"-coupling_projection_krylov_max_growth need -coupling_projection_krylov"),
+    ("max_growth_below_one", KRYLOV + ["-coupling_projection_krylov_max_growth", "0.5"],
+     r"-coupling_projection_krylov_max_growth must be 0 \(no bound\) or at least 1 \(got 0\.5\)"),
     ("gravity_one_number", ["-case", "cantilever", "-dt", "0.01", "-gravity", "1"], r"-gravity needs two numbers"),
     ("structure_without_dt", ["-case", "cantilever", "-run_cfl_target", "0.5"], r"case 'cantilever' has no flow: give a fixed -dt"),
     ("periodic_without_dt", ["-case", "retina", "-run_cfl_target", "0.2"], r"follows the wall's period: give a fixed -dt"),

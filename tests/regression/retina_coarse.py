@@ -53,7 +53,15 @@ median 0.0038 against 0.0045, ratio 0.84; largest 0.0050 against 0.0070, ratio
 0.71). Also: the corrections ran (142 steps), max |D u| at most 1e-8 (3.3e-9),
 and the residual of the corrected velocity equals the one GMRES computed for
 it (summary's projection_krylov_residual_error_max at most 1e-8; measured
-7.0e-11), which checks the Arnoldi process and the linearity of the operator.
+7.0e-11), which checks the linearity of the operator and the bookkeeping of
+the increments (the Arnoldi relation A Z = V H holds by construction, whatever
+the coefficients H). That the basis V is orthonormal in GMRES's inner product
+is checked on its own: the norm of the residual vector against the
+least-squares residual |c|_2 (projection_krylov_orthogonality_error_max at
+most 1e-10, relative to |r0|; measured 8e-15; with the Gram-Schmidt
+coefficients taken in the unweighted product while the weighted one is set,
+a deliberate fault, 0.52 in the weighted run below, whose residual check
+still passed).
 
 --variant joint_krylov_new: those GMRES corrections at the flaps' points after
 the step, X^{n+1} (rftest.COUPLING_JOINT_KRYLOV_NEW,
@@ -64,8 +72,14 @@ median of the flaps' largest slip below 0.9 times, and its largest value below
 against 0.0038, ratio 0.77; largest 0.0038 against 0.0050, ratio 0.77); the
 corrections ran, max |D u| at most 1e-8, and the residual check as above. Also
 the same run with the weighted inner product (-coupling_projection_krylov_weighting
-1): its residual check (at most 1e-8; measured 3.8e-11) and its median slip
+1): its residual and orthogonality checks (at most 1e-8 and 1e-10; measured
+3.8e-11 and 5e-15) and its median slip
 below 0.9 times that of the corrections at X^n (measured 0.0030, ratio 0.79).
+And the bound on the increments (-coupling_projection_krylov_max_growth 2):
+the unbounded run's increments exceed it (measured up to 81 times the joint
+forcing's solve of r0), the bounded run's applied increments stay within it
+(measured 1.75), the bound ended iterations (196), and its residual check
+holds (at most 1e-8; measured 3.8e-12).
 
 --variant joint_direct: the joint forcing with the flaps' penalty forcing solved
 exactly (rftest.COUPLING_JOINT_DIRECT, -coupling_penalty_direct) instead of by
@@ -187,6 +201,8 @@ if a.variant in ("joint_projected", "joint_krylov", "joint_krylov_new"):
 if a.variant in ("joint_krylov", "joint_krylov_new"):
     e = s["flaps"]["projection_krylov_residual_error_max"]
     F.check(e <= 1e-8, "residual after the GMRES corrections against GMRES's own: largest difference %.2e <= 1e-8" % e)
+    e = s["flaps"]["projection_krylov_orthogonality_error_max"]
+    F.check(e <= 1e-10, "GMRES's basis orthonormal: | |r|_D - |c|_2 | / |r0|_D at most %.2e <= 1e-10" % e)
 if a.variant == "joint_krylov_new":
     # The weighted inner product: the Arnoldi process in it, and what it gives.
     _, _, outw = rftest.run(a, "retina_joint_krylov_weighted",
@@ -194,10 +210,28 @@ if a.variant == "joint_krylov_new":
     sw = rftest.summary(outw)
     e = sw["flaps"]["projection_krylov_residual_error_max"]
     F.check(e <= 1e-8, "weighted GMRES: residual of the corrected velocity against GMRES's own %.2e <= 1e-8" % e)
+    e = sw["flaps"]["projection_krylov_orthogonality_error_max"]
+    F.check(e <= 1e-10, "weighted GMRES: basis orthonormal in the weighted inner product: | |r|_D - |c|_2 | / |r0|_D "
+            "at most %.2e <= 1e-10" % e)
     hw, rw = rftest.read_csv(outw + "/timeseries.csv")
     m = statistics.median(r[hw.index("flap_slip")] for r in rw[100:])
     m1 = statistics.median(r[h1.index("flap_slip")] for r in r1[100:])
     F.check(m < 0.9 * m1, "weighted GMRES: median flap slip, steps 100-200: %.4f < 0.90 x %.4f at the step's points"
             % (m, m1))
+    # The bound on the increments: honoured, and acting (the unbounded run's
+    # increments exceed it).
+    G = 2.0
+    g0 = s["flaps"]["projection_krylov_growth_max"]
+    F.check(g0 > G, "unbounded GMRES: increments up to %.2f times M^-1 r0's (> %g, so the bound below acts)" % (g0, G))
+    _, _, outb = rftest.run(a, "retina_joint_krylov_bounded",
+                            opts + coupling + ["-coupling_projection_krylov_max_growth", str(G)], ranks=2)
+    sb = rftest.summary(outb)["flaps"]
+    F.check(sb["projection_krylov_growth_max"] <= G,
+            "bounded GMRES: increments applied at most %.4f <= %g times M^-1 r0's" % (sb["projection_krylov_growth_max"], G))
+    F.check(sb["projection_krylov_growth_stops"] > 0,
+            "bounded GMRES: %d iterations ended by the bound (> 0)" % sb["projection_krylov_growth_stops"])
+    F.check(sb["projection_krylov_residual_error_max"] <= 1e-8,
+            "bounded GMRES: residual of the corrected velocity against GMRES's own %.2e <= 1e-8"
+            % sb["projection_krylov_residual_error_max"])
 F.check(s["flaps"]["tip_spring_max_excess"] < 0.01, "tip spring excess %.2e < 1 %%" % s["flaps"]["tip_spring_max_excess"])
 F.exit()

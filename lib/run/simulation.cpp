@@ -736,7 +736,7 @@ PetscErrorCode Simulation::CorrectAfterProjectionKrylov(PetscReal h, std::vector
   std::vector<std::vector<double>> V(1, r), Z;
   for (double &x : V[0]) x /= beta;
   Eigen::MatrixXd H = Eigen::MatrixXd::Zero(kmax + 1, kmax);
-  Eigen::VectorXd y_best;
+  std::vector<double> m(n2, 0.0);    // the increments applied: those of the best iterate (none: 0)
   double m_ref = 0, growth_best = 0;  // |M^-1 r0|_max; the growth of the increments applied
   std::vector<double> r_predicted = r;  // the residual GMRES gives the increments applied
   for (PetscInt j = 0; j < kmax; ++j) {
@@ -772,10 +772,8 @@ PetscErrorCode Simulation::CorrectAfterProjectionKrylov(PetscReal h, std::vector
     std::vector<double> mj(n2, 0.0);
     for (PetscInt i = 0; i <= j; ++i)
       for (PetscInt k = 0; k < n2; ++k) mj[k] += y[i] * Z[i][k];
-    if (j == 0) {
-      m_ref = 0;
+    if (j == 0)
       for (double x : Z[0]) m_ref = std::fmax(m_ref, beta * std::fabs(x));
-    }
     double m_max = 0;
     for (double x : mj) m_max = std::fmax(m_max, std::fabs(x));
     const double growth = m_ref > 0 ? m_max / m_ref : 0.0;
@@ -794,7 +792,7 @@ PetscErrorCode Simulation::CorrectAfterProjectionKrylov(PetscReal h, std::vector
     const bool better = rf < r_best;
     if (better) {
       r_best = rf;
-      y_best = y;
+      m = mj;
       r_predicted = r;
       growth_best = growth;
     }
@@ -802,9 +800,6 @@ PetscErrorCode Simulation::CorrectAfterProjectionKrylov(PetscReal h, std::vector
       break;
   }
   krylov_growth_max_ = std::fmax(krylov_growth_max_, growth_best);
-  std::vector<double> m(n2, 0.0);
-  for (PetscInt i = 0; i < y_best.size(); ++i)
-    for (PetscInt k = 0; k < n2; ++k) m[k] += y_best[i] * Z[i][k];
   PetscCall(project(m));
   // The residual of the corrected velocity against GMRES's own (they differ
   // by the Poisson solves' tolerance and round-off: the operator is linear).

@@ -14,8 +14,16 @@ PetscErrorCode JointForcing::Factor(MPI_Comm comm, const IBTransfer &a, const IB
   for (int c = 0; c < 2; ++c) {
     entries_.clear();
     a.AppendGram(a, c, 0, 0, &entries_);
+    // The off-diagonal blocks: (a, b) assembled, (b, a) its transpose (J S is
+    // symmetric, the kernels' overlaps and the smoothing's P B Q^T alike).
+    const size_t k0 = entries_.size();
     a.AppendGram(b, c, 0, na, &entries_);
-    b.AppendGram(a, c, na, 0, &entries_);
+    const size_t k1 = entries_.size();
+    entries_.reserve(2 * k1 - k0);
+    for (size_t k = k0; k < k1; ++k) {
+      const GramEntry e = entries_[k];
+      entries_.push_back({e.col, e.row, e.value});
+    }
     b.AppendGram(b, c, na, na, &entries_);
     std::vector<Eigen::Triplet<double>> t;
     t.reserve(entries_.size() + n);

@@ -75,6 +75,11 @@ PetscErrorCode RetinaCase::SetFromOptions(MPI_Comm comm) {
                              "the slip before them (largest |m| over the points); an iteration beyond it ends the "
                              "iterations and is not applied (0: no bound)",
                              nullptr, krylov_max_growth_, &krylov_max_growth_, nullptr));
+  PetscCall(PetscOptionsReal("-coupling_projection_krylov_max_energy",
+                             "Largest kinetic energy -coupling_projection_krylov's corrections may add to the flow in a "
+                             "step, as a fraction of the flow's; an iteration beyond it ends the iterations and is not "
+                             "applied (0: no bound)",
+                             nullptr, krylov_max_energy_, &krylov_max_energy_, nullptr));
   PetscCall(PetscOptionsBool("-coupling_projection_new_positions",
                              "Make -coupling_projection_krylov's corrections at the flaps' points after the step "
                              "(X^{n+1}, where the next step measures the slip) instead of those the step spread at (X^n)",
@@ -122,10 +127,14 @@ PetscErrorCode RetinaCase::SetFromOptions(MPI_Comm comm) {
              "-coupling_projection_krylov needs -coupling_projection_passes > 0 (its largest number of iterations)");
   PetscCheck(!projection_new_positions_ || projection_krylov_, comm, kErrInput,
              "-coupling_projection_new_positions needs -coupling_projection_krylov");
-  PetscCheck(projection_krylov_ || (krylov_weighting_ == 0 && krylov_flap_weight_ == 1 && krylov_max_growth_ == 0),
+  PetscCheck(projection_krylov_ || (krylov_weighting_ == 0 && krylov_flap_weight_ == 1 && krylov_max_growth_ == 0 &&
+                                    krylov_max_energy_ == 0),
              comm, kErrInput,
-             "-coupling_projection_krylov_weighting, -coupling_projection_krylov_flap_weight and "
-             "-coupling_projection_krylov_max_growth need -coupling_projection_krylov");
+             "-coupling_projection_krylov_weighting, -coupling_projection_krylov_flap_weight, "
+             "-coupling_projection_krylov_max_growth and -coupling_projection_krylov_max_energy need "
+             "-coupling_projection_krylov");
+  PetscCheck(krylov_max_energy_ >= 0 && krylov_max_energy_ <= 1, comm, kErrInput,
+             "-coupling_projection_krylov_max_energy must lie in [0, 1] (0: no bound; got %g)", krylov_max_energy_);
   PetscCheck(krylov_max_growth_ == 0 || krylov_max_growth_ >= 1, comm, kErrInput,
              "-coupling_projection_krylov_max_growth must be 0 (no bound) or at least 1 (got %g)", krylov_max_growth_);
   PetscCheck(krylov_weighting_ >= 0 && krylov_weighting_ <= 4, comm, kErrInput,
@@ -205,6 +214,7 @@ PetscErrorCode RetinaCase::Build(Simulation &sim) {
   drive.projection_krylov_weighting = krylov_weighting_;
   drive.projection_krylov_flap_weight = krylov_flap_weight_;
   drive.projection_krylov_max_growth = krylov_max_growth_;
+  drive.projection_krylov_max_energy = krylov_max_energy_;
   drive.projection_new_positions = projection_new_positions_;
   PetscCall(sim.CreateFlaps(std::move(sys), drive));
   PetscFunctionReturn(PETSC_SUCCESS);

@@ -52,6 +52,12 @@ Simulation::~Simulation() {
   (void)VecDestroy(&ucorr_);
   (void)VecDestroy(&pcorr_);
   (void)VecDestroy(&vcorr_);
+  (void)VecDestroy(&u0corr_);
+  (void)VecDestroy(&v0corr_);
+  (void)VecDestroy(&uarea_);
+  (void)VecDestroy(&varea_);
+  for (Vec &x : du_dir_) (void)VecDestroy(&x);
+  for (Vec &x : dv_dir_) (void)VecDestroy(&x);
   (void)VecDestroy(&flap_fx_);
   (void)VecDestroy(&flap_fy_);
 }
@@ -648,6 +654,37 @@ PetscErrorCode Simulation::CorrectAfterProjection(PetscReal h) {
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
+// The work vectors of the Krylov corrections' energies: u^{n+1} before the
+// corrections, sqrt(dA) of the faces' control areas (those of the kinetic
+// energy, ComputeFlowNorms), and room for k directions' fields.
+PetscErrorCode Simulation::EnsureCorrectionFields(PetscInt k) {
+  PetscFunctionBeginUser;
+  if (!uarea_) {
+    PetscCall(VecDuplicate(fluid->u, &u0corr_));
+    PetscCall(VecDuplicate(fluid->v, &v0corr_));
+    PetscCall(VecDuplicate(fluid->u, &uarea_));
+    PetscCall(VecDuplicate(fluid->v, &varea_));
+    const StaggeredGrid &g = *grid;
+    PetscScalar **a, **b;
+    PetscCall(DMDAVecGetArray(g.da, uarea_, &a));
+    PetscCall(DMDAVecGetArray(g.da, varea_, &b));
+    for (PetscInt j = g.ys; j < g.ys + g.ym; ++j)
+      for (PetscInt i = g.xs; i < g.xs + g.xm; ++i) {
+        a[j][i] = std::sqrt(g.dx * g.hy[j]);
+        b[j][i] = j > 0 ? std::sqrt(g.dx * g.hyc[j]) : 0.0;
+      }
+    PetscCall(DMDAVecRestoreArray(g.da, uarea_, &a));
+    PetscCall(DMDAVecRestoreArray(g.da, varea_, &b));
+  }
+  while ((PetscInt)du_dir_.size() < k) {
+    du_dir_.emplace_back();
+    dv_dir_.emplace_back();
+    PetscCall(VecDuplicate(fluid->u, &du_dir_.back()));
+    PetscCall(VecDuplicate(fluid->v, &dv_dir_.back()));
+  }
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
 // -coupling_projection_krylov: the corrections of CorrectAfterProjection as a
 // Krylov solve instead of repeated joint forcings. The unknowns are the
 // increments m = dt ds F at the wall's and the flaps' points, the equation
@@ -661,7 +698,9 @@ PetscErrorCode Simulation::CorrectAfterProjection(PetscReal h) {
 // direction), the end one more (of u* plus S m). At most
 // -coupling_projection_passes iterations; they end at -coupling_projection_tol
 // (the flaps' largest residual) or when one leaves it above the smallest so
-// far divided by -coupling_projection_reduction; the increments of
+// far divided by -coupling_projection_reduction, or at an iterate beyond the
+// bounds set on the increments' size and on the kinetic energy they add
+// (-coupling_projection_krylov_max_growth, _max_energy); the increments of
 // the smallest are applied. ucorr_, vcorr_ hold the u* whose projection is
 // u^{n+1}; u* and u^{n+1} become the corrected ones, p stays (below). The
 // flaps' share of F is added to *correction.
@@ -731,6 +770,15 @@ PetscErrorCode Simulation::CorrectAfterProjectionKrylov(PetscReal h, std::vector
   PetscCall(VecCopy(fluid->v_star, vcorr_));
   if (!pcorr_) PetscCall(VecDuplicate(fluid->p, &pcorr_));
   PetscCall(VecCopy(fluid->p, pcorr_));
+  PetscCall(EnsureCorrectionFields(kmax));
+  PetscCall(VecCopy(fluid->u, u0corr_));
+  PetscCall(VecCopy(fluid->v, v0corr_));
+  // The kinetic energy of an iterate's correction, 1/2 |P S m|^2 = 1/2 y^T E y
+  // with E_ij = <P S z_i, P S z_j>, and its change of the flow's, e^T y + that
+  // with e_i = <u^{n+1}, P S z_i> (inner products weighted by dA).
+  Eigen::MatrixXd Egram = Eigen::MatrixXd::Zero(kmax, kmax);
+  Eigen::VectorXd ecross = Eigen::VectorXd::Zero(kmax);
+  double energy_ref = 0, flow_energy = 0, energy_added_best = 0;  // the last: of the increments applied / KE
   // Arnoldi: V the orthonormal basis of the residuals, Z = M^-1 V the
   // directions, H the Hessenberg matrix (A Z_j = sum_i H_ij V_i).
   std::vector<std::vector<double>> V(1, r), Z;
@@ -745,6 +793,28 @@ PetscErrorCode Simulation::CorrectAfterProjectionKrylov(PetscReal h, std::vector
     joint_forcing_.Solve(nw, nf, V[j], &Z[j]);
     PetscCall(project(Z[j]));
     PetscCall(interpolate(&w));
+    {
+      // sqrt(dA) (P S z_j), and its products with the earlier ones and u^{n+1}.
+      PetscCall(VecWAXPY(du_dir_[j], -1.0, u0corr_, fluid->u));
+      PetscCall(VecWAXPY(dv_dir_[j], -1.0, v0corr_, fluid->v));
+      PetscCall(VecPointwiseMult(du_dir_[j], du_dir_[j], uarea_));
+      PetscCall(VecPointwiseMult(dv_dir_[j], dv_dir_[j], varea_));
+      std::vector<PetscScalar> gu(j + 1), gv(j + 1);
+      PetscCall(VecMDot(du_dir_[j], j + 1, du_dir_.data(), gu.data()));
+      PetscCall(VecMDot(dv_dir_[j], j + 1, dv_dir_.data(), gv.data()));
+      for (PetscInt i = 0; i <= j; ++i) Egram(i, j) = Egram(j, i) = PetscRealPart(gu[i] + gv[i]);
+      PetscCall(VecPointwiseMult(fluid->u, u0corr_, uarea_));  // fluid->u is reset by the next projection
+      PetscCall(VecPointwiseMult(fluid->v, v0corr_, varea_));
+      PetscScalar cu, cv;
+      PetscCall(VecDot(du_dir_[j], fluid->u, &cu));
+      PetscCall(VecDot(dv_dir_[j], fluid->v, &cv));
+      ecross[j] = PetscRealPart(cu + cv);
+      if (j == 0) {
+        PetscCall(VecDot(fluid->u, fluid->u, &cu));
+        PetscCall(VecDot(fluid->v, fluid->v, &cv));
+        flow_energy = 0.5 * PetscRealPart(cu + cv);
+      }
+    }
     for (PetscInt k = 0; k < n2; ++k) w[k] -= Jbase[k];
     for (PetscInt i = 0; i <= j; ++i) {  // modified Gram-Schmidt
       H(i, j) = dot(w, V[i]);
@@ -777,8 +847,21 @@ PetscErrorCode Simulation::CorrectAfterProjectionKrylov(PetscReal h, std::vector
     double m_max = 0;
     for (double x : mj) m_max = std::fmax(m_max, std::fabs(x));
     const double growth = m_ref > 0 ? m_max / m_ref : 0.0;
-    if (flap_drive.projection_krylov_max_growth > 0 && growth > flap_drive.projection_krylov_max_growth) {
-      ++krylov_growth_stops_;
+    const double energy = 0.5 * y.dot(Egram.topLeftCorner(j + 1, j + 1) * y);
+    const double energy_change = ecross.head(j + 1).dot(y) + energy;
+    if (j == 0) energy_ref = energy;
+    // The bounds set (-coupling_projection_krylov_max_growth G on the
+    // increments, -coupling_projection_krylov_max_energy on the kinetic energy
+    // the corrections add, as a fraction of the flow's): an iterate beyond
+    // every one of them ends the iterations and is not applied. With both, a
+    // large increment is let through where it adds little energy.
+    const double energy_added = flow_energy > 0 ? energy_change / flow_energy : 0.0;
+    const bool bound_growth = flap_drive.projection_krylov_max_growth > 0;
+    const bool bound_energy = flap_drive.projection_krylov_max_energy > 0;
+    if ((bound_growth || bound_energy) && (!bound_growth || growth > flap_drive.projection_krylov_max_growth) &&
+        (!bound_energy || energy_added > flap_drive.projection_krylov_max_energy)) {
+      if (bound_growth) ++krylov_growth_stops_;
+      if (bound_energy) ++krylov_energy_stops_;
       break;
     }
     // r = V c is D-orthonormal V's combination only if the Arnoldi process
@@ -787,19 +870,23 @@ PetscErrorCode Simulation::CorrectAfterProjectionKrylov(PetscReal h, std::vector
         std::fmax(krylov_orthogonality_error_max_, std::fabs(std::sqrt(dot(r, r)) - c.norm()) / beta);
     PetscCall(PetscInfo(nullptr,
                         "step %" PetscInt_FMT ": GMRES iteration %" PetscInt_FMT
-                        ": |r|_2 %g, flaps' largest %g (%g before), increments %g times M^-1 r0's\n",
-                        step + 1, j + 1, c.norm(), rf, r_best, growth));
+                        ": |r|_2 %g, flaps' largest %g (%g before), increments %g times M^-1 r0's, "
+                        "correction's energy %g (%g times the first iterate's), flow's energy changed by %g (%g of it)\n",
+                        step + 1, j + 1, c.norm(), rf, r_best, growth, energy,
+                        energy_ref > 0 ? energy / energy_ref : 0.0, energy_change, energy_added));
     const bool better = rf < r_best;
     if (better) {
       r_best = rf;
       m = mj;
       r_predicted = r;
       growth_best = growth;
+      energy_added_best = energy_added;
     }
     if (breakdown || rf < flap_drive.projection_tol || (!better && rf > r_best / flap_drive.projection_reduction))
       break;
   }
   krylov_growth_max_ = std::fmax(krylov_growth_max_, growth_best);
+  krylov_energy_max_ = std::fmax(krylov_energy_max_, energy_added_best);
   PetscCall(project(m));
   // The residual of the corrected velocity against GMRES's own (they differ
   // by the Poisson solves' tolerance and round-off: the operator is linear).
@@ -807,6 +894,18 @@ PetscErrorCode Simulation::CorrectAfterProjectionKrylov(PetscReal h, std::vector
   for (PetscInt k = 0; k < n2; ++k) {
     const double target = k < 2 * nw ? wall_target_[k] : flap_V_[k - 2 * nw];
     krylov_residual_error_max_ = std::fmax(krylov_residual_error_max_, std::fabs(target - w[k] - r_predicted[k]));
+  }
+  // And the kinetic energy the corrections added, measured on the corrected
+  // velocity, against the one predicted from the directions' fields (the
+  // first direction's work vectors, no longer needed, hold sqrt(dA) u).
+  if (*passes > 0 && flow_energy > 0) {
+    PetscScalar cu, cv;
+    PetscCall(VecPointwiseMult(du_dir_[0], fluid->u, uarea_));
+    PetscCall(VecPointwiseMult(dv_dir_[0], fluid->v, varea_));
+    PetscCall(VecDot(du_dir_[0], du_dir_[0], &cu));
+    PetscCall(VecDot(dv_dir_[0], dv_dir_[0], &cv));
+    const double added = (0.5 * PetscRealPart(cu + cv) - flow_energy) / flow_energy;
+    krylov_energy_error_max_ = std::fmax(krylov_energy_error_max_, std::fabs(added - energy_added_best));
   }
   // The pressure stays the one of the first projection. The correction acts
   // on the fluid only; its pressure, carried into the next step's predictor
@@ -1081,6 +1180,10 @@ PetscErrorCode Simulation::WriteSummary(const std::string &status) {
           fo2.Add("coupling_projection_krylov_max_growth", flap_drive.projection_krylov_max_growth);
           fo2.Add("projection_krylov_growth_max", krylov_growth_max_);
           fo2.Add("projection_krylov_growth_stops", (long long)krylov_growth_stops_);
+          fo2.Add("coupling_projection_krylov_max_energy", flap_drive.projection_krylov_max_energy);
+          fo2.Add("projection_krylov_energy_added_max", krylov_energy_max_);
+          fo2.Add("projection_krylov_energy_stops", (long long)krylov_energy_stops_);
+          fo2.Add("projection_krylov_energy_error_max", krylov_energy_error_max_);
         }
         fo2.Add("projection_corrections", (long long)projection_passes_total_);
         fo2.Add("projection_corrected_steps", (long long)projection_steps_);

@@ -49,6 +49,7 @@ struct FlapDrive {
   double projection_krylov_weighting = 0;   // -coupling_projection_krylov_weighting: power of |r0| in its weights
   double projection_krylov_flap_weight = 1; // -coupling_projection_krylov_flap_weight: of the flaps' rows
   double projection_krylov_max_growth = 0;  // -coupling_projection_krylov_max_growth: bound on |m| / |M^-1 r0| (0: none)
+  double projection_krylov_max_energy = 0;  // -coupling_projection_krylov_max_energy: bound on the energy added / KE (0: none)
   bool projection_new_positions = false;    // -coupling_projection_new_positions: correct at X^{n+1}
 };
 
@@ -135,9 +136,17 @@ class Simulation {
   PetscErrorCode CorrectAfterProjectionKrylov(PetscReal h, std::vector<double> *correction, PetscInt *passes);
   Vec ucorr_ = nullptr, vcorr_ = nullptr;  // a correction's velocity (CorrectAfterProjection)
   Vec pcorr_ = nullptr;                    // the pressure before the corrections (Krylov)
+  // The Krylov corrections' velocity fields: u^{n+1} before them, the square
+  // roots of the faces' control areas, and sqrt(dA) P S z_j per direction.
+  Vec u0corr_ = nullptr, v0corr_ = nullptr, uarea_ = nullptr, varea_ = nullptr;
+  std::vector<Vec> du_dir_, dv_dir_;
+  PetscErrorCode EnsureCorrectionFields(PetscInt k);
   double krylov_residual_error_max_ = 0;   // largest |r_true - r_GMRES| after the Krylov corrections
   double krylov_growth_max_ = 0;         // largest |m| / |M^-1 r0| of the increments applied (Krylov)
   long long krylov_growth_stops_ = 0;    // GMRES iterations ended by -coupling_projection_krylov_max_growth
+  double krylov_energy_max_ = 0;         // largest kinetic energy added by the increments applied / the flow's
+  long long krylov_energy_stops_ = 0;    // GMRES iterations ended by -coupling_projection_krylov_max_energy
+  double krylov_energy_error_max_ = 0;   // largest |energy added - GMRES's prediction| / the flow's energy
   double krylov_orthogonality_error_max_ = 0;  // largest ||r|_D - |c|_2| / |r0|_D in the GMRES iterations
   PetscInt projection_passes_last_ = 0, projection_passes_total_ = 0, projection_steps_ = 0;
   double projection_share_max_ = 0;  // largest share of the correction in the flaps' force on the fluid

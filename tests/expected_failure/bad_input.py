@@ -88,10 +88,15 @@ input_errors = [
     ("krylov_flap_weight_zero", KRYLOV + ["-coupling_projection_krylov_flap_weight", "0"],
      r"-coupling_projection_krylov_flap_weight must be positive \(got 0\.?\)"),
     ("weighting_without_krylov", RE + ["-coupling_projection_krylov_weighting", "1"],
-     r"-coupling_projection_krylov_weighting, -coupling_projection_krylov_flap_weight and "
-     r"-coupling_projection_krylov_max_growth need -coupling_projection_krylov"),
+     r"-coupling_projection_krylov_weighting, -coupling_projection_krylov_flap_weight, "
+     r"-coupling_projection_krylov_max_growth and -coupling_projection_krylov_max_energy need "
+     r"-coupling_projection_krylov"),
     ("max_growth_without_krylov", RE + ["-coupling_projection_krylov_max_growth", "4"],
-     r"-coupling_projection_krylov_max_growth need -coupling_projection_krylov"),
+     r"-coupling_projection_krylov_max_energy need -coupling_projection_krylov"),
+    ("max_energy_without_krylov", RE + ["-coupling_projection_krylov_max_energy", "0.01"],
+     r"-coupling_projection_krylov_max_energy need -coupling_projection_krylov"),
+    ("max_energy_range", KRYLOV + ["-coupling_projection_krylov_max_energy", "2"],
+     r"-coupling_projection_krylov_max_energy must lie in \[0, 1\] \(0: no bound; got 2\.?\)"),
     ("max_growth_below_one", KRYLOV + ["-coupling_projection_krylov_max_growth", "0.5"],
      r"-coupling_projection_krylov_max_growth must be 0 \(no bound\) or at least 1 \(got 0\.5\)"),
     ("gravity_one_number", ["-case", "cantilever", "-dt", "0.01", "-gravity", "1"], r"-gravity needs two numbers"),

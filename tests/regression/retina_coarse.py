@@ -79,7 +79,13 @@ And the bound on the increments (-coupling_projection_krylov_max_growth 2):
 the unbounded run's increments exceed it (measured up to 81 times the joint
 forcing's solve of r0), the bounded run's applied increments stay within it
 (measured 1.75), the bound ended iterations (196), and its residual check
-holds (at most 1e-8; measured 3.8e-12).
+holds (at most 1e-8; measured 3.8e-12). And the kinetic energy the
+corrections add: GMRES's prediction of it against the corrected velocity's
+(at most 1e-8 of the flow's energy; measured 1.3e-14; without the prediction's
+cross term, a deliberate fault, 4.6e-2), and the bound on it
+(-coupling_projection_krylov_max_energy at a tenth of the unbounded run's
+largest, measured 9.0e-2): the energy added stays within it (measured
+4.4e-4), it ended iterations (2), and the checks hold (9.5e-15, 1.5e-11).
 
 --variant joint_direct: the joint forcing with the flaps' penalty forcing solved
 exactly (rftest.COUPLING_JOINT_DIRECT, -coupling_penalty_direct) instead of by
@@ -233,5 +239,26 @@ if a.variant == "joint_krylov_new":
     F.check(sb["projection_krylov_residual_error_max"] <= 1e-8,
             "bounded GMRES: residual of the corrected velocity against GMRES's own %.2e <= 1e-8"
             % sb["projection_krylov_residual_error_max"])
+if a.variant == "joint_krylov_new":
+    # The kinetic energy the corrections add: GMRES's prediction of it from
+    # the directions' fields against the corrected velocity's, and its bound
+    # honoured and acting (set at a tenth of the unbounded run's largest).
+    e = s["flaps"]["projection_krylov_energy_error_max"]
+    F.check(e <= 1e-8, "energy added by the GMRES corrections against its prediction: largest difference %.2e <= 1e-8 "
+            "of the flow's" % e)
+    e0 = s["flaps"]["projection_krylov_energy_added_max"]
+    F.check(e0 > 0, "unbounded GMRES: the corrections add up to %.3e of the flow's kinetic energy in a step (> 0)" % e0)
+    E = 0.1 * e0
+    _, _, oute = rftest.run(a, "retina_joint_krylov_energy",
+                            opts + coupling + ["-coupling_projection_krylov_max_energy", "%.6e" % E], ranks=2)
+    se = rftest.summary(oute)["flaps"]
+    F.check(se["projection_krylov_energy_added_max"] <= E * (1 + 1e-12),
+            "energy-bounded GMRES: energy added at most %.4e <= %.4e of the flow's"
+            % (se["projection_krylov_energy_added_max"], E))
+    F.check(se["projection_krylov_energy_stops"] > 0,
+            "energy-bounded GMRES: %d iterations ended by the bound (> 0)" % se["projection_krylov_energy_stops"])
+    F.check(se["projection_krylov_energy_error_max"] <= 1e-8 and se["projection_krylov_residual_error_max"] <= 1e-8,
+            "energy-bounded GMRES: energy and residual checks %.2e, %.2e <= 1e-8"
+            % (se["projection_krylov_energy_error_max"], se["projection_krylov_residual_error_max"]))
 F.check(s["flaps"]["tip_spring_max_excess"] < 0.01, "tip spring excess %.2e < 1 %%" % s["flaps"]["tip_spring_max_excess"])
 F.exit()

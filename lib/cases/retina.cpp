@@ -80,6 +80,11 @@ PetscErrorCode RetinaCase::SetFromOptions(MPI_Comm comm) {
                              "step, as a fraction of the flow's; an iteration beyond it ends the iterations and is not "
                              "applied (0: no bound)",
                              nullptr, krylov_max_energy_, &krylov_max_energy_, nullptr));
+  PetscCall(PetscOptionsReal("-coupling_projection_krylov_bound_slip",
+                             "The bounds of -coupling_projection_krylov_max_growth and _max_energy end the iterations "
+                             "only once the flaps' largest residual is below this (velocity scale U); above it GMRES "
+                             "goes on without them (0: the bounds always hold)",
+                             nullptr, krylov_bound_slip_, &krylov_bound_slip_, nullptr));
   PetscCall(PetscOptionsBool("-coupling_projection_new_positions",
                              "Make -coupling_projection_krylov's corrections at the flaps' points after the step "
                              "(X^{n+1}, where the next step measures the slip) instead of those the step spread at (X^n)",
@@ -133,6 +138,11 @@ PetscErrorCode RetinaCase::SetFromOptions(MPI_Comm comm) {
              "-coupling_projection_krylov_weighting, -coupling_projection_krylov_flap_weight, "
              "-coupling_projection_krylov_max_growth and -coupling_projection_krylov_max_energy need "
              "-coupling_projection_krylov");
+  PetscCheck(krylov_bound_slip_ == 0 || krylov_max_growth_ > 0 || krylov_max_energy_ > 0, comm, kErrInput,
+             "-coupling_projection_krylov_bound_slip needs -coupling_projection_krylov_max_growth or "
+             "-coupling_projection_krylov_max_energy");
+  PetscCheck(krylov_bound_slip_ >= 0, comm, kErrInput,
+             "-coupling_projection_krylov_bound_slip must be 0 or positive (got %g)", krylov_bound_slip_);
   PetscCheck(krylov_max_energy_ >= 0 && krylov_max_energy_ <= 1, comm, kErrInput,
              "-coupling_projection_krylov_max_energy must lie in [0, 1] (0: no bound; got %g)", krylov_max_energy_);
   PetscCheck(krylov_max_growth_ == 0 || krylov_max_growth_ >= 1, comm, kErrInput,
@@ -215,6 +225,7 @@ PetscErrorCode RetinaCase::Build(Simulation &sim) {
   drive.projection_krylov_flap_weight = krylov_flap_weight_;
   drive.projection_krylov_max_growth = krylov_max_growth_;
   drive.projection_krylov_max_energy = krylov_max_energy_;
+  drive.projection_krylov_bound_slip = krylov_bound_slip_;
   drive.projection_new_positions = projection_new_positions_;
   PetscCall(sim.CreateFlaps(std::move(sys), drive));
   PetscFunctionReturn(PETSC_SUCCESS);

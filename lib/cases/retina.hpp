@@ -83,6 +83,7 @@ class RetinaCase : public Case {
   double krylov_flap_weight_ = 1;
   double krylov_max_growth_ = 0;
   double krylov_max_energy_ = 0;
+  double krylov_bound_slip_ = 0;
   PetscBool projection_new_positions_ = PETSC_FALSE;
   PetscBool coupling_ = PETSC_TRUE;
   PetscBool until_periodic_ = PETSC_FALSE;

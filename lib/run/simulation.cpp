@@ -856,9 +856,13 @@ PetscErrorCode Simulation::CorrectAfterProjectionKrylov(PetscReal h, std::vector
     // every one of them ends the iterations and is not applied. With both, a
     // large increment is let through where it adds little energy.
     const double energy_added = flow_energy > 0 ? energy_change / flow_energy : 0.0;
+    // With -coupling_projection_krylov_bound_slip S the bounds hold only
+    // once the best iterate so far has brought the flaps' largest residual
+    // below S; above it the iterations go on without them.
     const bool bound_growth = flap_drive.projection_krylov_max_growth > 0;
     const bool bound_energy = flap_drive.projection_krylov_max_energy > 0;
-    if ((bound_growth || bound_energy) && (!bound_growth || growth > flap_drive.projection_krylov_max_growth) &&
+    const bool bounds_hold = flap_drive.projection_krylov_bound_slip == 0 || r_best < flap_drive.projection_krylov_bound_slip;
+    if (bounds_hold && (bound_growth || bound_energy) && (!bound_growth || growth > flap_drive.projection_krylov_max_growth) &&
         (!bound_energy || energy_added > flap_drive.projection_krylov_max_energy)) {
       if (bound_growth) ++krylov_growth_stops_;
       if (bound_energy) ++krylov_energy_stops_;
@@ -1184,6 +1188,7 @@ PetscErrorCode Simulation::WriteSummary(const std::string &status) {
           fo2.Add("projection_krylov_energy_added_max", krylov_energy_max_);
           fo2.Add("projection_krylov_energy_stops", (long long)krylov_energy_stops_);
           fo2.Add("projection_krylov_energy_error_max", krylov_energy_error_max_);
+          fo2.Add("coupling_projection_krylov_bound_slip", flap_drive.projection_krylov_bound_slip);
         }
         fo2.Add("projection_corrections", (long long)projection_passes_total_);
         fo2.Add("projection_corrected_steps", (long long)projection_steps_);

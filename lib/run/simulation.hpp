@@ -50,6 +50,7 @@ struct FlapDrive {
   double projection_krylov_flap_weight = 1; // -coupling_projection_krylov_flap_weight: of the flaps' rows
   double projection_krylov_max_growth = 0;  // -coupling_projection_krylov_max_growth: bound on |m| / |M^-1 r0| (0: none)
   double projection_krylov_max_energy = 0;  // -coupling_projection_krylov_max_energy: bound on the energy added / KE (0: none)
+  double projection_krylov_bound_slip = 0;  // -coupling_projection_krylov_bound_slip: the bounds hold below this residual (0: always)
   bool projection_new_positions = false;    // -coupling_projection_new_positions: correct at X^{n+1}
 };
 

@@ -95,6 +95,12 @@ input_errors = [
      r"-coupling_projection_krylov_max_energy need -coupling_projection_krylov"),
     ("max_energy_without_krylov", RE + ["-coupling_projection_krylov_max_energy", "0.01"],
      r"-coupling_projection_krylov_max_energy need -coupling_projection_krylov"),
+    ("bound_slip_without_bound", KRYLOV + ["-coupling_projection_krylov_bound_slip", "5e-3"],
+     r"-coupling_projection_krylov_bound_slip needs -coupling_projection_krylov_max_growth or "
+     r"-coupling_projection_krylov_max_energy"),
+    ("bound_slip_negative", KRYLOV + ["-coupling_projection_krylov_max_growth", "10",
+                                      "-coupling_projection_krylov_bound_slip", "-1"],
+     r"-coupling_projection_krylov_bound_slip must be 0 or positive \(got -1\.?\)"),
     ("max_energy_range", KRYLOV + ["-coupling_projection_krylov_max_energy", "2"],
      r"-coupling_projection_krylov_max_energy must lie in \[0, 1\] \(0: no bound; got 2\.?\)"),
     ("max_growth_below_one", KRYLOV + ["-coupling_projection_krylov_max_growth", "0.5"],

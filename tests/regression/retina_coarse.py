@@ -79,7 +79,10 @@ And the bound on the increments (-coupling_projection_krylov_max_growth 2):
 the unbounded run's increments exceed it (measured up to 81 times the joint
 forcing's solve of r0), the bounded run's applied increments stay within it
 (measured 1.75), the bound ended iterations (196), and its residual check
-holds (at most 1e-8; measured 3.8e-12). And the kinetic energy the
+holds (at most 1e-8; measured 3.8e-12). With the bound holding only below a
+flaps' residual S (-coupling_projection_krylov_bound_slip): S = 1, above every
+residual, repeats the bounded run's growth and iteration count exactly; S =
+1e-12, below all, the unbounded run's. And the kinetic energy the
 corrections add: GMRES's prediction of it against the corrected velocity's
 (at most 1e-8 of the flow's energy; measured 1.3e-14; without the prediction's
 cross term, a deliberate fault, 4.6e-2), and the bound on it
@@ -239,6 +242,19 @@ if a.variant == "joint_krylov_new":
     F.check(sb["projection_krylov_residual_error_max"] <= 1e-8,
             "bounded GMRES: residual of the corrected velocity against GMRES's own %.2e <= 1e-8"
             % sb["projection_krylov_residual_error_max"])
+    # -coupling_projection_krylov_bound_slip S: the bound holds only below the
+    # residual S. Above every residual of the run it always holds (the bounded
+    # run again); below all of them never (the unbounded run again).
+    for S, ref, label in (("1", sb, "bounded"), ("1e-12", s["flaps"], "unbounded")):
+        _, _, outs = rftest.run(a, "retina_joint_krylov_bound_slip_" + S,
+                                opts + coupling + ["-coupling_projection_krylov_max_growth", str(G),
+                                                   "-coupling_projection_krylov_bound_slip", S], ranks=2)
+        ss = rftest.summary(outs)["flaps"]
+        F.check(ss["projection_krylov_growth_max"] == ref["projection_krylov_growth_max"] and
+                ss["projection_corrections"] == ref["projection_corrections"],
+                "bound below a residual of %s: growth applied %.6g and %d GMRES iterations, as the %s run's "
+                "(%.6g, %d)" % (S, ss["projection_krylov_growth_max"], ss["projection_corrections"], label,
+                                ref["projection_krylov_growth_max"], ref["projection_corrections"]))
 if a.variant == "joint_krylov_new":
     # The kinetic energy the corrections add: GMRES's prediction of it from
     # the directions' fields against the corrected velocity's, and its bound

@@ -54,6 +54,8 @@ Simulation::~Simulation() {
   (void)VecDestroy(&vcorr_);
   (void)VecDestroy(&u0corr_);
   (void)VecDestroy(&v0corr_);
+  (void)VecDestroy(&u0area_);
+  (void)VecDestroy(&v0area_);
   (void)VecDestroy(&uarea_);
   (void)VecDestroy(&varea_);
   for (Vec &x : du_dir_) (void)VecDestroy(&x);
@@ -655,13 +657,16 @@ PetscErrorCode Simulation::CorrectAfterProjection(PetscReal h) {
 }
 
 // The work vectors of the Krylov corrections' energies: u^{n+1} before the
-// corrections, sqrt(dA) of the faces' control areas (those of the kinetic
-// energy, ComputeFlowNorms), and room for k directions' fields.
+// corrections and sqrt(dA) u^{n+1}, sqrt(dA) of the faces' control areas
+// (those of the kinetic energy, ComputeFlowNorms), and room for k
+// directions' fields.
 PetscErrorCode Simulation::EnsureCorrectionFields(PetscInt k) {
   PetscFunctionBeginUser;
   if (!uarea_) {
     PetscCall(VecDuplicate(fluid->u, &u0corr_));
     PetscCall(VecDuplicate(fluid->v, &v0corr_));
+    PetscCall(VecDuplicate(fluid->u, &u0area_));
+    PetscCall(VecDuplicate(fluid->v, &v0area_));
     PetscCall(VecDuplicate(fluid->u, &uarea_));
     PetscCall(VecDuplicate(fluid->v, &varea_));
     const StaggeredGrid &g = *grid;
@@ -773,12 +778,21 @@ PetscErrorCode Simulation::CorrectAfterProjectionKrylov(PetscReal h, std::vector
   PetscCall(EnsureCorrectionFields(kmax));
   PetscCall(VecCopy(fluid->u, u0corr_));
   PetscCall(VecCopy(fluid->v, v0corr_));
+  PetscCall(VecPointwiseMult(u0area_, u0corr_, uarea_));
+  PetscCall(VecPointwiseMult(v0area_, v0corr_, varea_));
+  double flow_energy;  // of u^{n+1} before the corrections
+  {
+    PetscScalar cu, cv;
+    PetscCall(VecDot(u0area_, u0area_, &cu));
+    PetscCall(VecDot(v0area_, v0area_, &cv));
+    flow_energy = 0.5 * PetscRealPart(cu + cv);
+  }
   // The kinetic energy of an iterate's correction, 1/2 |P S m|^2 = 1/2 y^T E y
   // with E_ij = <P S z_i, P S z_j>, and its change of the flow's, e^T y + that
   // with e_i = <u^{n+1}, P S z_i> (inner products weighted by dA).
   Eigen::MatrixXd Egram = Eigen::MatrixXd::Zero(kmax, kmax);
   Eigen::VectorXd ecross = Eigen::VectorXd::Zero(kmax);
-  double energy_ref = 0, flow_energy = 0, energy_added_best = 0;  // the last: of the increments applied / KE
+  double energy_ref = 0, energy_added_best = 0;  // the last: of the increments applied / KE
   // Arnoldi: V the orthonormal basis of the residuals, Z = M^-1 V the
   // directions, H the Hessenberg matrix (A Z_j = sum_i H_ij V_i).
   std::vector<std::vector<double>> V(1, r), Z;
@@ -803,17 +817,10 @@ PetscErrorCode Simulation::CorrectAfterProjectionKrylov(PetscReal h, std::vector
       PetscCall(VecMDot(du_dir_[j], j + 1, du_dir_.data(), gu.data()));
       PetscCall(VecMDot(dv_dir_[j], j + 1, dv_dir_.data(), gv.data()));
       for (PetscInt i = 0; i <= j; ++i) Egram(i, j) = Egram(j, i) = PetscRealPart(gu[i] + gv[i]);
-      PetscCall(VecPointwiseMult(fluid->u, u0corr_, uarea_));  // fluid->u is reset by the next projection
-      PetscCall(VecPointwiseMult(fluid->v, v0corr_, varea_));
       PetscScalar cu, cv;
-      PetscCall(VecDot(du_dir_[j], fluid->u, &cu));
-      PetscCall(VecDot(dv_dir_[j], fluid->v, &cv));
+      PetscCall(VecDot(du_dir_[j], u0area_, &cu));
+      PetscCall(VecDot(dv_dir_[j], v0area_, &cv));
       ecross[j] = PetscRealPart(cu + cv);
-      if (j == 0) {
-        PetscCall(VecDot(fluid->u, fluid->u, &cu));
-        PetscCall(VecDot(fluid->v, fluid->v, &cv));
-        flow_energy = 0.5 * PetscRealPart(cu + cv);
-      }
     }
     for (PetscInt k = 0; k < n2; ++k) w[k] -= Jbase[k];
     for (PetscInt i = 0; i <= j; ++i) {  // modified Gram-Schmidt

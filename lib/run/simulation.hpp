@@ -137,9 +137,11 @@ class Simulation {
   PetscErrorCode CorrectAfterProjectionKrylov(PetscReal h, std::vector<double> *correction, PetscInt *passes);
   Vec ucorr_ = nullptr, vcorr_ = nullptr;  // a correction's velocity (CorrectAfterProjection)
   Vec pcorr_ = nullptr;                    // the pressure before the corrections (Krylov)
-  // The Krylov corrections' velocity fields: u^{n+1} before them, the square
-  // roots of the faces' control areas, and sqrt(dA) P S z_j per direction.
-  Vec u0corr_ = nullptr, v0corr_ = nullptr, uarea_ = nullptr, varea_ = nullptr;
+  // The Krylov corrections' velocity fields: u^{n+1} before them and
+  // sqrt(dA) u^{n+1}, the square roots of the faces' control areas, and
+  // sqrt(dA) P S z_j per direction.
+  Vec u0corr_ = nullptr, v0corr_ = nullptr, u0area_ = nullptr, v0area_ = nullptr;
+  Vec uarea_ = nullptr, varea_ = nullptr;
   std::vector<Vec> du_dir_, dv_dir_;
   PetscErrorCode EnsureCorrectionFields(PetscInt k);
   double krylov_residual_error_max_ = 0;   // largest |r_true - r_GMRES| after the Krylov corrections

@@ -2,12 +2,28 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
 
 namespace rf {
+
+const char *WallTreatmentName(WallTreatment w) { return w == WallTreatment::Boundary ? "boundary" : "immersed"; }
 
 PetscErrorCode WallOptions::SetFromOptions(MPI_Comm comm, bool read_buckle) {
   PetscFunctionBeginUser;
   PetscOptionsBegin(comm, nullptr, "Eye wall (immersed boundary)", nullptr);
+  char name[64];
+  PetscBool set = PETSC_FALSE;
+  PetscCall(PetscStrncpy(name, WallTreatmentName(treatment), sizeof(name)));
+  PetscCall(PetscOptionsString("-wall_treatment",
+                               "The wall as the no-slip boundary of the flow in its own frame (boundary) or as an "
+                               "immersed boundary in the lab frame, the paper's scheme (immersed)",
+                               nullptr, name, name, sizeof(name), &set));
+  if (set) {
+    std::string v(name);
+    PetscCheck(v == "boundary" || v == "immersed", comm, kErrInput,
+               "-wall_treatment '%s' is not known; the choices are: boundary, immersed", name);
+    treatment = v == "boundary" ? WallTreatment::Boundary : WallTreatment::Immersed;
+  }
   PetscCall(PetscOptionsReal("-wall_y", "Height of the flat wall above the bottom of the domain", nullptr, y_wall,
                              &y_wall, nullptr));
   PetscCall(PetscOptionsReal("-wall_spacing", "Spacing of the wall's Lagrangian points, in units of dx", nullptr,
@@ -119,6 +135,7 @@ PetscErrorCode Wall::LoadState(MPI_Comm comm, const StateBag &bag) {
 
 JsonObject Wall::ToJson() const {
   JsonObject o;
+  o.Add("treatment", std::string(WallTreatmentName(options.treatment)));
   o.Add("y_wall", options.y_wall).Add("points", (long long)Points()).Add("ds", ds.empty() ? 0.0 : ds[0]);
   o.Add("arc_length", arc_length).Add("buckle_height", buckle.H).Add("buckle_R0", buckle.R0);
   o.Add("buckle_fillet_radius", buckle.Rf).Add("buckle_length", buckle.Length()).Add("buckle_center", x_c);

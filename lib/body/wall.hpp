@@ -17,7 +17,17 @@
 
 namespace rf {
 
+// How the eye wall is discretised (-wall_treatment; MODEL.md section 10):
+//   Boundary  the flow is solved in the frame translating with the wall; the
+//             flat wall is the domain's no-slip bottom (y' = 0) and only the
+//             buckle carries Lagrangian points, at rest in that frame;
+//   Immersed  the paper's scheme: the whole wall (flat part and buckle) is an
+//             immersed boundary at y_w in the lab frame, fluid on both sides.
+enum class WallTreatment { Boundary, Immersed };
+const char *WallTreatmentName(WallTreatment w);
+
 struct WallOptions {
+  WallTreatment treatment = WallTreatment::Immersed;  // -wall_treatment
   double y_wall = 0.1;            // -wall_y
   double spacing = 1.0;           // -wall_spacing, in units of dx
   double buckle_height = 0;       // -buckle_height (units of L)

@@ -93,6 +93,7 @@ PetscErrorCode StaggeredGrid::Create(MPI_Comm c, const GridSpec &spec) {
   PetscCall(spec.Validate(c));
   comm = c;
   refine = spec.refine;
+  no_slip_bottom = spec.no_slip_bottom;
   lx = spec.lx;
   ly = spec.ly;
   nx = (PetscInt)std::lround(spec.refine * spec.nx);

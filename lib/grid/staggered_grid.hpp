@@ -40,6 +40,10 @@ struct GridSpec {
   PetscInt ny_uniform = 60;
   PetscReal stretch_ratio = 1.1;
   PetscReal refine = 1.0;
+  // The bottom y = 0: free slip (false), or a no-slip wall at rest (true: the
+  // eye wall in its own frame, -wall_treatment boundary). Set by the case, not
+  // an option.
+  bool no_slip_bottom = false;
 
   // Reads -grid_lx, -grid_ly, -grid_nx, -grid_y_uniform, -grid_ny_uniform,
   // -grid_stretch_ratio and -grid_refine, and checks them.
@@ -70,6 +74,7 @@ class StaggeredGrid {
   PetscReal y_uniform = 0;       // top of the uniform band
   PetscReal stretch_used = 1.0;  // ratio after landing the top face on ly
   PetscReal refine = 1.0;
+  bool no_slip_bottom = false;   // GridSpec::no_slip_bottom
 
   std::vector<PetscReal> xf;   // x faces, nx + 1
   std::vector<PetscReal> xc;   // x centres, nx

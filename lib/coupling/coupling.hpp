@@ -1,0 +1,94 @@
+// The coupling of the flow and the immersed bodies: the one place that knows
+// the order of a time step's body work (STYLE.md, IBAMR's IBStrategy).
+//
+// Simulation::Advance() is, for every scheme,
+//     coupling->BeforePredictor(t, h);   // e.g. the flaps' step from u^n (paper's scheme)
+//     fluid->Predict(h);                 // u* (fluid/fluid_solver.hpp)
+//     (the wall frame's body force on u*)
+//     coupling->AfterPredictor(t, h);    // Lagrangian forces, bodies' step, projection
+// and on return of AfterPredictor (u, v, p) hold the flow at t^{n+1} (divergence
+// free to the Poisson tolerance) and the flaps are committed at t^{n+1}.
+//
+// Implementations (chosen once, by -wall_treatment):
+//   ConstraintCoupling (coupling/constraint.hpp)   the wall as the domain's boundary,
+//       one constraint solve for the buckle's and the flaps' forces (MODEL.md section 10);
+//   PaperCoupling (coupling/paper_scheme.hpp)      the immersed wall in the lab frame with
+//       direct forcing and the flaps' Goldstein feedback (MODEL.md sections 3, 6).
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <Eigen/Dense>
+
+#include "body/wall.hpp"
+#include "fluid/fluid_solver.hpp"
+#include "ib/delta_kernel.hpp"
+#include "ib/feedback.hpp"
+#include "io/checkpoint.hpp"
+#include "io/json.hpp"
+#include "structure/filament_system.hpp"
+
+namespace rf {
+
+// How the flaps are driven: by the fluid, by gravity and a damping
+// (verification cases), and by their bases, fixed or moving with the wall.
+struct FlapDrive {
+  bool fluid = true;                 // coupled to the flow (-flap_coupling)
+  FeedbackGains gains;               // -coupling_beta1, -coupling_beta2 (paper's scheme)
+  double eps = 0.018;                // rho_1 / (rho_f L): filament force -> fluid force density
+  Eigen::Vector2d gravity{0, 0};     // -gravity
+  double damping = 0;                // -flap_damping: acceleration -damping X_t
+  bool bases_move_with_wall = false; // the bases translate with the wall (lab frame)
+  double length_error_max = 1e-3;    // -flap_length_error_max: a larger |X_s.X_s - 1| stops the run
+  PetscInt coupling_iterations = 6;  // -coupling_iterations: of the implicit fluid-side feedback forcing
+  double coupling_rtol = 1e-3;       // -coupling_rtol
+};
+
+// The slip of a set of points, |J u - V| per point (velocity scale U = 1).
+struct SlipReport {
+  double max = 0;       // largest over the points
+  double rms = 0;       // RMS over the points, Lagrangian weights
+  double tip = 0;       // largest at the flaps' free ends
+  int body = 0;         // where the largest lies: the flap's number ...
+  double s = 0;         // ... and the point's arclength
+};
+
+// What a coupling acts on; owned by the Simulation, which outlives the coupling.
+struct CouplingTargets {
+  MPI_Comm comm = MPI_COMM_NULL;
+  const StaggeredGrid *grid = nullptr;
+  FluidSolver *fluid = nullptr;
+  DeltaKernel kernel;
+  Wall *wall = nullptr;              // null without a wall
+  FilamentSystem *flaps = nullptr;   // null without flaps
+  const FlapDrive *drive = nullptr;  // with flaps
+};
+
+class Coupling {
+ public:
+  virtual ~Coupling() = default;
+  virtual const char *Name() const = 0;
+  // Once, when every body exists and before the initial condition.
+  virtual PetscErrorCode Setup(const CouplingTargets &targets) = 0;
+  virtual PetscErrorCode BeforePredictor(double t, double h) = 0;
+  virtual PetscErrorCode AfterPredictor(double t, double h) = 0;
+
+  // The flaps' slip (of the step just taken) and the wall's.
+  virtual SlipReport FlapSlip() const = 0;
+  virtual double WallSlip() const = 0;
+  // The force per unit length each body exerts on the fluid (fluid scaling),
+  // at its points, for output: the wall's (2 per point) and the flaps' (F).
+  virtual const std::vector<double> &WallForce() const = 0;
+
+  // Extra columns of timeseries.csv and their values for the last step.
+  virtual std::vector<std::string> Columns() const { return {}; }
+  virtual void ColumnValues(std::vector<double> *) const {}
+  // The scheme's keys of summary.json.
+  virtual void AddSummary(JsonObject *) const {}
+  virtual void SaveState(StateBag *) const {}
+  virtual PetscErrorCode LoadState(MPI_Comm, const StateBag &) { return PETSC_SUCCESS; }
+};
+
+}  // namespace rf

@@ -15,6 +15,7 @@ add_library(retinaflaps_lib STATIC
   io/field_writer.cpp
   run/run_options.cpp
   run/simulation.cpp
+  coupling/constraint.cpp
   cases/case.cpp
   cases/taylor_green.cpp
   cases/stokes_layer.cpp

@@ -47,6 +47,8 @@ class Wall {
                         const StaggeredGrid &g, double kernel_half_width);
 
   PetscInt Points() const { return (PetscInt)ds.size(); }
+  // Whether the flow is solved in the wall's frame (-wall_treatment boundary).
+  bool InWallFrame() const { return options.treatment == WallTreatment::Boundary; }
   double Displacement(double t) const { return phys_.WallDisplacement(t); }
   double Velocity(double t) const { return phys_.WallVelocity(t); }
   double Acceleration(double t) const { return phys_.WallAcceleration(t); }

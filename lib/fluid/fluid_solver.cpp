@@ -5,7 +5,7 @@
 namespace rf {
 
 FluidSolver::~FluidSolver() {
-  Vec *vecs[] = {&u, &v, &p, &u_star, &v_star, &ul, &vl, &ru_, &rv_, &ru_old_, &rv_old_, &rhs_, &pl_, &p_old_};
+  Vec *vecs[] = {&u, &v, &p, &u_star, &v_star, &ul, &vl, &ru_, &rv_, &ru_old_, &rv_old_, &rhs_, &pl_, &p_old_, &phi_, &phil_};
   for (Vec *x : vecs) (void)VecDestroy(x);
 }
 
@@ -108,6 +108,36 @@ PetscErrorCode FluidSolver::Reproject(PetscReal dt) {
   PetscCall(PetscLogEventEnd(Events().poisson, 0, 0, 0, 0));
   PetscCall(PetscLogEventBegin(Events().projection, 0, 0, 0, 0));
   PetscCall(Correct(dt));
+  PetscCall(PetscLogEventEnd(Events().projection, 0, 0, 0, 0));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode FluidSolver::ProjectField(Vec du, Vec dv) {
+  PetscFunctionBeginUser;
+  const StaggeredGrid &g = *grid;
+  if (!phi_) {
+    PetscCall(VecDuplicate(p, &phi_));
+    PetscCall(VecDuplicate(pl_, &phil_));  // not pl_: it holds p^n between Predict() and Project()
+  }
+  PetscCall(PetscLogEventBegin(Events().projection, 0, 0, 0, 0));
+  PetscCall(FillVelocityGhosts(g, du, dv, ul, vl));
+  PetscCall(Divergence(g, ul, vl, rhs_));
+  PetscScalar **r;
+  PetscCall(DMDAVecGetArray(g.da, rhs_, &r));
+  for (PetscInt j = g.ys; j < g.ys + g.ym; ++j) {
+    const PetscReal s = -g.dx * g.hy[j];
+    for (PetscInt i = g.xs; i < g.xs + g.xm; ++i) r[j][i] *= s;
+  }
+  PetscCall(DMDAVecRestoreArray(g.da, rhs_, &r));
+  PetscCall(PetscLogEventEnd(Events().projection, 0, 0, 0, 0));
+  PetscCall(PetscLogEventBegin(Events().poisson, 0, 0, 0, 0));
+  PetscCall(VecSet(phi_, 0.0));
+  PetscCall(pressure.Solve(rhs_, phi_, steps));
+  PetscCall(PetscLogEventEnd(Events().poisson, 0, 0, 0, 0));
+  PetscCall(PetscLogEventBegin(Events().projection, 0, 0, 0, 0));
+  PetscCall(DMGlobalToLocalBegin(g.da, phi_, INSERT_VALUES, phil_));
+  PetscCall(DMGlobalToLocalEnd(g.da, phi_, INSERT_VALUES, phil_));
+  PetscCall(SubtractGradient(g, phil_, 1.0, du, dv));
   PetscCall(PetscLogEventEnd(Events().projection, 0, 0, 0, 0));
   PetscFunctionReturn(PETSC_SUCCESS);
 }

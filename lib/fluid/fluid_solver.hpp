@@ -61,6 +61,13 @@ class FluidSolver {
   // counter and the previous pressure (extrapolation) are unchanged.
   PetscErrorCode Reproject(PetscReal dt);
 
+  // The discrete projection P of a velocity field (du, dv), in place:
+  // (du, dv) -= G phi with -V D G phi = -V D (du, dv), from phi = 0. The
+  // state (u, v, p) and the step counter are untouched; phi is scratch. For
+  // the operator J P S of the constraint coupling (coupling/constraint.hpp):
+  // the velocity increment of a Lagrangian force increment.
+  PetscErrorCode ProjectField(Vec du, Vec dv);
+
   // Largest dt for which explicit diffusion (AB2) is stable.
   PetscReal DiffusionDtLimit() const;
   // max |D u| over the cells (the divergence of the current velocity).
@@ -83,6 +90,7 @@ class FluidSolver {
  private:
   Vec ru_ = nullptr, rv_ = nullptr, ru_old_ = nullptr, rv_old_ = nullptr;
   Vec rhs_ = nullptr, pl_ = nullptr;
+  Vec phi_ = nullptr, phil_ = nullptr;  // ProjectField's potential (global, local)
   Vec p_old_ = nullptr;          // the pressure of the previous step (extrapolated initial guess)
   PetscReal dt_old_ = 0;
   bool have_old_ = false;

@@ -108,6 +108,7 @@ PetscErrorCode Filament::Predict(double dt, const Eigen::Vector2d &base_new, con
     const double b = (h1 + h0) / (h0 * h1), cc = h1 / (h0 * (h1 + h0));
     for (PetscInt k = 0; k < 2 * n_; ++k) v0[k] = -b * X[k] + cc * X_old[k];
   }
+  a_ = a;
   const double diag = 1.0 + c_ * kappa * a;
   const double stiffness = gamma + bending_damping * a;  // the damping's implicit part, eta D4 (a Y)
   c_proj_ = c_ / diag;
@@ -180,18 +181,37 @@ void Filament::ConstraintRows(std::vector<double> *lo, std::vector<double> *di, 
   }
 }
 
-void Filament::ApplyTension(const std::vector<double> &dT, const Eigen::Vector2d &tip_disp) {
+void Filament::TensionDisplacement(const std::vector<double> &dT, const Eigen::Vector2d &tip_disp,
+                                   std::vector<double> *dY) const {
   const PetscInt ne = n_ - 1;
+  std::vector<double> &D = *dY;
   for (PetscInt k = 1; k < n_; ++k) {
     const double w = Weight(k);
     for (int d = 0; d < 2; ++d) {
       const double a = (k <= ne - 1) ? dT[k] * q_[2 * k + d] : 0.0;
-      Y[2 * k + d] += c_proj_ * w * (a - dT[k - 1] * q_[2 * (k - 1) + d]) / ds_;
+      D[2 * k + d] += c_proj_ * w * (a - dT[k - 1] * q_[2 * (k - 1) + d]) / ds_;
     }
   }
-  Y[2 * (n_ - 1)] += tip_disp[0];
-  Y[2 * (n_ - 1) + 1] += tip_disp[1];
-  for (PetscInt e = 0; e < ne; ++e) T[e] += dT[e];
+  D[2 * (n_ - 1)] += tip_disp[0];
+  D[2 * (n_ - 1) + 1] += tip_disp[1];
+}
+
+void Filament::ApplyTension(const std::vector<double> &dT, const Eigen::Vector2d &tip_disp) {
+  TensionDisplacement(dT, tip_disp, &Y);
+  for (PetscInt e = 0; e < n_ - 1; ++e) T[e] += dT[e];
+}
+
+void Filament::PredictResponse(const std::vector<double> &da, std::vector<double> *dY) const {
+  const PetscInt m = n_ - 1;
+  Eigen::MatrixXd R(m, 2);
+  for (PetscInt k = 1; k < n_; ++k)
+    for (int d = 0; d < 2; ++d) R(k - 1, d) = c_ * da[2 * k + d];
+  const Eigen::MatrixXd Yu = lu_->solve(R);
+  dY->assign(2 * n_, 0.0);
+  for (PetscInt k = 1; k < n_; ++k) {
+    (*dY)[2 * k] = Yu(k - 1, 0);
+    (*dY)[2 * k + 1] = Yu(k - 1, 1);
+  }
 }
 
 double Filament::MaxEdgeError(const std::vector<double> &P) const {

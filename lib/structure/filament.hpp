@@ -82,6 +82,16 @@ class Filament {
   void ConstraintRows(std::vector<double> *lo, std::vector<double> *di, std::vector<double> *up,
                       std::vector<double> *rhs);
   void ApplyTension(const std::vector<double> &dT, const Eigen::Vector2d &tip_disp);
+  // dY += the displacement ApplyTension() gives the constraint-force increments dT (and tip_disp on the free end).
+  void TensionDisplacement(const std::vector<double> &dT, const Eigen::Vector2d &tip_disp,
+                           std::vector<double> *dY) const;
+  // The linear response of step 1 to a change da of the external accelerations
+  // (2n values): dY = c (diag I + c gamma D4)^-1 da at nodes 1 .. n-1, with the
+  // matrix of the last Predict(); 0 at the base. For the Jacobian of the
+  // constraint coupling (FilamentSystem::LinearResponse).
+  void PredictResponse(const std::vector<double> &da, std::vector<double> *dY) const;
+  // dX_t^{n+1} / dY of the last Predict() (the BDF2 formula's leading factor).
+  double VelocityFactor() const { return a_; }
   // The displacement per unit constraint force in the projection: c / (1 + c kappa a).
   double StepFactor() const { return c_proj_; }
   double ConstraintResidual() const;  // max | |E_e|^2 / ds^2 - 1 | at Y
@@ -91,6 +101,7 @@ class Filament {
   double Ds() const { return ds_; }
   Eigen::Vector2d Node(const std::vector<double> &a, PetscInt k) const { return {a[2 * k], a[2 * k + 1]}; }
   Eigen::Vector2d Tip() const { return Node(X, n_ - 1); }
+  Eigen::Vector2d Tip(const std::vector<double> &a) const { return Node(a, n_ - 1); }
   // max | X_s . X_s - 1 | over the edges of X.
   double LengthError() const;
   // Tension averaged to the nodes (0 at the free end), for output.
@@ -128,6 +139,7 @@ class Filament {
   double Weight(PetscInt k) const { return k == 0 ? 0.0 : (k == n_ - 1 ? 2.0 : 1.0); }
 
   PetscInt n_ = 0;
+  double a_ = 0;  // VelocityFactor()
   double ds_ = 0, c_factored_ = -1, diag_factored_ = -1, stiffness_factored_ = -1, c_ = 0, c_proj_ = 0, dt_old_ = 0;
   std::vector<double> q_;  // edge directions of the iterate (over ds): the directions of the tension forces
   Eigen::SparseMatrix<double> D4_;  // over the unknowns, times ds^4

@@ -55,6 +55,89 @@ Eigen::Vector2d FilamentSystem::TipForce(int flap) const {
   return (flap == 0 ? -spring.lambda : spring.lambda) * d;
 }
 
+// One solve of the linearised constraints at the iterates Y: every flap's edge
+// rows (lo, di, up) with right sides rhs and, with the spring stretched, the
+// spring's row d_hat . (dX_tip,0 - dX_tip,1) - compliance dlambda = -g, its
+// force along the tips' line at the iterate (as the tension). A bordered
+// tridiagonal system: each flap's last edge row couples to dlambda, and the
+// spring's row to both flaps' last tension unknowns (Schur complement on
+// dlambda). Returns the tension increments, dlambda and the tips' displacements.
+void FilamentSystem::SolveLinearised(const std::vector<std::vector<double>> &lo,
+                                     const std::vector<std::vector<double>> &di,
+                                     const std::vector<std::vector<double>> &up,
+                                     const std::vector<std::vector<double>> &rhs, bool with_spring, double g,
+                                     double compliance, std::vector<std::vector<double>> *dT, double *dlambda,
+                                     std::vector<Eigen::Vector2d> *tip_disp) const {
+  dT->resize(flaps.size());
+  tip_disp->assign(flaps.size(), Eigen::Vector2d(0, 0));
+  *dlambda = 0;
+  if (!with_spring) {
+    for (size_t i = 0; i < flaps.size(); ++i) Thomas(lo[i], di[i], up[i], rhs[i], &(*dT)[i]);
+    return;
+  }
+  const Eigen::Vector2d dcur = flaps[0].Tip(flaps[0].Y) - flaps[1].Tip(flaps[1].Y);
+  const Eigen::Vector2d dh = dcur / dcur.norm();
+  std::vector<double> x[2], y[2];
+  double s_coef[2];
+  for (int i = 0; i < 2; ++i) {
+    const Filament &fl = flaps[i];
+    const PetscInt n = fl.Points(), e = n - 2;
+    const double c = fl.StepFactor(), ds = fl.Ds();
+    const Eigen::Vector2d E = fl.Node(fl.Y, n - 1) - fl.Node(fl.Y, n - 2);
+    const double sign = (i == 0) ? -1.0 : 1.0;  // tip displacement per dlambda: sign * 2c/ds * dh
+    std::vector<double> unit(n - 1, 0.0);
+    unit[e] = 2.0 * E.dot(sign * 2.0 * c / ds * dh);
+    s_coef[i] = (i == 0 ? 1.0 : -1.0) * (2.0 * c / ds) * (-(dh.dot(fl.EdgeDirection(e))));
+    Thomas(lo[i], di[i], up[i], rhs[i], &x[i]);
+    Thomas(lo[i], di[i], up[i], unit, &y[i]);
+  }
+  const double s_lambda =
+      -(2.0 * flaps[0].StepFactor() / flaps[0].Ds() + 2.0 * flaps[1].StepFactor() / flaps[1].Ds()) - compliance;
+  const PetscInt e0 = flaps[0].Points() - 2, e1 = flaps[1].Points() - 2;
+  *dlambda = (-g - s_coef[0] * x[0][e0] - s_coef[1] * x[1][e1]) /
+             (s_lambda - s_coef[0] * y[0][e0] - s_coef[1] * y[1][e1]);
+  for (int i = 0; i < 2; ++i) {
+    (*dT)[i].resize(x[i].size());
+    for (size_t k = 0; k < x[i].size(); ++k) (*dT)[i][k] = x[i][k] - y[i][k] * *dlambda;
+    const double sign = (i == 0) ? -1.0 : 1.0;
+    (*tip_disp)[i] = sign * 2.0 * flaps[i].StepFactor() / flaps[i].Ds() * *dlambda * dh;
+  }
+}
+
+PetscErrorCode FilamentSystem::LinearResponse(const std::vector<std::vector<double>> &da,
+                                              std::vector<std::vector<double>> *dV) {
+  PetscFunctionBeginUser;
+  const size_t nf = flaps.size();
+  std::vector<std::vector<double>> dY(nf), lo(nf), di(nf), up(nf), rhs(nf), dT;
+  for (size_t i = 0; i < nf; ++i) {
+    Filament &fl = flaps[i];
+    fl.PredictResponse(da[i], &dY[i]);
+    fl.ConstraintRows(&lo[i], &di[i], &up[i], &rhs[i]);  // the rows at the step's Y
+    const PetscInt ne = fl.Points() - 1;
+    for (PetscInt e = 0; e < ne; ++e) {
+      const Eigen::Vector2d E = fl.Node(fl.Y, e + 1) - fl.Node(fl.Y, e);
+      rhs[i][e] = -2.0 * E.dot(fl.Node(dY[i], e + 1) - fl.Node(dY[i], e));
+    }
+  }
+  const bool with_spring = spring.enabled && nf == 2 && spring.active;
+  double g = 0, dlambda = 0;
+  if (with_spring) {
+    const Eigen::Vector2d d = flaps[0].Tip(flaps[0].Y) - flaps[1].Tip(flaps[1].Y);
+    g = d.normalized().dot(flaps[0].Tip(dY[0]) - flaps[1].Tip(dY[1]));
+  }
+  const double compliance = spring.stiffness > 0 ? 1.0 / spring.stiffness : 0.0;
+  std::vector<Eigen::Vector2d> tip_disp;
+  SolveLinearised(lo, di, up, rhs, with_spring, g, compliance, &dT, &dlambda, &tip_disp);
+  dV->resize(nf);
+  for (size_t i = 0; i < nf; ++i) {
+    flaps[i].TensionDisplacement(dT[i], tip_disp[i], &dY[i]);
+    const double a = flaps[i].VelocityFactor();
+    (*dV)[i].resize(dY[i].size());
+    for (size_t k = 0; k < dY[i].size(); ++k) (*dV)[i][k] = a * dY[i][k];
+  }
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
 // The Newton iteration of the projection with the spring's state fixed.
 PetscErrorCode FilamentSystem::Project(double *residual, PetscInt *total,
                                        const std::function<Eigen::Vector2d()> &tip_vector,
@@ -68,43 +151,10 @@ PetscErrorCode FilamentSystem::Project(double *residual, PetscInt *total,
     for (size_t i = 0; i < flaps.size(); ++i) flaps[i].ConstraintRows(&lo[i], &di[i], &up[i], &rhs[i]);
     // The Newton direction: dT for each flap, dlambda for the spring.
     double dlambda = 0;
-    std::vector<Eigen::Vector2d> tip_disp(flaps.size(), Eigen::Vector2d(0, 0));
-    if (coupled && spring.active) {
-      // Bordered system: each flap's last edge row couples to dlambda, and the
-      // spring's row couples to both flaps' last tension unknowns. The spring's
-      // force acts along the tips' line at the iterate (as the tension).
-      const Eigen::Vector2d dcur = tip_vector();
-      const double dist = dcur.norm();
-      const Eigen::Vector2d dh = dcur / dist;
-      const double g = dist - spring.rest - spring.lambda * compliance;
-      std::vector<double> x[2], y[2];
-      double s_coef[2];
-      for (int i = 0; i < 2; ++i) {
-        Filament &fl = flaps[i];
-        const PetscInt n = fl.Points(), e = n - 2;
-        const double c = fl.StepFactor(), ds = fl.Ds();
-        const Eigen::Vector2d E = fl.Node(fl.Y, n - 1) - fl.Node(fl.Y, n - 2);
-        const double sign = (i == 0) ? -1.0 : 1.0;  // tip displacement per dlambda: sign * 2c/ds * dh
-        std::vector<double> unit(n - 1, 0.0);
-        unit[e] = 2.0 * E.dot(sign * 2.0 * c / ds * dh);
-        s_coef[i] = (i == 0 ? 1.0 : -1.0) * (2.0 * c / ds) * (-(dh.dot(fl.EdgeDirection(e))));
-        Thomas(lo[i], di[i], up[i], rhs[i], &x[i]);
-        Thomas(lo[i], di[i], up[i], unit, &y[i]);
-      }
-      const double s_lambda =
-          -(2.0 * flaps[0].StepFactor() / flaps[0].Ds() + 2.0 * flaps[1].StepFactor() / flaps[1].Ds()) - compliance;
-      const PetscInt e0 = flaps[0].Points() - 2, e1 = flaps[1].Points() - 2;
-      dlambda = (-g - s_coef[0] * x[0][e0] - s_coef[1] * x[1][e1]) /
-                (s_lambda - s_coef[0] * y[0][e0] - s_coef[1] * y[1][e1]);
-      for (int i = 0; i < 2; ++i) {
-        dT[i].resize(x[i].size());
-        for (size_t k = 0; k < x[i].size(); ++k) dT[i][k] = x[i][k] - y[i][k] * dlambda;
-        const double sign = (i == 0) ? -1.0 : 1.0;
-        tip_disp[i] = sign * 2.0 * flaps[i].StepFactor() / flaps[i].Ds() * dlambda * dh;
-      }
-    } else {
-      for (size_t i = 0; i < flaps.size(); ++i) Thomas(lo[i], di[i], up[i], rhs[i], &dT[i]);
-    }
+    std::vector<Eigen::Vector2d> tip_disp;
+    const bool with_spring = coupled && spring.active;
+    const double g = with_spring ? tip_vector().norm() - spring.rest - spring.lambda * compliance : 0.0;
+    SolveLinearised(lo, di, up, rhs, with_spring, g, compliance, &dT, &dlambda, &tip_disp);
     // Backtracking: halve the step while it does not reduce the residual (the
     // constraints are quadratic in the step; far from the solution a full step
     // can overshoot).

@@ -46,6 +46,15 @@ class FilamentSystem {
                       const std::vector<std::vector<double>> &f, double kappa,
                       const std::vector<std::vector<double>> &U_target, bool commit = true);
   void Commit(double dt);
+  // The linearisation of the last Step() about its iterates Y: the change dV
+  // of every flap's velocity X_t^{n+1} (2n values each) for a change da of
+  // its external accelerations, through the bending-implicit prediction and
+  // the linearised inextensibility and tip-spring constraints (the spring's
+  // state, stretched or slack, held; the rotation of the constraint forces'
+  // directions, of relative size dt^2 T / ds, neglected). Call before the
+  // next Step(). The flaps' implicit response in the constraint coupling's
+  // Schur complement (coupling/constraint.hpp; Goza & Colonius 2017).
+  PetscErrorCode LinearResponse(const std::vector<std::vector<double>> &da, std::vector<std::vector<double>> *dV);
   void SaveState(StateBag *bag) const;
   PetscErrorCode LoadState(MPI_Comm comm, const StateBag &bag);
   // Tip distance |d| (two flaps).
@@ -55,6 +64,10 @@ class FilamentSystem {
  private:
   PetscErrorCode Project(double *residual, PetscInt *total, const std::function<Eigen::Vector2d()> &tip_vector,
                          const std::function<double()> &residual_of, double compliance, bool coupled);
+  void SolveLinearised(const std::vector<std::vector<double>> &lo, const std::vector<std::vector<double>> &di,
+                       const std::vector<std::vector<double>> &up, const std::vector<std::vector<double>> &rhs,
+                       bool with_spring, double g, double compliance, std::vector<std::vector<double>> *dT,
+                       double *dlambda, std::vector<Eigen::Vector2d> *tip_disp) const;
   static void Thomas(const std::vector<double> &lo, const std::vector<double> &di, const std::vector<double> &up,
                      std::vector<double> rhs, std::vector<double> *x);
 };

@@ -7,6 +7,9 @@
 //  * two hanging chains whose tips are pulled apart: the tip spring holds them
 //    with |d| - Delta = lambda / k, lambda > 0, for a stiff and a rigid (k = 0)
 //    spring; pushed together, it does not act (lambda = 0);
+//  * the linearisation of a step (FilamentSystem::LinearResponse, the flaps'
+//    response in the constraint coupling's Schur complement) against central
+//    differences of the nonlinear step, with the tip spring slack and taut;
 //  * the slip statistics of the coupling (max, free end, weighted RMS) on a
 //    hand-computed example.
 #include <cmath>
@@ -114,6 +117,75 @@ static PetscErrorCode TestFilament() {
         RF_CHECK(d < 0.5);
       }
     }
+  }
+  // LinearResponse against central differences of Step(), two clamped flaps
+  // as in the retina case (60 points, gamma = 0.0516, dt = 1.25e-4), the tip
+  // spring slack and taut. Without the constraints' part (PredictResponse
+  // alone) the error is of order one.
+  for (double pull : {0.0, 40.0}) {
+    const double ct = 5.0 / 6, st = std::sqrt(1 - ct * ct), gap = 1.0 / 3;
+    FilamentSystem sys;
+    sys.flaps.resize(2);
+    PetscCall(sys.flaps[0].Init(PETSC_COMM_WORLD, "left", Straight(n, {-gap / 2 - ct, 0}, {ct, st}), 0.0516,
+                                BaseCondition::Clamped, {ct, st}));
+    PetscCall(sys.flaps[1].Init(PETSC_COMM_WORLD, "right", Straight(n, {gap / 2 + ct, 0}, {-ct, st}), 0.0516,
+                                BaseCondition::Clamped, {-ct, st}));
+    sys.spring.enabled = true;
+    sys.spring.rest = gap;
+    sys.spring.stiffness = 1e4;
+    const double dt = 1.25e-4;
+    const std::vector<Eigen::Vector2d> bases = {sys.flaps[0].Node(sys.flaps[0].X, 0), sys.flaps[1].Node(sys.flaps[1].X, 0)};
+    std::vector<std::vector<double>> f(2, std::vector<double>(2 * n, 0.0)), da(2, std::vector<double>(2 * n, 0.0));
+    for (PetscInt k = 0; k < n; ++k) {
+      const double s = (double)k / (n - 1);
+      f[0][2 * k] = -pull * s + 3 * std::sin(5 * s);
+      f[1][2 * k] = pull * s + 2 * std::cos(4 * s);
+      f[0][2 * k + 1] = f[1][2 * k + 1] = -5 * s;
+      da[0][2 * k] = std::sin(9 * s + 1);
+      da[0][2 * k + 1] = std::cos(7 * s);
+      da[1][2 * k] = s * s;
+      da[1][2 * k + 1] = std::sin(11 * s);
+    }
+    for (int s = 0; s < 200; ++s) PetscCall(sys.Step(PETSC_COMM_WORLD, dt, bases, f, 0.0, {}));
+    auto velocity_with = [&](double e, std::vector<std::vector<double>> *v) -> PetscErrorCode {
+      PetscFunctionBeginUser;
+      std::vector<std::vector<double>> fe = f;
+      for (int i = 0; i < 2; ++i)
+        for (PetscInt m = 0; m < 2 * n; ++m) fe[i][m] += e * da[i][m];
+      PetscCall(sys.Step(PETSC_COMM_WORLD, dt, bases, fe, 0.0, {}, false));
+      v->assign(2, {});
+      for (int i = 0; i < 2; ++i) (*v)[i] = sys.flaps[i].TrialVelocity(dt);
+      PetscFunctionReturn(PETSC_SUCCESS);
+    };
+    const double e = 1e-1;
+    std::vector<std::vector<double>> vp, vm, dV, dYp;
+    PetscCall(velocity_with(e, &vp));
+    PetscCall(velocity_with(-e, &vm));
+    PetscCall(velocity_with(0.0, &dYp));  // the iterate the linearisation is taken about
+    const bool taut = sys.spring.active;
+    PetscCall(sys.LinearResponse(da, &dV));
+    double err = 0, ref = 0, unconstrained = 0;
+    for (int i = 0; i < 2; ++i) {
+      std::vector<double> dp;
+      sys.flaps[i].PredictResponse(da[i], &dp);
+      const double a = sys.flaps[i].VelocityFactor();
+      for (PetscInt m = 0; m < 2 * n; ++m) {
+        const double fd = (vp[i][m] - vm[i][m]) / (2 * e);
+        err = std::fmax(err, std::fabs(dV[i][m] - fd));
+        ref = std::fmax(ref, std::fabs(fd));
+        unconstrained = std::fmax(unconstrained, std::fabs(a * dp[m] - fd));
+      }
+    }
+    PetscCall(PetscPrintf(PETSC_COMM_WORLD,
+                          "linear response, spring %s: max |dV - central difference| = %.2e of %.2e (without the "
+                          "constraints %.2e)\n",
+                          taut ? "taut" : "slack", err, ref, unconstrained));
+    RF_CHECK(taut == (pull > 0));
+    // Measured 1.7e-5 (slack) and 2.5e-4 (taut) of the response, whatever the
+    // difference's step: the neglected turning of the constraint forces with
+    // the nodes, of relative size dt^2 T / ds, grows with the tension.
+    RF_CHECK(err < 1e-3 * ref);
+    RF_CHECK(unconstrained > 0.5 * ref);
   }
   {
     // Two flaps of 3 points, weights (1/4, 1/2, 1/4); slips |U - V| of

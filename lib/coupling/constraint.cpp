@@ -1,0 +1,472 @@
+#include "coupling/constraint.hpp"
+
+#include <cmath>
+
+#include "core/log_events.hpp"
+
+namespace rf {
+
+PetscErrorCode ConstraintOptions::SetFromOptions(MPI_Comm comm) {
+  PetscFunctionBeginUser;
+  PetscOptionsBegin(comm, nullptr, "Constraint coupling (-wall_treatment boundary; KSP options: -constraint_ksp_*)",
+                    nullptr);
+  PetscCall(PetscOptionsReal("-constraint_tol", "Largest slip |J u - V| over every Lagrangian point (velocity scale U)",
+                             nullptr, tol, &tol, nullptr));
+  PetscCall(PetscOptionsInt("-constraint_newton_max", "Newton iterations of the constraint solve per step", nullptr,
+                            newton_max, &newton_max, nullptr));
+  PetscCall(PetscOptionsInt("-constraint_pc_interval",
+                            "Steps between rebuilds of the flaps' block of the preconditioner (also rebuilt when the "
+                            "tip spring goes taut or slack)",
+                            nullptr, pc_interval, &pc_interval, nullptr));
+  PetscOptionsEnd();
+  PetscCheck(tol > 0 && tol < 1, comm, kErrInput, "-constraint_tol must lie in (0, 1) (got %g)", tol);
+  PetscCheck(newton_max >= 1, comm, kErrInput, "-constraint_newton_max must be at least 1 (got %" PetscInt_FMT ")",
+             newton_max);
+  PetscCheck(pc_interval >= 1, comm, kErrInput, "-constraint_pc_interval must be at least 1 (got %" PetscInt_FMT ")",
+             pc_interval);
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+ConstraintCoupling::~ConstraintCoupling() {
+  (void)VecDestroy(&fx_);
+  (void)VecDestroy(&fy_);
+  (void)VecDestroy(&kx_);
+  (void)VecDestroy(&kb_);
+  (void)MatDestroy(&A_);
+  (void)KSPDestroy(&ksp_);
+}
+
+PetscErrorCode ConstraintCoupling::Setup(const CouplingTargets &targets) {
+  PetscFunctionBeginUser;
+  tg_ = targets;
+  PetscCheck(tg_.grid && tg_.fluid && tg_.grid->no_slip_bottom, tg_.comm, PETSC_ERR_ORDER,
+             "the constraint coupling needs the flow on a grid with the no-slip bottom wall");
+  PetscCall(options.SetFromOptions(tg_.comm));
+  PetscCall(transfer_.Create(*tg_.grid, tg_.kernel));
+  nb_ = tg_.wall ? tg_.wall->Points() : 0;
+  ds_.clear();
+  if (tg_.wall) ds_ = tg_.wall->ds;
+  flap_offset_.clear();
+  if (tg_.flaps) {
+    for (const Filament &f : tg_.flaps->flaps) {
+      flap_offset_.push_back((PetscInt)ds_.size());
+      const std::vector<double> w = f.Weights();
+      ds_.insert(ds_.end(), w.begin() + 1, w.end());
+      // A point below the wall cannot be held by it: an input error, named.
+      for (PetscInt k = 0; k < f.Points(); ++k)
+        PetscCheck(f.X[2 * k + 1] >= -1e-12, tg_.comm, kErrInput,
+                   "point %d of flap '%s' at (%g, %g) lies below the wall (y < 0 in the wall's frame): check the "
+                   "flap's angle and clamp (-flap_angle_deg, -flap_gap)",
+                   (int)k, f.name.c_str(), f.X[2 * k], f.X[2 * k + 1]);
+    }
+  }
+  const PetscInt n = Points();
+  lambda_.assign(2 * n, 0.0);
+  U_.assign(2 * n, 0.0);
+  V_.assign(2 * n, 0.0);
+  R_.assign(2 * n, 0.0);
+  wall_force_.assign(2 * nb_, 0.0);
+  PetscCall(DMCreateGlobalVector(tg_.grid->da, &fx_));
+  PetscCall(VecDuplicate(fx_, &fy_));
+  PetscCall(SetPoints());
+  if (n > 0) {
+    // The Lagrangian system is replicated: every rank runs the same GMRES on
+    // its own copy, the products' Poisson solves and interpolations being the
+    // collective parts; ConvergedAll keeps the ranks' decisions identical.
+    PetscCall(MatCreateShell(PETSC_COMM_SELF, 2 * n, 2 * n, 2 * n, 2 * n, this, &A_));
+    PetscCall(MatShellSetOperation(A_, MATOP_MULT, (void (*)(void))MultShell));
+    PetscCall(VecCreateSeq(PETSC_COMM_SELF, 2 * n, &kx_));
+    PetscCall(VecDuplicate(kx_, &kb_));
+    PetscCall(KSPCreate(PETSC_COMM_SELF, &ksp_));
+    PetscCall(KSPSetOptionsPrefix(ksp_, "constraint_"));
+    PetscCall(KSPSetOperators(ksp_, A_, A_));
+    PetscCall(KSPSetType(ksp_, KSPGMRES));
+    PetscCall(KSPSetPCSide(ksp_, PC_RIGHT));
+    PetscCall(KSPSetNormType(ksp_, KSP_NORM_UNPRECONDITIONED));
+    // The 2-norm over all points bounds the largest point's slip: half the
+    // tolerance leaves the other half to the flaps' nonlinearity.
+    PetscCall(KSPSetTolerances(ksp_, 1e-12, 0.5 * options.tol, 1e10, 100));
+    PC pc;
+    PetscCall(KSPGetPC(ksp_, &pc));
+    PetscCall(PCSetType(pc, PCSHELL));
+    PetscCall(PCShellSetContext(pc, this));
+    PetscCall(PCShellSetApply(pc, ApplyPC));
+    PetscCall(PCShellSetName(pc, "block diagonal: buckle J P S (exact), flaps J S - dV/dlambda"));
+    PetscCall(KSPConvergedDefaultCreate(&converged_ctx_));
+    PetscCall(KSPSetConvergenceTest(ksp_, ConvergedAll, this, nullptr));
+    PetscCall(KSPSetFromOptions(ksp_));
+  }
+  PetscCall(AssembleBucklePC());
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode ConstraintCoupling::SetPoints() {
+  PetscFunctionBeginUser;
+  std::vector<PointGroup> groups;
+  xy_.clear();
+  if (tg_.wall) {
+    tg_.wall->Positions(0.0, &xy_);  // at rest in the wall's frame
+    groups.push_back({"buckle", 0, nb_});
+  }
+  if (tg_.flaps) {
+    for (size_t i = 0; i < tg_.flaps->flaps.size(); ++i) {
+      const Filament &f = tg_.flaps->flaps[i];
+      xy_.insert(xy_.end(), f.X.begin() + 2, f.X.end());
+      groups.push_back({"flap " + f.name + " (from node 1)", flap_offset_[i], f.Points() - 1});
+    }
+  }
+  PetscCall(transfer_.SetPoints(xy_, groups));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode ConstraintCoupling::AssembleBucklePC() {
+  PetscFunctionBeginUser;
+  const PetscInt m = 2 * nb_, n = Points();
+  buckle_block_ = Eigen::MatrixXd::Zero(m, m);
+  std::vector<double> e(2 * n, 0.0), col;
+  for (PetscInt j = 0; j < m; ++j) {
+    PetscCall(VecSet(fx_, 0.0));
+    PetscCall(VecSet(fy_, 0.0));
+    e[j] = 1.0;
+    PetscCall(transfer_.Spread(0, nb_, e.data(), ds_.data(), fx_, fy_, 1.0));
+    e[j] = 0.0;
+    PetscCall(tg_.fluid->ProjectField(fx_, fy_));
+    PetscCall(transfer_.InterpolateRange(fx_, fy_, 0, nb_, &col));
+    for (PetscInt i = 0; i < m; ++i) buckle_block_(i, j) = col[i];
+  }
+  buckle_pc_h_ = 0;
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode ConstraintCoupling::FlapResponse(const double *x, std::vector<double> *dV) {
+  PetscFunctionBeginUser;
+  FilamentSystem &fs = *tg_.flaps;
+  const double eps = tg_.drive->eps;
+  std::vector<std::vector<double>> da(fs.flaps.size()), dv;
+  for (size_t i = 0; i < fs.flaps.size(); ++i) {
+    const PetscInt np = fs.flaps[i].Points(), o = flap_offset_[i];
+    da[i].assign(2 * np, 0.0);
+    for (PetscInt k = 1; k < np; ++k)
+      for (int d = 0; d < 2; ++d) da[i][2 * k + d] = -x[2 * (o + k - 1) + d] / eps;
+  }
+  PetscCall(fs.LinearResponse(da, &dv));
+  dV->assign(2 * Points(), 0.0);
+  for (size_t i = 0; i < fs.flaps.size(); ++i) {
+    const PetscInt np = fs.flaps[i].Points(), o = flap_offset_[i];
+    for (PetscInt k = 1; k < np; ++k)
+      for (int d = 0; d < 2; ++d) (*dV)[2 * (o + k - 1) + d] = dv[i][2 * k + d];
+  }
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode ConstraintCoupling::AssembleFlapPC() {
+  PetscFunctionBeginUser;
+  PetscCall(PetscLogEventBegin(Events().flap_forcing, 0, 0, 0, 0));
+  const PetscInt n = Points(), nf = n - nb_, m = 2 * nf;
+  Eigen::MatrixXd M = Eigen::MatrixXd::Zero(m, m);
+  std::vector<GramEntry> entries;
+  for (int c = 0; c < 2; ++c) {
+    entries.clear();
+    transfer_.AppendGram(transfer_, c, 0, 0, &entries);
+    for (const GramEntry &e : entries)
+      if (e.row >= nb_ && e.col >= nb_) M(2 * (e.row - nb_) + c, 2 * (e.col - nb_) + c) += h_ * e.value * ds_[e.col];
+  }
+  std::vector<double> x(2 * n, 0.0), dV;
+  for (PetscInt j = 0; j < m; ++j) {
+    x[2 * nb_ + j] = 1.0;
+    PetscCall(FlapResponse(x.data(), &dV));
+    x[2 * nb_ + j] = 0.0;
+    for (PetscInt i = 0; i < m; ++i) M(i, j) -= dV[2 * nb_ + i];
+  }
+  flap_lu_.compute(M);
+  flap_pc_age_ = 0;
+  flap_pc_spring_ = tg_.flaps->spring.active;
+  PetscCall(PetscLogEventEnd(Events().flap_forcing, 0, 0, 0, 0));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode ConstraintCoupling::MultShell(Mat A, Vec x, Vec y) {
+  PetscFunctionBeginUser;
+  ConstraintCoupling *self;
+  PetscCall(MatShellGetContext(A, &self));
+  const PetscScalar *xa;
+  PetscScalar *ya;
+  PetscCall(VecGetArrayRead(x, &xa));
+  PetscCall(VecGetArray(y, &ya));
+  PetscCall(self->Mult(xa, ya));
+  PetscCall(VecRestoreArrayRead(x, &xa));
+  PetscCall(VecRestoreArray(y, &ya));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode ConstraintCoupling::Mult(const double *x, double *y) {
+  PetscFunctionBeginUser;
+  const PetscInt n = Points();
+  PetscCall(VecSet(fx_, 0.0));
+  PetscCall(VecSet(fy_, 0.0));
+  PetscCall(transfer_.Spread(0, n, x, ds_.data(), fx_, fy_, h_));
+  PetscCall(tg_.fluid->ProjectField(fx_, fy_));
+  std::vector<double> Jx;
+  PetscCall(transfer_.Interpolate(fx_, fy_, &Jx));
+  for (PetscInt m = 0; m < 2 * n; ++m) y[m] = Jx[m];
+  if (tg_.flaps) {
+    std::vector<double> dV;
+    PetscCall(FlapResponse(x, &dV));
+    for (PetscInt m = 2 * nb_; m < 2 * n; ++m) y[m] -= dV[m];
+  }
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode ConstraintCoupling::ApplyPC(PC pc, Vec x, Vec y) {
+  PetscFunctionBeginUser;
+  ConstraintCoupling *self;
+  PetscCall(PCShellGetContext(pc, &self));
+  const PetscInt mb = 2 * self->nb_, m = 2 * self->Points();
+  const PetscScalar *xa;
+  PetscScalar *ya;
+  PetscCall(VecGetArrayRead(x, &xa));
+  PetscCall(VecGetArray(y, &ya));
+  if (mb > 0) {
+    Eigen::Map<Eigen::VectorXd>(ya, mb) = self->buckle_lu_.solve(Eigen::Map<const Eigen::VectorXd>(xa, mb));
+  }
+  if (m > mb) {
+    Eigen::Map<Eigen::VectorXd>(ya + mb, m - mb) =
+        self->flap_lu_.solve(Eigen::Map<const Eigen::VectorXd>(xa + mb, m - mb));
+  }
+  PetscCall(VecRestoreArrayRead(x, &xa));
+  PetscCall(VecRestoreArray(y, &ya));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode ConstraintCoupling::ConvergedAll(KSP ksp, PetscInt it, PetscReal rnorm, KSPConvergedReason *reason,
+                                                void *ctx) {
+  PetscFunctionBeginUser;
+  ConstraintCoupling *self = static_cast<ConstraintCoupling *>(ctx);
+  PetscCall(KSPConvergedDefault(ksp, it, rnorm, reason, self->converged_ctx_));
+  // Every rank continues while one does; any divergence stops them all.
+  int mine[2] = {(int)*reason, -(int)*reason}, all[2];
+  PetscCallMPI(MPI_Allreduce(mine, all, 2, MPI_INT, MPI_MIN, self->tg_.comm));
+  if (all[0] < 0) *reason = (KSPConvergedReason)all[0];
+  else if (all[0] == 0) *reason = KSP_CONVERGED_ITERATING;
+  else *reason = (KSPConvergedReason)(-all[1]);
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode ConstraintCoupling::StepFlaps(double t, double h) {
+  PetscFunctionBeginUser;
+  if (!tg_.flaps) PetscFunctionReturn(PETSC_SUCCESS);
+  PetscCall(PetscLogEventBegin(Events().flap_solve, 0, 0, 0, 0));
+  FilamentSystem &fs = *tg_.flaps;
+  const FlapDrive &drive = *tg_.drive;
+  // The frame's inertial force on the flaps' excess line density (their unit
+  // mass): -dU_w/dt e_x, at t^n, the centre of the step's second difference.
+  const double frame = (tg_.wall && tg_.wall->InWallFrame()) ? -tg_.wall->Acceleration(t) : 0.0;
+  std::vector<Eigen::Vector2d> bases;
+  std::vector<std::vector<double>> accel;
+  for (size_t i = 0; i < fs.flaps.size(); ++i) {
+    Filament &f = fs.flaps[i];
+    const PetscInt np = f.Points(), o = flap_offset_[i];
+    std::vector<double> a(2 * np);
+    f.F[0] = f.F[1] = 0.0;
+    for (PetscInt k = 1; k < np; ++k)
+      for (int d = 0; d < 2; ++d) f.F[2 * k + d] = lambda_[2 * (o + k - 1) + d] / drive.eps;
+    for (PetscInt k = 0; k < np; ++k) {
+      a[2 * k] = frame + drive.gravity[0] - f.F[2 * k];
+      a[2 * k + 1] = drive.gravity[1] - f.F[2 * k + 1];
+    }
+    accel.push_back(a);
+    bases.push_back(f.Node(f.X, 0));  // the clamp, at rest in the wall's frame
+  }
+  PetscCall(fs.Step(tg_.comm, h, bases, accel, drive.damping, {}, false));
+  for (size_t i = 0; i < fs.flaps.size(); ++i) {
+    const std::vector<double> v = fs.flaps[i].TrialVelocity(h);
+    const PetscInt np = fs.flaps[i].Points(), o = flap_offset_[i];
+    for (PetscInt k = 1; k < np; ++k)
+      for (int d = 0; d < 2; ++d) V_[2 * (o + k - 1) + d] = v[2 * k + d];
+  }
+  PetscCall(PetscLogEventEnd(Events().flap_solve, 0, 0, 0, 0));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode ConstraintCoupling::Residual(double *rmax) {
+  PetscFunctionBeginUser;
+  PetscCall(transfer_.Interpolate(tg_.fluid->u, tg_.fluid->v, &U_));
+  double r = 0;
+  for (PetscInt k = 0; k < Points(); ++k) {
+    R_[2 * k] = U_[2 * k] - V_[2 * k];
+    R_[2 * k + 1] = U_[2 * k + 1] - V_[2 * k + 1];
+    r = std::fmax(r, std::hypot(R_[2 * k], R_[2 * k + 1]));
+  }
+  PetscCallMPI(MPI_Allreduce(&r, rmax, 1, MPI_DOUBLE, MPI_MAX, tg_.comm));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode ConstraintCoupling::BeforePredictor(double, double) { return PETSC_SUCCESS; }
+
+PetscErrorCode ConstraintCoupling::AfterPredictor(double t, double h) {
+  PetscFunctionBeginUser;
+  FluidSolver &fluid = *tg_.fluid;
+  const PetscInt n = Points();
+  h_ = h;
+  t_ = t;
+  const PetscInt solves0 = fluid.pressure.solves;
+  PetscCall(SetPoints());  // the flaps at X^n
+  if (nb_ > 0 && h != buckle_pc_h_) {
+    const double shift = 1e-10 * buckle_block_.diagonal().cwiseAbs().maxCoeff();
+    buckle_lu_.compute(h * buckle_block_ + shift * Eigen::MatrixXd::Identity(2 * nb_, 2 * nb_));
+    buckle_pc_h_ = h;
+  }
+  // u^{n+1} = P (u* + h S lambda) with the previous step's forces.
+  PetscCall(transfer_.Spread(0, n, lambda_.data(), ds_.data(), fluid.u_star, fluid.v_star, h));
+  PetscCall(fluid.Project(h));
+  PetscCall(StepFlaps(t, h));
+  double rmax;
+  PetscCall(Residual(&rmax));
+  PetscInt newton = 0, ksp_its = 0;
+  std::vector<double> delta(2 * n);
+  while (rmax > options.tol) {
+    PetscCheck(newton < options.newton_max, tg_.comm, kErrRuntime,
+               "the constraint solve did not converge at step %lld (t = %g): largest slip %g after %d Newton "
+               "iterations (%d GMRES iterations) exceeds -constraint_tol %g; reduce -dt or raise "
+               "-constraint_newton_max",
+               steps_ + 1, t + h, rmax, (int)newton, (int)ksp_its, options.tol);
+    if (tg_.flaps && (flap_pc_age_ < 0 || flap_pc_age_ >= options.pc_interval ||
+                      flap_pc_spring_ != tg_.flaps->spring.active))
+      PetscCall(AssembleFlapPC());
+    PetscScalar *b;
+    PetscCall(VecGetArray(kb_, &b));
+    for (PetscInt m = 0; m < 2 * n; ++m) b[m] = -R_[m];
+    PetscCall(VecRestoreArray(kb_, &b));
+    PetscCall(VecSet(kx_, 0.0));
+    PetscCall(KSPSolve(ksp_, kb_, kx_));
+    KSPConvergedReason reason;
+    PetscInt its;
+    PetscCall(KSPGetConvergedReason(ksp_, &reason));
+    PetscCall(KSPGetIterationNumber(ksp_, &its));
+    ksp_its += its;
+    PetscCheck(reason > 0, tg_.comm, kErrRuntime,
+               "the constraint solve did not converge at step %lld (t = %g): GMRES stopped with %s after %d "
+               "iterations (largest slip %g); raise -constraint_ksp_max_it or reduce -dt",
+               steps_ + 1, t + h, KSPConvergedReasons[reason], (int)its, rmax);
+    const PetscScalar *xa;
+    PetscCall(VecGetArrayRead(kx_, &xa));
+    for (PetscInt m = 0; m < 2 * n; ++m) {
+      delta[m] = xa[m];
+      lambda_[m] += xa[m];
+    }
+    PetscCall(VecRestoreArrayRead(kx_, &xa));
+    PetscCall(transfer_.Spread(0, n, delta.data(), ds_.data(), fluid.u_star, fluid.v_star, h));
+    PetscCall(fluid.Reproject(h));
+    PetscCall(StepFlaps(t, h));
+    PetscCall(Residual(&rmax));
+    ++newton;
+  }
+  if (tg_.flaps) {
+    tg_.flaps->Commit(h);
+    if (flap_pc_age_ >= 0) ++flap_pc_age_;
+  }
+  slip_max_ = rmax;
+  slip_max_run_ = std::fmax(slip_max_run_, rmax);
+  newton_last_ = newton;
+  ksp_last_ = ksp_its;
+  solves_last_ = fluid.pressure.solves - solves0;
+  newton_total_ += newton;
+  ksp_total_ += ksp_its;
+  solves_total_ += solves_last_;
+  ksp_max_step_ = std::max(ksp_max_step_, ksp_its);
+  newton_max_step_ = std::max(newton_max_step_, newton);
+  ++steps_;
+  PetscCall(UpdateSlipReports());
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode ConstraintCoupling::UpdateSlipReports() {
+  PetscFunctionBeginUser;
+  for (PetscInt m = 0; m < 2 * nb_; ++m) wall_force_[m] = lambda_[m];
+  buckle_slip_ = 0;
+  for (PetscInt k = 0; k < nb_; ++k) buckle_slip_ = std::fmax(buckle_slip_, std::hypot(R_[2 * k], R_[2 * k + 1]));
+  flap_slip_ = SlipReport();
+  momentum_error_ = 0;
+  if (!tg_.flaps) PetscFunctionReturn(PETSC_SUCCESS);
+  // The flaps' force on the fluid, sum lambda ds, against eps times the force
+  // their step took, sum F ds: the same force (momentum exchanged exactly).
+  Eigen::Vector2d on_fluid(0, 0), on_flaps(0, 0);
+  SlipStats stats;
+  for (size_t i = 0; i < tg_.flaps->flaps.size(); ++i) {
+    Filament &f = tg_.flaps->flaps[i];
+    const PetscInt np = f.Points(), o = flap_offset_[i];
+    const std::vector<double> w = f.Weights();
+    f.U_ib.assign(2 * np, 0.0);  // the clamp: the wall's velocity, 0
+    for (PetscInt k = 1; k < np; ++k) {
+      for (int d = 0; d < 2; ++d) {
+        f.U_ib[2 * k + d] = U_[2 * (o + k - 1) + d];
+        on_fluid[d] += lambda_[2 * (o + k - 1) + d] * ds_[o + k - 1];
+        on_flaps[d] += tg_.drive->eps * f.F[2 * k + d] * w[k];
+      }
+    }
+    stats.Add(f.U_ib.data(), f.V, w);
+  }
+  flap_slip_.max = stats.max;
+  flap_slip_.rms = stats.Rms();
+  flap_slip_.tip = stats.tip;
+  flap_slip_.body = stats.max_body;
+  flap_slip_.s = stats.max_s;
+  const double scale = std::fmax(on_fluid.norm(), 1e-300);
+  momentum_error_ = (on_fluid - on_flaps).norm() / scale;
+  momentum_error_max_ = std::fmax(momentum_error_max_, momentum_error_);
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+std::vector<std::string> ConstraintCoupling::Columns() const {
+  return {"constraint_slip", "constraint_newton", "constraint_gmres", "constraint_poisson_solves", "momentum_error"};
+}
+
+void ConstraintCoupling::ColumnValues(std::vector<double> *v) const {
+  v->insert(v->end(), {slip_max_, (double)newton_last_, (double)ksp_last_, (double)solves_last_, momentum_error_});
+}
+
+void ConstraintCoupling::AddSummary(JsonObject *summary) const {
+  JsonObject o;
+  o.Add("tol", options.tol).Add("newton_max", (long long)options.newton_max);
+  o.Add("pc_interval", (long long)options.pc_interval);
+  o.Add("buckle_points", (long long)nb_).Add("points", (long long)Points());
+  o.Add("slip_max", slip_max_run_).Add("momentum_error_max", momentum_error_max_);
+  const double ns = steps_ > 0 ? (double)steps_ : 1.0;
+  o.Add("steps", (long long)steps_);
+  o.Add("newton_per_step", newton_total_ / ns).Add("gmres_per_step", ksp_total_ / ns);
+  o.Add("poisson_solves_per_step", solves_total_ / ns);
+  o.Add("gmres_max_step", (long long)ksp_max_step_).Add("newton_max_step", (long long)newton_max_step_);
+  summary->Add("constraint", o);
+}
+
+void ConstraintCoupling::SaveState(StateBag *bag) const {
+  bag->Put("constraint.lambda", lambda_);
+  bag->Put("constraint.stats", {slip_max_run_, momentum_error_max_, (double)newton_total_, (double)ksp_total_,
+                                (double)solves_total_, (double)steps_, (double)ksp_max_step_,
+                                (double)newton_max_step_});
+}
+
+PetscErrorCode ConstraintCoupling::LoadState(MPI_Comm comm, const StateBag &bag) {
+  PetscFunctionBeginUser;
+  PetscCheck(bag.Has("constraint.lambda"), comm, kErrInput,
+             "the checkpoint was written by the paper's scheme (-wall_treatment immersed); it cannot continue with "
+             "the wall as the boundary (-wall_treatment boundary)");
+  PetscCall(bag.Get(comm, "constraint.lambda", &lambda_));
+  PetscCheck(lambda_.size() == 2 * (size_t)Points(), comm, kErrInput,
+             "the checkpoint's constraint coupling has %d points; the options give %d", (int)(lambda_.size() / 2),
+             (int)Points());
+  std::vector<double> s;
+  PetscCall(bag.Get(comm, "constraint.stats", &s));
+  slip_max_run_ = s[0];
+  momentum_error_max_ = s[1];
+  newton_total_ = (long long)s[2];
+  ksp_total_ = (long long)s[3];
+  solves_total_ = (long long)s[4];
+  steps_ = (long long)s[5];
+  ksp_max_step_ = (PetscInt)s[6];
+  newton_max_step_ = (PetscInt)s[7];
+  flap_pc_age_ = -1;
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+}  // namespace rf

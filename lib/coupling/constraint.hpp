@@ -1,0 +1,124 @@
+// The constraint coupling (MODEL.md section 10): the immersed-boundary
+// projection method of Taira & Colonius (2007, J. Comput. Phys. 225, 2118-2137,
+// doi:10.1016/j.jcp.2007.03.005) with the elastic flaps' implicit response in
+// the Schur complement (Goza & Colonius 2017, J. Comput. Phys. 336, 401-411,
+// doi:10.1016/j.jcp.2017.02.027), in the frame of the wall, whose flat part is
+// the domain's no-slip bottom (coupling/coupling.hpp, -wall_treatment boundary).
+//
+// Unknowns: lambda, the force per unit length each Lagrangian point exerts on
+// the fluid (fluid scaling), two per point, at the buckle's points (at rest in
+// the wall's frame) and the flaps' nodes 1 .. n-1 (node 0 is the clamp, at rest
+// on the wall). A step solves
+//     R(lambda) = J P (u* + h S lambda) - V(lambda) = 0,
+// J and S the transfer at the points of t^n (ib/transfer.hpp, adjoint), P the
+// discrete projection, V = 0 at the buckle and, at the flaps, their velocity
+// X_t^{n+1} after their step under the external acceleration
+//     -lambda / eps - dU_w/dt e_x  (+ gravity, damping)
+// (the frame's force on their excess line density, the filament scaling's unit
+// mass; eps = rho_1 / (rho_f L)). The fluid feels S lambda and the flaps
+// -lambda / eps, the same force: momentum is exchanged exactly.
+//
+// Newton's method from the previous step's lambda. Each iteration solves
+//     (h J P S - dV/dlambda) delta = -R          (the Schur complement)
+// with GMRES (PETSc KSP, prefix -constraint_), matrix-free: one spreading, one
+// Poisson solve (FluidSolver::ProjectField) and one interpolation per product,
+// dV/dlambda from FilamentSystem::LinearResponse. Right preconditioner, block
+// diagonal:
+//     buckle:  h J_b P S_b, exact: constant in the wall's frame, assembled with
+//              one Poisson solve per unknown at set-up and factored once;
+//     flaps:   h J_f S_f - dV/dlambda (the Gram matrix, without the projection,
+//              plus the flaps' response), assembled and factored (dense LU)
+//              every -constraint_pc_interval steps and when the tip spring's
+//              state changes.
+// Then lambda += delta, u^{n+1} = P (u* + h S lambda) (FluidSolver::Reproject)
+// and the flaps' step taken again, until the largest slip |R| over every point
+// is at most -constraint_tol (velocity scale U). No gains: the slip is the
+// solver's residual. A solve that does not get there ends the run (status 2).
+#pragma once
+
+#include <petscksp.h>
+
+#include <Eigen/Dense>
+
+#include "coupling/coupling.hpp"
+#include "ib/transfer.hpp"
+
+namespace rf {
+
+struct ConstraintOptions {
+  double tol = 1e-5;          // -constraint_tol: on the largest slip over all points
+  PetscInt newton_max = 8;    // -constraint_newton_max: Newton iterations per step
+  PetscInt pc_interval = 1;   // -constraint_pc_interval: steps between rebuilds of the flaps' preconditioner block
+  PetscErrorCode SetFromOptions(MPI_Comm comm);
+};
+
+class ConstraintCoupling : public Coupling {
+ public:
+  ConstraintCoupling() = default;
+  ConstraintCoupling(const ConstraintCoupling &) = delete;
+  ConstraintCoupling &operator=(const ConstraintCoupling &) = delete;
+  ~ConstraintCoupling() override;
+
+  const char *Name() const override { return "constraint"; }
+  PetscErrorCode Setup(const CouplingTargets &targets) override;
+  PetscErrorCode BeforePredictor(double t, double h) override;
+  PetscErrorCode AfterPredictor(double t, double h) override;
+
+  SlipReport FlapSlip() const override { return flap_slip_; }
+  double WallSlip() const override { return buckle_slip_; }
+  const std::vector<double> &WallForce() const override { return wall_force_; }
+
+  std::vector<std::string> Columns() const override;
+  void ColumnValues(std::vector<double> *values) const override;
+  void AddSummary(JsonObject *summary) const override;
+  void SaveState(StateBag *bag) const override;
+  PetscErrorCode LoadState(MPI_Comm comm, const StateBag &bag) override;
+
+  ConstraintOptions options;
+
+ private:
+  // The points: the buckle's nb_ first, then every flap's nodes 1 .. n-1.
+  PetscInt Points() const { return (PetscInt)ds_.size(); }
+  PetscErrorCode SetPoints();
+  // The flaps' step (uncommitted) under the forces lambda_, at time t, step h.
+  PetscErrorCode StepFlaps(double t, double h);
+  // R = J u - V at every point; returns the largest |R_k| (the same on every rank).
+  PetscErrorCode Residual(double *rmax);
+  // y = (h J P S - dV/dlambda) x (KSP's operator) and the preconditioner.
+  static PetscErrorCode MultShell(Mat A, Vec x, Vec y);
+  static PetscErrorCode ApplyPC(PC pc, Vec x, Vec y);
+  static PetscErrorCode ConvergedAll(KSP ksp, PetscInt it, PetscReal rnorm, KSPConvergedReason *reason, void *ctx);
+  PetscErrorCode Mult(const double *x, double *y);
+  PetscErrorCode FlapResponse(const double *x, std::vector<double> *dV);  // dV/dlambda x at the flaps' rows
+  PetscErrorCode AssembleBucklePC();
+  PetscErrorCode AssembleFlapPC();
+  PetscErrorCode UpdateSlipReports();
+
+  CouplingTargets tg_;
+  IBTransfer transfer_;
+  PetscInt nb_ = 0;                          // buckle points
+  std::vector<PetscInt> flap_offset_;        // point index of each flap's node 1
+  std::vector<double> xy_, ds_;              // points (2 per point) and Lagrangian weights
+  std::vector<double> lambda_, U_, V_, R_;   // 2 per point
+  Vec fx_ = nullptr, fy_ = nullptr;          // work fields of the products
+  Mat A_ = nullptr;
+  KSP ksp_ = nullptr;
+  Vec kx_ = nullptr, kb_ = nullptr;          // KSP's solution and right side (sequential)
+  double h_ = 0;                             // the step being taken
+  Eigen::MatrixXd buckle_block_;             // J_b P S_b (2 nb square), assembled at set-up
+  Eigen::PartialPivLU<Eigen::MatrixXd> buckle_lu_, flap_lu_;
+  void *converged_ctx_ = nullptr;            // KSPConvergedDefault's context
+  double buckle_pc_h_ = 0;                   // h of the buckle block's factor (its matrix is h J_b P S_b)
+  PetscInt flap_pc_age_ = -1;                // steps since the flaps' block was built (-1: never)
+  bool flap_pc_spring_ = false;              // the spring's state it was built with
+  std::vector<double> wall_force_;
+  SlipReport flap_slip_;
+  double buckle_slip_ = 0, slip_max_ = 0, momentum_error_ = 0, momentum_error_max_ = 0;
+  double slip_max_run_ = 0;
+  PetscInt newton_last_ = 0, ksp_last_ = 0, solves_last_ = 0;
+  long long newton_total_ = 0, ksp_total_ = 0, solves_total_ = 0, steps_ = 0;
+  PetscInt ksp_max_step_ = 0, newton_max_step_ = 0;
+  double t_ = 0;
+};
+
+}  // namespace rf

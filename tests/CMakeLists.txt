@@ -27,10 +27,12 @@ rf_unit_test(test_kernels)
 rf_unit_test(test_transfer)
 rf_unit_test(test_geometry)
 rf_unit_test(test_filament)
+rf_unit_test(test_constraint)
 rf_mpi_unit_test(test_transfer)
 rf_mpi_unit_test(test_fluid)
 rf_mpi_unit_test(test_operators)
 rf_mpi_unit_test(test_poisson)
+rf_mpi_unit_test(test_constraint)
 
 # Tests that run the application (Python drivers under tests/).
 function(rf_app_test name label script)

@@ -360,6 +360,8 @@ PetscErrorCode ConstraintCoupling::AfterPredictor(double t, double h) {
     PetscCall(StepFlaps(t, h));
     PetscCall(Residual(&rmax));
     ++newton;
+    PetscCall(PetscInfo(nullptr, "constraint: step %lld Newton %d: GMRES %d (%s), largest slip %g\n", steps_ + 1,
+                        (int)newton, (int)its, KSPConvergedReasons[reason], rmax));
   }
   if (tg_.flaps) {
     tg_.flaps->Commit(h);

@@ -32,7 +32,11 @@
 //              state changes.
 // Then lambda += delta, u^{n+1} = P (u* + h S lambda) (FluidSolver::Reproject)
 // and the flaps' step taken again, until the largest slip |R| over every point
-// is at most -constraint_tol (velocity scale U). No gains: the slip is the
+// is at most -constraint_tol (velocity scale U). The flaps' response neglects
+// the turning of their tension forces with the nodes (FilamentSystem::
+// LinearResponse), of relative size dt^2 T / ds^2: where that is not small
+// (an impulsive start, T of hundreds) Newton's convergence is linear, with
+// that factor, instead of quadratic (measured in tests/unit/test_constraint). No gains: the slip is the
 // solver's residual. A solve that does not get there ends the run (status 2).
 #pragma once
 
@@ -47,7 +51,7 @@ namespace rf {
 
 struct ConstraintOptions {
   double tol = 1e-5;          // -constraint_tol: on the largest slip over all points
-  PetscInt newton_max = 8;    // -constraint_newton_max: Newton iterations per step
+  PetscInt newton_max = 20;   // -constraint_newton_max: Newton iterations per step
   PetscInt pc_interval = 1;   // -constraint_pc_interval: steps between rebuilds of the flaps' preconditioner block
   PetscErrorCode SetFromOptions(MPI_Comm comm);
 };

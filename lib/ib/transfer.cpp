@@ -24,6 +24,39 @@ void IBTransfer::Stencil(double X, double h, double offset, Stencil1D *s) const 
   for (; (double)i < xi + hw && s->n < Stencil1D::kMax; ++i) s->w[s->n++] = kernel_((double)i - xi);
 }
 
+// The no-slip extension's transpose (see the header): node j < first of a
+// y-stencil is folded onto its mirror unknown with the reflection's sign -1:
+// u (first = 0, y-centres): j -> -1 - j; v (first = 1, y-faces): j -> -j, and
+// the wall face j = 0 (v = 0 there, not an unknown) is dropped. Exact zeros at
+// the ends of the folded stencil are trimmed (a point on the wall keeps none).
+void IBTransfer::FoldAtWall(bool faces, Stencil1D *s) const {
+  const PetscInt first = faces ? 1 : 0;
+  if (s->start >= first) return;
+  double f[Stencil1D::kMax] = {0, 0, 0, 0, 0, 0};
+  int n = 0;  // folded nodes first .. first + n - 1
+  auto add = [&](PetscInt j, double w) {
+    const int m = (int)(j - first);
+    // The mirror of a node in the support lies in the support (Y >= 0), so
+    // the folded stencil is never longer than the original one.
+    if (m >= Stencil1D::kMax) return;
+    f[m] += w;
+    n = std::max(n, m + 1);
+  };
+  for (int jj = 0; jj < s->n; ++jj) {
+    const PetscInt j = s->start + jj;
+    if (j >= first) add(j, s->w[jj]);
+    else if (!faces) add(-1 - j, -s->w[jj]);
+    else if (j < 0) add(-j, -s->w[jj]);
+    // else: the wall face j = 0, dropped
+  }
+  int lo = 0;
+  while (lo < n && f[lo] == 0.0) ++lo;
+  while (n > lo && f[n - 1] == 0.0) --n;
+  s->start = first + lo;
+  s->n = n - lo;
+  for (int k = 0; k < Stencil1D::kMax; ++k) s->w[k] = k < s->n ? f[lo + k] : 0.0;
+}
+
 void IBTransfer::AddEntries(const Stencil1D &sx, const Stencil1D &sy, std::vector<Entry> *out) const {
   const StaggeredGrid &g = *g_;
   for (int jj = 0; jj < sy.n; ++jj) {
@@ -95,11 +128,24 @@ PetscErrorCode IBTransfer::SetPoints(const std::vector<double> &xy, const std::v
   for (auto &st : stencils_) st.resize(npoints_);
   for (PetscInt k = 0; k < npoints_; ++k) {
     const double X = xy[2 * k], Y = xy[2 * k + 1];
-    if (!(Y - hw * g.dy >= 0.0 && Y + hw * g.dy <= g.y_uniform) || !std::isfinite(X)) {
+    // With the no-slip bottom a support may cross the wall (folded below),
+    // but the point itself must lie in the fluid.
+    const bool below = g.no_slip_bottom ? !(Y >= 0.0) : !(Y - hw * g.dy >= 0.0);
+    if (below || !(Y + hw * g.dy <= g.y_uniform) || !std::isfinite(X)) {
       std::string who = "a Lagrangian point";
       for (const PointGroup &gr : groups)
         if (k >= gr.offset && k < gr.offset + gr.count)
           who = Format("point %d of '%s'", (int)(k - gr.offset), gr.name.c_str());
+      if (g.no_slip_bottom && Y < 0.0 && std::isfinite(X))
+        SETERRQ(g.comm, kErrRuntime,
+                "%s at (%g, %g) lies below the wall y = 0 (the no-slip bottom of the grid; the body left the "
+                "region it was set up in)",
+                who.c_str(), X, Y);
+      if (g.no_slip_bottom)
+        SETERRQ(g.comm, kErrRuntime,
+                "%s at (%g, %g): the support of the %s kernel reaches y = %g, above the uniform band [0, %g] of "
+                "the grid (raise -grid_y_uniform, or the body left the region it was set up in)",
+                who.c_str(), X, Y, kernel_.Name(), Y + hw * g.dy, (double)g.y_uniform);
       SETERRQ(g.comm, kErrRuntime,
               "%s at (%g, %g): the support of the %s kernel, y in [%g, %g], leaves the uniform band [0, %g] of "
               "the grid (raise -grid_y_uniform, or the body left the region it was set up in)",
@@ -110,6 +156,10 @@ PetscErrorCode IBTransfer::SetPoints(const std::vector<double> &xy, const std::v
     Stencil(Y, g.dy, 0.5, &uy);  //    ... at y-centres
     Stencil(X, g.dx, 0.5, &vx);  // v: x-centres ...
     Stencil(Y, g.dy, 0.0, &vy);  //    ... at y-faces
+    if (g.no_slip_bottom) {      // supports crossing the wall: the no-slip extension
+      FoldAtWall(false, &uy);
+      FoldAtWall(true, &vy);
+    }
     stencils_[0][k] = ux;
     stencils_[1][k] = uy;
     stencils_[2][k] = vx;

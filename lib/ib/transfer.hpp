@@ -9,6 +9,37 @@
 // the cell areas are dx dy (SetPoints() fails with a clear message otherwise).
 // x is periodic: indices wrap.
 //
+// With the no-slip bottom (StaggeredGrid::no_slip_bottom: the wall at rest at
+// y = 0) a support may cross the wall; a point must lie at Y >= 0 (a point
+// below the wall is an error). Interpolation then reads the no-slip extension
+// of the velocity, the fluid's own ghost values:
+//     u(j = -1 - m) = -u(m)   (u at the y-centres (j + 1/2) dy),
+//     v(j = -m) = -v(m), v(0) = 0 (v at the y-faces j dy, the wall face j = 0),
+// a linear map of the unknowns u(j >= 0), v(j >= 1). Spreading is its exact
+// transpose. Both are done once, on the 1-D y-weights right after they are
+// computed: a weight on a node below the wall is folded onto the node's
+// mirror with the reflection's sign, w(m) -= w(-1 - m) for u and w(m) -= w(-m)
+// for v, and the weight on the wall face (where v is the wall's 0, not an
+// unknown) is dropped. The folded stencils start at j >= 0 (u) and j >= 1 (v);
+// the entries, Interpolate(), Spread(), RowSums() and AppendGram() all use
+// them, so that the adjointness above holds as before. Consequences:
+//  * interpolation is consistent with the fluid's boundary condition: a point
+//    on the wall (Y = 0) interpolates exactly 0, the wall's velocity, and
+//    spreads nothing; a shear flow u = c y, v = d y is interpolated exactly;
+//  * the force of a folded weight acts on the mirror unknown with the opposite
+//    sign, as the no-slip extension's transpose implies: the fluid receives
+//    F ds times the sum of the point's folded y-weights (for u, 1 - 2 x its
+//    kernel's weight below the wall), and the remainder is the part of the
+//    force the wall takes up (all of it for a point on the wall). Merely
+//    dropping the weights below the wall would instead interpolate from a
+//    zero extension that is not the fluid's (a point on the wall would see a
+//    velocity, a shear flow would be wrong, and the force meant for the ghost
+//    fluid would vanish instead of reaching the mirror unknown), or, dropped
+//    in spreading only, break the adjointness and with it the balance of the
+//    forces' power sum_k U_k . F_k ds_k.
+// Without the no-slip bottom (free slip at y = 0) nothing changes: every
+// support must then lie in y >= 0.
+//
 // Lagrangian data are replicated on every rank. Each rank adds the contributions
 // of the grid values it owns and one MPI_Allreduce completes the interpolated
 // values, so that every rank holds the same result; spreading writes only the
@@ -98,6 +129,9 @@ class IBTransfer {
     double w[kMax] = {0, 0, 0, 0, 0, 0};
   };
   void Stencil(double X, double h, double offset, Stencil1D *s) const;
+  // Folds a y-stencil at the no-slip wall (see the top of this file): faces
+  // false for u (y-centres), true for v (y-faces).
+  void FoldAtWall(bool faces, Stencil1D *s) const;
   // The weights of the grid values this rank owns, as (position in the local
   // array of the vector, weight) pairs: point k's u-entries are
   // entries_[first_u_[k] .. first_u_[k + 1]), its v-entries likewise.

@@ -18,7 +18,16 @@
 //  * with smoothing along groups (IBTransfer::SetSmoothing, 1 and 2 passes):
 //    interpolation is P^p of the points' own values, spreading stays its
 //    adjoint and keeps the total force, the Gram blocks (smoothed, mixed with
-//    an unsmoothed set) match spreading and interpolating.
+//    an unsmoothed set) match spreading and interpolating;
+//  * with the no-slip bottom (GridSpec::no_slip_bottom), for points 0, 0.5, 1,
+//    1.5 and 3 dy from the wall (also at the seam): adjoint to round-off; a
+//    point on the wall interpolates exactly 0 from a random field and spreads
+//    nothing; a shear flow u = c y, v = d y (its own no-slip extension) is
+//    interpolated exactly, which fails if the fold's sign were +1 or the
+//    weights below the wall were dropped; the row sums of J S of isolated
+//    points equal the folded 1-D sums computed here from the kernel; the Gram
+//    blocks match spreading and interpolating; a point below the wall is an
+//    error, and a free-slip grid still rejects a support crossing y = 0.
 #include <cmath>
 #include <random>
 
@@ -390,4 +399,235 @@ static PetscErrorCode TestTransfer() {
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-RF_TEST_MAIN(TestTransfer)
+// sum_m f_m^2 of the 1-D y-weights of a point at Y folded at the no-slip wall,
+// written out from the kernel: u (faces = false) at (j + 1/2) dy with the
+// ghosts u(-1 - m) = -u(m); v (faces = true) at j dy with v(0) = 0 and
+// v(-m) = -v(m). Also the folded sum sum_m f_m in *sum.
+static double FoldedSquares(const DeltaKernel &kernel, double Y, double dy, bool faces, double *sum) {
+  const double off = faces ? 0.0 : 0.5, y = Y / dy;
+  double sq = 0;
+  *sum = 0;
+  for (int m = faces ? 1 : 0; m < 10; ++m) {
+    const double mirror = faces ? -m : -1 - m;
+    const double f = kernel(m + off - y) - kernel(mirror + off - y);
+    sq += f * f;
+    *sum += f;
+  }
+  return sq;
+}
+
+static PetscErrorCode TestNoSlipWall() {
+  PetscFunctionBeginUser;
+  GridSpec spec;
+  spec.nx = 90;
+  spec.no_slip_bottom = true;
+  StaggeredGrid g;
+  PetscCall(g.Create(PETSC_COMM_WORLD, spec));
+  GridSpec free_spec;
+  free_spec.nx = 90;
+  StaggeredGrid gf;
+  PetscCall(gf.Create(PETSC_COMM_WORLD, free_spec));
+  const double dists[] = {0.0, 0.5, 1.0, 1.5, 3.0};  // in dy from the wall
+  // x positions: the seam (both sides), cell-unaligned interior points.
+  const double xs[] = {-0.004, 0.0013, 6.0 - 0.002, 1.234, 3.0 + 0.37 * g.dx, 4.5 + 0.81 * g.dx};
+  Vec u, v, fx, fy;
+  PetscCall(DMCreateGlobalVector(g.da, &u));
+  PetscCall(VecDuplicate(u, &v));
+  PetscCall(VecDuplicate(u, &fx));
+  PetscCall(VecDuplicate(u, &fy));
+  PetscRandom rnd;
+  PetscCall(PetscRandomCreate(PETSC_COMM_WORLD, &rnd));
+  PetscCall(PetscRandomSetSeed(rnd, 2026));
+  PetscCall(PetscRandomSeed(rnd));
+  std::mt19937 gen(26);
+  std::uniform_real_distribution<double> uf(-1, 1);
+  for (KernelType type : {KernelType::Peskin4, KernelType::Roma3}) {
+    DeltaKernel kernel;
+    kernel.type = type;
+    // Adjointness, per distance from the wall.
+    for (double d : dists) {
+      std::vector<double> xy, F, ds;
+      for (double x : xs) {
+        xy.insert(xy.end(), {x, d * g.dy});
+        F.insert(F.end(), {uf(gen), uf(gen)});
+        ds.push_back(0.01 + 0.005 * uf(gen));
+      }
+      const PetscInt np = (PetscInt)ds.size();
+      IBTransfer T;
+      PetscCall(T.Create(g, kernel));
+      PetscCall(T.SetPoints(xy, {{"near the wall", 0, np}}));
+      PetscCall(VecSetRandom(u, rnd));
+      PetscCall(VecSetRandom(v, rnd));  // v(j = 0) random too: it must not be read
+      std::vector<double> U;
+      PetscCall(T.Interpolate(u, v, &U));
+      PetscCall(VecSet(fx, 0));
+      PetscCall(VecSet(fy, 0));
+      PetscCall(T.Spread(0, np, F.data(), ds.data(), fx, fy));
+      double lag = 0, mag = 0;
+      for (PetscInt k = 0; k < np; ++k) {
+        lag += (U[2 * k] * F[2 * k] + U[2 * k + 1] * F[2 * k + 1]) * ds[k];
+        mag += (std::fabs(U[2 * k] * F[2 * k]) + std::fabs(U[2 * k + 1] * F[2 * k + 1])) * ds[k];
+      }
+      PetscScalar eu, ev;
+      PetscCall(VecDot(u, fx, &eu));
+      PetscCall(VecDot(v, fy, &ev));
+      const double eul = (PetscRealPart(eu) + PetscRealPart(ev)) * g.dx * g.dy;
+      PetscReal nfx, nfy;
+      PetscCall(VecNorm(fx, NORM_INFINITY, &nfx));
+      PetscCall(VecNorm(fy, NORM_INFINITY, &nfy));
+      double umax = 0;
+      for (double x : U) umax = std::fmax(umax, std::fabs(x));
+      if (d == 0.0) {
+        // On the wall: the wall's velocity (0) exactly, and nothing spread.
+        PetscCall(PetscPrintf(PETSC_COMM_WORLD, "%s, no-slip wall, point on the wall: max |J u| = %.2e from a "
+                              "random field, max |S F| = %.2e\n", kernel.Name(), umax, (double)std::fmax(nfx, nfy)));
+        RF_CHECK(umax <= 1e-14 && nfx <= 1e-14 && nfy <= 1e-14);
+      } else {
+        const double rel = std::fabs(lag - eul) / mag;
+        PetscCall(PetscPrintf(PETSC_COMM_WORLD, "%s, no-slip wall, points %.1f dy from the wall: <J u, F>_ds = "
+                              "%.15f, <u, S F>_dxdy = %.15f, relative difference %.2e\n", kernel.Name(), d, lag,
+                              eul, rel));
+        RF_CHECK(mag > 1e-3 && rel <= 1e-13);
+      }
+    }
+
+    // All distances together with random points in the lowest 3 dy: the
+    // shear flow u = c y, v = d y (odd in y: its own no-slip extension) is
+    // interpolated exactly; the Gram blocks against spreading and interpolating.
+    std::vector<double> xy, F, ds;
+    for (double d : dists)
+      for (double x : xs) xy.insert(xy.end(), {x, d * g.dy});
+    std::uniform_real_distribution<double> ux(-0.5, 6.5), uy(0.0, 3.0 * g.dy);
+    for (int k = 0; k < 40; ++k) xy.insert(xy.end(), {ux(gen), uy(gen)});
+    // A row of points dx/2 apart close to the wall, so that supports overlap.
+    for (int k = 0; k < 12; ++k) xy.insert(xy.end(), {5.9 + 0.5 * k * g.dx, (0.2 + 0.25 * k) * g.dy});
+    const PetscInt np = (PetscInt)(xy.size() / 2);
+    for (PetscInt k = 0; k < np; ++k) {
+      F.insert(F.end(), {uf(gen), uf(gen)});
+      ds.push_back(0.01 + 0.005 * uf(gen));
+    }
+    IBTransfer T;
+    PetscCall(T.Create(g, kernel));
+    PetscCall(T.SetPoints(xy, {{"near the wall", 0, np}}));
+    const double cu = 0.7, cv = -1.3;
+    {
+      PetscScalar **a, **b;
+      PetscCall(DMDAVecGetArray(g.da, u, &a));
+      PetscCall(DMDAVecGetArray(g.da, v, &b));
+      for (PetscInt j = g.ys; j < g.ys + g.ym; ++j)
+        for (PetscInt i = g.xs; i < g.xs + g.xm; ++i) {
+          a[j][i] = cu * g.yc[j];
+          b[j][i] = cv * g.yf[j];
+        }
+      PetscCall(DMDAVecRestoreArray(g.da, u, &a));
+      PetscCall(DMDAVecRestoreArray(g.da, v, &b));
+    }
+    std::vector<double> U;
+    PetscCall(T.Interpolate(u, v, &U));
+    double eshear = 0, sshear = 0;
+    for (PetscInt k = 0; k < np; ++k) {
+      const double Y = xy[2 * k + 1];
+      eshear = std::fmax(eshear, std::fmax(std::fabs(U[2 * k] - cu * Y), std::fabs(U[2 * k + 1] - cv * Y)));
+      sshear = std::fmax(sshear, std::fabs(cv * Y));
+    }
+    PetscCall(PetscPrintf(PETSC_COMM_WORLD, "%s, no-slip wall: shear flow u = %g y, v = %g y interpolated at %d "
+                          "points in the lowest 3 dy, max error %.2e (values up to %.2e)\n", kernel.Name(), cu, cv,
+                          (int)np, eshear, sshear));
+    RF_CHECK(eshear <= 1e-15);
+    {
+      const PetscInt na = np / 2;
+      std::vector<double> xa(xy.begin(), xy.begin() + 2 * na), xb(xy.begin() + 2 * na, xy.end());
+      IBTransfer A, B;
+      PetscCall(A.Create(g, kernel));
+      PetscCall(B.Create(g, kernel));
+      PetscCall(A.SetPoints(xa, {{"a", 0, na}}));
+      PetscCall(B.SetPoints(xb, {{"b", 0, np - na}}));
+      double worst, scale;
+      PetscCall(GramAgainstTransfers(A, B, F, ds, fx, fy, &worst, &scale));
+      PetscCall(PetscPrintf(PETSC_COMM_WORLD, "%s, no-slip wall: J S F from the Gram blocks against spreading and "
+                            "interpolating: max difference %.2e (values up to %.2e)\n", kernel.Name(), worst, scale));
+      RF_CHECK(scale > 0 && worst <= 1e-12 * scale);
+    }
+
+    // Row sums of J S of isolated points (one per distance, 1 apart in x)
+    // against the folded 1-D sums: r = ds / (dx dy) sum_i phi_i^2 sum_m f_m^2;
+    // the total force given to the fluid: F ds times the folded sum.
+    {
+      std::vector<double> xr, dsr, Fr;
+      const double yr[] = {0.0, 0.25, 0.5, 1.0, 1.5, 1.9, 3.0};
+      for (size_t k = 0; k < sizeof yr / sizeof yr[0]; ++k) {
+        xr.insert(xr.end(), {0.5 + 0.8 * k + 0.3 * g.dx, yr[k] * g.dy});
+        dsr.push_back(g.dx * (1 + 0.1 * k));
+      }
+      const PetscInt nr = (PetscInt)dsr.size();
+      IBTransfer R;
+      PetscCall(R.Create(g, kernel));
+      PetscCall(R.SetPoints(xr, {{"isolated", 0, nr}}));
+      std::vector<double> r;
+      PetscCall(R.RowSums(0, nr, dsr.data(), fx, fy, &r));
+      double worst = 0;
+      for (PetscInt k = 0; k < nr; ++k) {
+        double sxu = 0, sxv = 0, sumu, sumv;
+        for (int i = -5; i <= 5; ++i) {
+          const double xi = xr[2 * k] / g.dx;
+          const double pu = kernel(std::floor(xi) + i - xi), pv = kernel(std::floor(xi - 0.5) + i + 0.5 - xi);
+          sxu += pu * pu;
+          sxv += pv * pv;
+        }
+        const double c0 = dsr[k] / (g.dx * g.dy);
+        const double ru = c0 * sxu * FoldedSquares(kernel, xr[2 * k + 1], g.dy, false, &sumu);
+        const double rv = c0 * sxv * FoldedSquares(kernel, xr[2 * k + 1], g.dy, true, &sumv);
+        const double e = std::fmax(std::fabs(r[2 * k] - ru), std::fabs(r[2 * k + 1] - rv)) / std::fmax(ru, rv);
+        worst = std::fmax(worst, std::isfinite(e) ? e : std::fabs(r[2 * k]) + std::fabs(r[2 * k + 1]));
+        PetscCall(PetscPrintf(PETSC_COMM_WORLD, "%s, no-slip wall: point %.2f dy from the wall: row sums of J S "
+                              "%.6f, %.6f (u, v); folded 1-D: %.6f, %.6f; folded weight sums %.4f, %.4f\n",
+                              kernel.Name(), yr[k], r[2 * k], r[2 * k + 1], ru, rv, sumu, sumv));
+        if (yr[k] == 0.0) RF_CHECK(r[2 * k] == 0.0 && r[2 * k + 1] == 0.0);
+        // Total force given to the fluid by this point alone.
+        const double Fu = 0.6, Fv = -0.9;
+        const double Fk[2] = {Fu, Fv};
+        PetscCall(VecSet(fx, 0));
+        PetscCall(VecSet(fy, 0));
+        PetscCall(R.Spread(k, 1, Fk, &dsr[k], fx, fy));
+        PetscScalar sfx, sfy;
+        PetscCall(VecSum(fx, &sfx));
+        PetscCall(VecSum(fy, &sfy));
+        RF_CHECK_NEAR(PetscRealPart(sfx) * g.dx * g.dy, Fu * dsr[k] * sumu, 1e-15);
+        RF_CHECK_NEAR(PetscRealPart(sfy) * g.dx * g.dy, Fv * dsr[k] * sumv, 1e-15);
+      }
+      PetscCall(PetscPrintf(PETSC_COMM_WORLD, "%s, no-slip wall: row sums against the folded 1-D sums: max "
+                            "relative difference %.2e\n", kernel.Name(), worst));
+      RF_CHECK(worst <= 1e-14);
+    }
+
+    // A point below the wall is an error; so is, on the free-slip grid, a
+    // support crossing y = 0.
+    {
+      IBTransfer B, Ff;
+      PetscCall(B.Create(g, kernel));
+      PetscCall(Ff.Create(gf, kernel));
+      std::vector<double> below = {1.0, -1e-9};
+      PetscErrorCode e = rftest::Quietly([&] { return B.SetPoints(below, {{"below", 0, 1}}); });
+      RF_CHECK(e == rf::kErrRuntime);
+      std::vector<double> near = {1.0, 0.5 * g.dy};
+      e = rftest::Quietly([&] { return Ff.SetPoints(near, {{"near", 0, 1}}); });
+      RF_CHECK(e == rf::kErrRuntime);
+      std::vector<double> top = {1.0, g.y_uniform - 0.5 * g.dy};
+      e = rftest::Quietly([&] { return B.SetPoints(top, {{"top", 0, 1}}); });
+      RF_CHECK(e == rf::kErrRuntime);
+    }
+  }
+  PetscCall(PetscRandomDestroy(&rnd));
+  Vec *vecs[] = {&u, &v, &fx, &fy};
+  for (Vec *x : vecs) PetscCall(VecDestroy(x));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+static PetscErrorCode TestTransferAll() {
+  PetscFunctionBeginUser;
+  PetscCall(TestTransfer());
+  PetscCall(TestNoSlipWall());
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+RF_TEST_MAIN(TestTransferAll)

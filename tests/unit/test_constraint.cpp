@@ -38,7 +38,7 @@ static PetscErrorCode TestConstraint() {
     PetscCall(DMDAVecRestoreArray(g.da, fluid.u, &u));
   }
   const PetscInt n = 40;
-  const double ct = 5.0 / 6, st = std::sqrt(1 - ct * ct), y0 = 0.1;
+  const double ct = 5.0 / 6, st = std::sqrt(1 - ct * ct), y0 = 0.0;
   FilamentSystem flaps;
   flaps.flaps.resize(2);
   auto straight = [&](double x0, double dir) {

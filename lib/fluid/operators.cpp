@@ -17,8 +17,12 @@ PetscErrorCode FillVelocityGhosts(const StaggeredGrid &g, Vec u, Vec v, Vec ul, 
   PetscCall(DMDAVecGetArray(g.da, ul, &a));
   PetscCall(DMDAVecGetArray(g.da, vl, &b));
   if (g.ys == 0) {
+    // The mirror row j = -1 lies hyc[0] = 2 yc[0] below the first centre: u
+    // even about the wall (free slip, du/dy = 0) or odd (no slip, u = 0 at
+    // y = 0 with the wall at rest).
+    const PetscReal su = g.no_slip_bottom ? -1.0 : 1.0;
     for (PetscInt i = gxs; i < gxs + gxm; ++i) {
-      a[-1][i] = a[0][i];    // du/dy = 0
+      a[-1][i] = su * a[0][i];
       b[-1][i] = -b[1][i];   // v odd about the wall
       b[0][i] = 0.0;         // v = 0 on the wall
     }
@@ -45,6 +49,7 @@ PetscErrorCode MomentumRHS(const StaggeredGrid &g, Vec ul, Vec vl, PetscReal inv
   const PetscReal idx = 1.0 / g.dx, idx2 = idx * idx;
   const PetscInt ny = g.ny;
   const PetscReal *hy = g.hy.data(), *hyc = g.hyc.data();
+  const bool no_slip = g.no_slip_bottom;
   for (PetscInt j = g.ys; j < g.ys + g.ym; ++j) {
     // Interpolation weights of u from the centres yc_{j-1}, yc_j to the face yf_j,
     // and from yc_j, yc_{j+1} to yf_{j+1}.
@@ -65,6 +70,11 @@ PetscErrorCode MomentumRHS(const StaggeredGrid &g, Vec ul, Vec vl, PetscReal inv
           const PetscReal us = u[j - 1][i] + ws * (u[j][i] - u[j - 1][i]);
           fs = us * 0.5 * (v[j][i - 1] + v[j][i]);
           ds = (u[j][i] - u[j - 1][i]) / hyc[j];
+        } else if (no_slip) {
+          // The wall y = 0: no flux of momentum through it (v = 0), the
+          // viscous flux from the ghost row (u_{-1} = -u_0). Under free
+          // slip both vanish.
+          ds = (u[0][i] - u[-1][i]) / hyc[0];
         }
         const PetscReal adv = (ue * ue - uw * uw) * idx + (fn - fs) / hy[j];
         const PetscReal lap = (u[j][i + 1] - 2 * u[j][i] + u[j][i - 1]) * idx2 + (dn - ds) / hy[j];
@@ -142,9 +152,12 @@ PetscErrorCode Vorticity(const StaggeredGrid &g, Vec ul, Vec vl, Vec omega) {
   PetscCall(DMDAVecGetArrayRead(g.da, ul, &u));
   PetscCall(DMDAVecGetArrayRead(g.da, vl, &v));
   PetscCall(DMDAVecGetArray(g.da, omega, &w));
+  // On the wall row j = 0, v = 0 and du/dy is taken from the ghost row: zero
+  // under free slip, -2 u_0 / dy under no slip.
   for (PetscInt j = g.ys; j < g.ys + g.ym; ++j)
     for (PetscInt i = g.xs; i < g.xs + g.xm; ++i)
-      w[j][i] = (j == 0) ? 0.0 : (v[j][i] - v[j][i - 1]) / g.dx - (u[j][i] - u[j - 1][i]) / g.hyc[j];
+      w[j][i] = (j == 0 && !g.no_slip_bottom) ? 0.0
+                                             : (v[j][i] - v[j][i - 1]) / g.dx - (u[j][i] - u[j - 1][i]) / g.hyc[j];
   PetscCall(DMDAVecRestoreArrayRead(g.da, ul, &u));
   PetscCall(DMDAVecRestoreArrayRead(g.da, vl, &v));
   PetscCall(DMDAVecRestoreArray(g.da, omega, &w));

@@ -10,8 +10,17 @@
 // are linear interpolations in y (second order on the stretched grid).
 //
 // Boundary conditions, imposed through the ghost rows of the local vectors:
-// periodic in x (DMDA), free slip at y = 0 and y = ly: v = 0 and du/dy = 0,
-// i.e. u_{-1} = u_0, u_{ny} = u_{ny-1}, v_{-1} = -v_1, v_0 = v_{ny} = 0.
+// periodic in x (DMDA); free slip at y = ly: v = 0 and du/dy = 0, i.e.
+// u_{ny} = u_{ny-1}, v_{ny} = 0; at y = 0 v = 0 (v_0 = 0, v_{-1} = -v_1) and
+//   free slip (default):           du/dy = 0,  u_{-1} = u_0;
+//   no slip (g.no_slip_bottom):    u = 0, the wall at rest, u_{-1} = -u_0
+//                                  (odd about the wall face; the mirror row
+//                                  lies hyc[0] = dy below the first centre).
+// The viscous flux through y = 0 is (u_0 - u_{-1}) / hyc[0] (zero under free
+// slip, 2 u_0 / dy under no slip); the advective flux through it is zero
+// (v = 0). Under no slip the first row's Laplacian has an O(1) truncation
+// error for a general profile (exact for one odd about the wall), the
+// velocity's error is still second order.
 #pragma once
 
 #include "grid/staggered_grid.hpp"
@@ -19,7 +28,7 @@
 namespace rf {
 
 // Global (u, v) -> local vectors with every ghost value set (periodic scatter,
-// then the free-slip rows). ul and vl are local vectors of g.da.
+// then the rows of the walls). ul and vl are local vectors of g.da.
 PetscErrorCode FillVelocityGhosts(const StaggeredGrid &g, Vec u, Vec v, Vec ul, Vec vl);
 
 // ru = -N(u) + L(u) / Re at u-faces, rv likewise at v-faces (rv = 0 on the wall row j = 0).
@@ -32,8 +41,8 @@ PetscErrorCode Divergence(const StaggeredGrid &g, Vec ul, Vec vl, Vec div);
 // u -= scale * G_x(p), v -= scale * G_y(p) (pl ghosted; v untouched on j = 0).
 PetscErrorCode SubtractGradient(const StaggeredGrid &g, Vec pl, PetscReal scale, Vec u, Vec v);
 
-// Vorticity dv/dx - du/dy at the cell corners (xf_i, yf_j), j = 0 .. ny-1 (zero on y = 0
-// under free slip). ul, vl ghosted; omega global.
+// Vorticity dv/dx - du/dy at the cell corners (xf_i, yf_j), j = 0 .. ny-1 (on y = 0:
+// zero under free slip, -2 u_0 / dy under no slip). ul, vl ghosted; omega global.
 PetscErrorCode Vorticity(const StaggeredGrid &g, Vec ul, Vec vl, Vec omega);
 
 // Face values averaged to the cell centres (ghosted ul, vl; uc, vc global).

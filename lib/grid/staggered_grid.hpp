@@ -1,6 +1,8 @@
 // The staggered (MAC) grid of the flow solver.
 //
-// Domain [0, lx] x [0, ly], periodic in x, free-slip walls at y = 0 and y = ly.
+// Domain [0, lx] x [0, ly], periodic in x, a free-slip wall at y = ly and at
+// y = 0 a free-slip wall or, with no_slip_bottom, a no-slip wall at rest (the
+// eye wall in its own frame; fluid/operators.hpp imposes both).
 // Cells are uniform in x (dx = lx / nx). In y they are uniform (dy) up to the
 // height y_uniform and grow geometrically above it,
 //     dy_k = dy q^k,  k = 1 .. n_s,   dy sum_k q^k = ly - y_uniform,

@@ -70,6 +70,12 @@ PetscErrorCode FluidSolver::AddBodyForce(PetscReal dt, Vec fx, Vec fy) {
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
+PetscErrorCode FluidSolver::AddUniformImpulse(PetscReal du) {
+  PetscFunctionBeginUser;
+  PetscCall(VecShift(u_star, du));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
 PetscErrorCode FluidSolver::Project(PetscReal dt) {
   PetscFunctionBeginUser;
   const StaggeredGrid &g = *grid;

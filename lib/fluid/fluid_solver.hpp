@@ -11,7 +11,7 @@
 // All terms of the predictor are explicit, so the projection commutes with the
 // AB2 combination and the discrete velocity is exactly the AB2 solution of the
 // projected (divergence-free) system: no splitting error, no pressure boundary
-// condition (periodic / free-slip walls). p is the pressure at t^{n+1/2} to
+// condition (periodic x, v = 0 on both walls). p is the pressure at t^{n+1/2} to
 // first order. Explicit diffusion limits dt to Re / (4 (1/dx^2 + 1/dy_min^2)).
 //
 // The body force f (an Eulerian density, e.g. spread from an immersed boundary)
@@ -52,6 +52,12 @@ class FluidSolver {
   PetscErrorCode Predict(PetscReal dt);
   // u_star += dt * (fx, fy).
   PetscErrorCode AddBodyForce(PetscReal dt, Vec fx, Vec fy);
+  // u_star += du at every u-face: the impulse over the step of a uniform body
+  // force in x, e.g. the frame's -dU_w/dt e_x in the frame translating with
+  // the wall, applied exactly as du = -(U_w(t + dt) - U_w(t)) so that a uniform
+  // flow keeps u + U_w exactly. A uniform field is divergence free and, x
+  // being periodic, no gradient: the projection leaves it.
+  PetscErrorCode AddUniformImpulse(PetscReal du);
   // Pressure solve and correction. On return (u, v) is divergence free to the
   // Poisson tolerance and p holds the new pressure; the step counter advances.
   PetscErrorCode Project(PetscReal dt);

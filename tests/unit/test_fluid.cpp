@@ -6,7 +6,10 @@
 //  * -pressure_in_predictor: the velocity a body force sees between Predict()
 //    and Project() holds -dt G p^n, so that with the gradient force u* + dt f
 //    is already the final velocity (zero); and for a given force the step is
-//    the same with and without it (u, v, p to round-off).
+//    the same with and without it (u, v, p to round-off);
+//  * the frame's impulse (AddUniformImpulse): fluid at rest in the lab frame,
+//    seen from a frame moving with U(t) (u' = -U(0), free-slip walls), stays at
+//    rest, u' + U(t) = 0 after every step, whatever the steps.
 #include <cmath>
 
 #include "fluid/fluid_solver.hpp"
@@ -145,6 +148,31 @@ static PetscErrorCode TestFluid() {
     RF_CHECK(dp <= 1e-8);
     Vec *vecs[] = {&phi, &phil, &fx, &fy};
     for (Vec *x : vecs) PetscCall(VecDestroy(x));
+  }
+  {
+    FluidSolver fs;
+    PetscCall(fs.Create(g, 100.0));
+    PetscCall(KSPSetTolerances(fs.pressure.ksp, 1e-12, 1e-14, PETSC_DEFAULT, 200));
+    auto U = [](double t) { return std::cos(2.0 * t) + 0.3 * std::sin(5.0 * t); };
+    PetscCall(VecSet(fs.u, -U(0.0)));
+    double t = 0, worst = 0;
+    const double steps[] = {0.01, 0.02, 0.013, 0.02, 0.017, 0.01, 0.03, 0.02};
+    for (double h : steps) {
+      PetscCall(fs.Predict(h));
+      PetscCall(fs.AddUniformImpulse(-(U(t + h) - U(t))));
+      PetscCall(fs.Project(h));
+      t += h;
+      PetscReal umin, umax;
+      PetscCall(VecMin(fs.u, nullptr, &umin));
+      PetscCall(VecMax(fs.u, nullptr, &umax));
+      worst = std::fmax(worst, std::fmax(std::fabs(umin + U(t)), std::fabs(umax + U(t))));
+    }
+    PetscReal vmax;
+    PetscCall(VecNorm(fs.v, NORM_INFINITY, &vmax));
+    PetscCall(PetscPrintf(PETSC_COMM_WORLD, "frame impulse: max |u' + U(t)| over the steps %.2e, |v| %.2e\n", worst,
+                          (double)vmax));
+    RF_CHECK(worst <= 1e-13);
+    RF_CHECK(vmax <= 1e-12);
   }
   PetscFunctionReturn(PETSC_SUCCESS);
 }

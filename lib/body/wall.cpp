@@ -10,7 +10,8 @@ const char *WallTreatmentName(WallTreatment w) { return w == WallTreatment::Boun
 
 PetscErrorCode WallOptions::SetFromOptions(MPI_Comm comm, bool read_buckle) {
   PetscFunctionBeginUser;
-  PetscOptionsBegin(comm, nullptr, "Eye wall (immersed boundary)", nullptr);
+  PetscBool y_set = PETSC_FALSE;
+  PetscOptionsBegin(comm, nullptr, "Eye wall", nullptr);
   char name[64];
   PetscBool set = PETSC_FALSE;
   PetscCall(PetscStrncpy(name, WallTreatmentName(treatment), sizeof(name)));
@@ -24,10 +25,14 @@ PetscErrorCode WallOptions::SetFromOptions(MPI_Comm comm, bool read_buckle) {
                "-wall_treatment '%s' is not known; the choices are: boundary, immersed", name);
     treatment = v == "boundary" ? WallTreatment::Boundary : WallTreatment::Immersed;
   }
-  PetscCall(PetscOptionsReal("-wall_y", "Height of the flat wall above the bottom of the domain", nullptr, y_wall,
-                             &y_wall, nullptr));
+  PetscCall(PetscOptionsReal("-wall_y", "Height of the flat wall above the bottom of the domain (immersed wall)",
+                             nullptr, y_wall, &y_wall, &y_set));
   PetscCall(PetscOptionsReal("-wall_spacing", "Spacing of the wall's Lagrangian points, in units of dx", nullptr,
                              spacing, &spacing, nullptr));
+  PetscCall(PetscOptionsReal("-wall_point_min_height",
+                             "Least height above the flat wall of the buckle's Lagrangian points, in units of dy "
+                             "(-wall_treatment boundary: lower points are dropped)",
+                             nullptr, point_min_height, &point_min_height, nullptr));
   PetscCall(PetscOptionsInt("-wall_forcing_iterations",
                             "Direct-forcing iterations per step (each one interpolation and one spreading)", nullptr,
                             forcing_iterations, &forcing_iterations, nullptr));
@@ -42,6 +47,14 @@ PetscErrorCode WallOptions::SetFromOptions(MPI_Comm comm, bool read_buckle) {
                                nullptr, buckle_center, &buckle_center, nullptr));
   }
   PetscOptionsEnd();
+  if (treatment == WallTreatment::Boundary) {
+    PetscCheck(!y_set, comm, kErrInput,
+               "-wall_y is not used with -wall_treatment boundary: the flat wall is then the bottom of the domain, "
+               "y = 0 (the flow is solved in the wall's frame); remove -wall_y, or use -wall_treatment immersed");
+    y_wall = 0;
+  }
+  PetscCheck(point_min_height >= 0, comm, kErrInput, "-wall_point_min_height must be >= 0 (got %g)",
+             point_min_height);
   PetscCheck(spacing > 0.2 && spacing <= 2.0, comm, kErrInput,
              "-wall_spacing must lie in (0.2, 2] grid cells (got %g)", spacing);
   PetscCheck(forcing_iterations >= 0, comm, kErrInput, "-wall_forcing_iterations must be >= 0 (got %" PetscInt_FMT ")",
@@ -57,6 +70,11 @@ PetscErrorCode Wall::Create(MPI_Comm comm, const WallOptions &opt, const Physica
   options = opt;
   phys_ = phys;
   lx = g.lx;
+  const bool boundary = InWallFrame();
+  if (boundary) options.y_wall = 0;  // the flat wall is the domain's bottom
+  PetscCheck(g.no_slip_bottom == boundary, comm, PETSC_ERR_ORDER,
+             "-wall_treatment %s needs a grid whose bottom is %s (the case sets GridSpec::no_slip_bottom)",
+             WallTreatmentName(options.treatment), boundary ? "a no-slip wall" : "free slip");
   x_c = opt.buckle_center >= 0 ? opt.buckle_center : 0.5 * g.lx;
   PetscCheck(x_c <= g.lx, comm, kErrInput, "-buckle_center %g lies outside the domain [0, %g]", x_c, (double)g.lx);
   PetscCall(Buckle::Make(comm, opt.buckle_height, opt.buckle_radius, opt.fillet_ratio, &buckle));
@@ -67,13 +85,17 @@ PetscErrorCode Wall::Create(MPI_Comm comm, const WallOptions &opt, const Physica
                           opt.buckle_height));
   PetscCheck(buckle.Length() < g.lx, comm, kErrInput, "the buckle (length %g) does not fit the domain (length %g)",
              buckle.Length(), (double)g.lx);
-  PetscCheck(opt.y_wall - hw * g.dy > 0, comm, kErrInput,
+  PetscCheck(boundary || opt.y_wall - hw * g.dy > 0, comm, kErrInput,
              "-wall_y %g is too low: the kernel's support (%g cells) would reach the bottom of the domain", opt.y_wall, hw);
-  const double top = opt.y_wall + buckle.H + hw * g.dy;
+  const double top = options.y_wall + buckle.H + hw * g.dy;
   PetscCheck(top <= g.y_uniform, comm, kErrInput,
              "the wall with its buckle (-wall_y %g + -buckle_height %g) and the kernel's support reach y = %g, above "
              "the uniform band of the grid (-grid_y_uniform %g)",
-             opt.y_wall, buckle.H, top, (double)g.y_uniform);
+             options.y_wall, buckle.H, top, (double)g.y_uniform);
+  if (boundary) {
+    PetscCall(CreateBucklePoints(opt, g));
+    PetscFunctionReturn(PETSC_SUCCESS);
+  }
 
   // Arc length of the profile over one period, from a fine table of the exact curve.
   const int M = 200000;
@@ -102,8 +124,46 @@ PetscErrorCode Wall::Create(MPI_Comm comm, const WallOptions &opt, const Physica
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
+// -wall_treatment boundary: points over the bump only, spaced spacing x dx in
+// arc length, centred in their intervals, kept where the bump is at least
+// point_min_height x dy high. The arc length of the flat wall is not counted.
+PetscErrorCode Wall::CreateBucklePoints(const WallOptions &opt, const StaggeredGrid &g) {
+  PetscFunctionBeginUser;
+  X0.clear();
+  ds.clear();
+  force.clear();
+  arc_length = 0;
+  if (buckle.H <= 0) PetscFunctionReturn(PETSC_SUCCESS);  // flat: the no-slip bottom is the whole wall
+  const int M = 200000;
+  const double a = -buckle.xi_f, b = buckle.xi_f;
+  std::vector<double> xi(M + 1), s(M + 1);
+  for (int m = 0; m <= M; ++m) xi[m] = a + (b - a) * m / M;
+  s[0] = 0;
+  for (int m = 1; m <= M; ++m) {
+    const double dxm = xi[m] - xi[m - 1], dym = buckle.Height(xi[m]) - buckle.Height(xi[m - 1]);
+    s[m] = s[m - 1] + std::sqrt(dxm * dxm + dym * dym);
+  }
+  arc_length = s[M];
+  const PetscInt n = std::max<PetscInt>(1, (PetscInt)std::lround(arc_length / (opt.spacing * g.dx)));
+  const double h = arc_length / n, hmin = opt.point_min_height * g.dy;
+  for (PetscInt k = 0; k < n; ++k) {
+    const double target = (k + 0.5) * h;
+    const int m = (int)(std::upper_bound(s.begin(), s.end(), target) - s.begin());
+    const int m1 = std::min(std::max(m, 1), M);
+    const double f = (target - s[m1 - 1]) / (s[m1] - s[m1 - 1]);
+    const double x = xi[m1 - 1] + f * (xi[m1] - xi[m1 - 1]);
+    const double y = buckle.Height(x);
+    if (y < hmin) continue;
+    X0.push_back(x_c + x);
+    X0.push_back(y);
+    ds.push_back(h);
+  }
+  force.assign(X0.size(), 0.0);
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
 void Wall::Positions(double t, std::vector<double> *xy) const {
-  const double xp = Displacement(t);
+  const double xp = ShapeOffset(t);
   xy->resize(X0.size());
   for (size_t k = 0; k < X0.size() / 2; ++k) {
     (*xy)[2 * k] = X0[2 * k] + xp;
@@ -111,7 +171,7 @@ void Wall::Positions(double t, std::vector<double> *xy) const {
   }
 }
 
-double Wall::BumpHeight(double x, double t) const { return buckle.Height(Wrap(x - Displacement(t) - x_c)); }
+double Wall::BumpHeight(double x, double t) const { return buckle.Height(Wrap(x - ShapeOffset(t) - x_c)); }
 
 double Wall::SurfaceHeight(double x, double t) const { return options.y_wall + BumpHeight(x, t); }
 
@@ -137,6 +197,7 @@ JsonObject Wall::ToJson() const {
   JsonObject o;
   o.Add("treatment", std::string(WallTreatmentName(options.treatment)));
   o.Add("y_wall", options.y_wall).Add("points", (long long)Points()).Add("ds", ds.empty() ? 0.0 : ds[0]);
+  if (InWallFrame()) o.Add("point_min_height_dy", options.point_min_height);
   o.Add("arc_length", arc_length).Add("buckle_height", buckle.H).Add("buckle_R0", buckle.R0);
   o.Add("buckle_fillet_radius", buckle.Rf).Add("buckle_length", buckle.Length()).Add("buckle_center", x_c);
   o.Add("forcing_iterations", (long long)options.forcing_iterations);

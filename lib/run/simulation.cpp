@@ -568,12 +568,14 @@ PetscErrorCode Simulation::Advance(PetscReal h) {
   if (flaps) PetscCall(AdvanceFlaps(h, !iterate));
   if (!fluid) PetscFunctionReturn(PETSC_SUCCESS);
   PetscCall(fluid->Predict(h));
+  // In the wall's frame the fluid feels -dU_w/dt e_x: its exact impulse over the step.
+  if (wall && wall->InWallFrame()) PetscCall(fluid->AddUniformImpulse(-(wall->Velocity(t + h) - wall->Velocity(t))));
   if (wall) {
     const PetscInt n = wall->Points();
     wall->Positions(t + h, &wall_xy_);
     PetscCall(wall_transfer_.SetPoints(wall_xy_, {{"wall", 0, n}}));
     wall_target_.assign(2 * n, 0.0);
-    const double uw = wall->Velocity(t + h);
+    const double uw = wall->PointVelocity(t + h);  // in the computational frame
     for (PetscInt k = 0; k < n; ++k) wall_target_[2 * k] = uw;
   }
   if (coupled) PetscCall(CoupleFlaps(h));  // u* += dt S G (and the wall's forcing, if iterated)

@@ -56,6 +56,10 @@ input_errors = [
      r"the saccade duration must be positive"),
     ("unknown_kernel", ST + ["-ib_kernel", "gauss"], r"unknown kernel 'gauss' for -ib_kernel; valid kernels: peskin4, roma3"),
     ("wall_too_low", ST + ["-wall_y", "0.04"], r"-wall_y 0.04 is too low"),
+    ("unknown_wall_treatment", ST + ["-wall_treatment", "lab"], r"-wall_treatment 'lab' is not known"),
+    ("wall_y_with_boundary", ST + ["-wall_treatment", "boundary", "-wall_y", "0.1"],
+     r"-wall_y is not used with -wall_treatment boundary: the flat wall is then the bottom of the domain"),
+    ("negative_point_min_height", ST + ["-wall_point_min_height", "-1"], r"-wall_point_min_height must be >= 0"),
     ("light_flap", ST + ["-flap_density", "900"], r"-flap_density \(900\.?\) must exceed -fluid_density"),
     # flaps and run length
     ("flap_in_buckle", RE + ["-buckle_height", "0.1666667", "-flap_angle_deg", "5"],

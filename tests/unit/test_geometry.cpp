@@ -5,9 +5,14 @@
 //    slope at the arc-fillet and fillet-wall joins;
 //  * the wall's points on the curve, evenly spaced in arc length, about dx apart;
 //  * the wall height function at sample points, moving with the wall;
+//  * -wall_treatment boundary: the points over the bump only, at least
+//    -wall_point_min_height x dy above the flat wall y = 0, at rest, with the
+//    frame's shift and velocity X_p, U_w; none on a flat wall; a grid whose
+//    bottom does not match the treatment is refused;
 //  * Re, T, A/L, d, U, gamma, eps for 8, 12 and 15 degrees as in MODEL.md's table;
 //  * impossible buckles are input errors.
 #include <cmath>
+#include <vector>
 
 #include "body/wall.hpp"
 #include "testing.hpp"
@@ -76,6 +81,85 @@ static PetscErrorCode TestGeometry() {
   RF_CHECK_NEAR(w.SurfaceHeight(3.0 + xp + 6.0, t), 0.1 + 1.0 / 12, 1e-12);  // periodic
   RF_CHECK_NEAR(w.SurfaceHeight(1.0, t), 0.1, 1e-14);                       // flat part
   RF_CHECK_NEAR(w.SurfaceHeight(3.0 + xp + 0.3, t), 0.1 + w.buckle.Height(0.3), 1e-14);
+  // The immersed wall is the lab frame.
+  RF_CHECK(!w.InWallFrame());
+  RF_CHECK(w.FrameShift(t) == 0.0 && w.FrameVelocity(t) == 0.0);
+  RF_CHECK(w.PointVelocity(t) == phys.WallVelocity(t));
+  {
+    std::vector<double> xy;
+    w.Positions(t, &xy);
+    RF_CHECK(xy[0] == w.X0[0] + xp && xy[1] == w.X0[1]);
+  }
+  // The wall as the domain's no-slip bottom, in its own frame.
+  {
+    GridSpec ns = spec;
+    ns.no_slip_bottom = true;
+    StaggeredGrid gb;
+    PetscCall(gb.Create(PETSC_COMM_WORLD, ns));
+    WallOptions bo = wo;
+    bo.treatment = WallTreatment::Boundary;
+    Wall wb;
+    PetscCall(wb.Create(PETSC_COMM_WORLD, bo, phys, gb, 2.0));
+    RF_CHECK(wb.InWallFrame());
+    RF_CHECK(wb.options.y_wall == 0.0);
+    const PetscInt nb = wb.Points();
+    const double hmin = bo.point_min_height * gb.dy;
+    double lowest = 1e9, worst_gap = 0, worst_curve = 0, xmin = 1e9, xmax = -1e9;
+    for (PetscInt k = 0; k < nb; ++k) {
+      const double x = wb.X0[2 * k], y = wb.X0[2 * k + 1];
+      lowest = std::fmin(lowest, y);
+      xmin = std::fmin(xmin, x);
+      xmax = std::fmax(xmax, x);
+      worst_curve = std::fmax(worst_curve, std::fabs(y - wb.buckle.Height(x - wb.x_c)));
+      if (k > 0)
+        worst_gap = std::fmax(worst_gap, std::fabs(std::hypot(x - wb.X0[2 * k - 2], y - wb.X0[2 * k - 1]) - wb.ds[k]) /
+                                             wb.ds[k]);
+    }
+    PetscCall(PetscPrintf(PETSC_COMM_WORLD,
+                          "boundary wall: %d points on x in [%.4f, %.4f] (bump %.4f .. %.4f), ds = %.6f, lowest %.4f "
+                          "(min %.4f), bump arc length %.6f\n",
+                          (int)nb, xmin, xmax, wb.x_c - wb.buckle.xi_f, wb.x_c + wb.buckle.xi_f, wb.ds[0], lowest, hmin,
+                          wb.arc_length));
+    RF_CHECK(nb > 0);
+    RF_CHECK_NEAR(wb.ds[0], gb.dx, 0.05 * gb.dx);
+    RF_CHECK_NEAR(wb.arc_length, wb.buckle.Length(), 0.05);  // about the bump's chord, a little more
+    RF_CHECK(wb.arc_length > wb.buckle.Length());
+    RF_CHECK(lowest >= hmin);
+    RF_CHECK(worst_curve < 1e-12);
+    RF_CHECK(worst_gap < 2e-3);  // consecutive points one arc-length step apart
+    RF_CHECK(xmin > wb.x_c - wb.buckle.xi_f && xmax < wb.x_c + wb.buckle.xi_f);
+    // The lowest points kept lie within one step of the min height: nothing above it is dropped.
+    RF_CHECK(wb.buckle.Height(xmin - wb.x_c - wb.ds[0]) < hmin || xmin - wb.ds[0] < wb.x_c - wb.buckle.xi_f);
+    // At rest in their frame; the frame moves with the wall.
+    std::vector<double> xy;
+    wb.Positions(t, &xy);
+    bool same = xy.size() == wb.X0.size();
+    for (size_t m = 0; same && m < xy.size(); ++m) same = xy[m] == wb.X0[m];
+    RF_CHECK(same);
+    RF_CHECK(wb.PointVelocity(t) == 0.0);
+    RF_CHECK_NEAR(wb.FrameShift(t), phys.WallDisplacement(t), 1e-15);
+    RF_CHECK_NEAR(wb.FrameVelocity(t), phys.WallVelocity(t), 1e-15);
+    RF_CHECK_NEAR(wb.SurfaceHeight(3.0, t), 1.0 / 12, 1e-14);  // the top stays at x_c
+    RF_CHECK_NEAR(wb.SurfaceHeight(3.3, t), wb.buckle.Height(0.3), 1e-14);
+    RF_CHECK_NEAR(wb.SurfaceHeight(1.0, t), 0.0, 1e-14);
+    RF_CHECK_NEAR(wb.BumpHeight(3.0 + 6.0, t), 1.0 / 12, 1e-12);  // periodic
+    // A higher minimum keeps fewer points.
+    WallOptions hi = bo;
+    hi.point_min_height = 2.0;
+    Wall wh;
+    PetscCall(wh.Create(PETSC_COMM_WORLD, hi, phys, gb, 2.0));
+    RF_CHECK(wh.Points() < nb && wh.Points() > 0);
+    // A flat wall is the bottom alone: no points.
+    WallOptions flat = bo;
+    flat.buckle_height = 0;
+    Wall wf;
+    PetscCall(wf.Create(PETSC_COMM_WORLD, flat, phys, gb, 2.0));
+    RF_CHECK(wf.Points() == 0);
+    // The treatment and the grid's bottom must agree.
+    Wall wx;
+    RF_CHECK(rftest::Quietly([&] { return wx.Create(PETSC_COMM_WORLD, bo, phys, g, 2.0); }) == PETSC_ERR_ORDER);
+    RF_CHECK(rftest::Quietly([&] { return wx.Create(PETSC_COMM_WORLD, wo, phys, gb, 2.0); }) == PETSC_ERR_ORDER);
+  }
   // Impossible buckles.
   Buckle b;
   RF_CHECK(rftest::Quietly([&] { return Buckle::Make(PETSC_COMM_WORLD, -0.1, 0, 5.0 / 16, &b); }) == kErrInput);

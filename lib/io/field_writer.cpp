@@ -8,7 +8,7 @@
 namespace rf {
 
 FieldWriter::~FieldWriter() {
-  Vec *vecs[] = {&vel3_, &uc_, &vc_, &omega_, &omegac_, &wl_};
+  Vec *vecs[] = {&vel3_, &uc_, &vc_, &omega_, &omegac_, &wl_, &ulab_};
   for (Vec *x : vecs) (void)VecDestroy(x);
   (void)DMDestroy(&da3_);
 }
@@ -39,8 +39,25 @@ PetscErrorCode FieldWriter::Create(MPI_Comm comm, const StaggeredGrid *grid, con
     PetscCall(PetscObjectSetName((PetscObject)omega_, "omega"));
     PetscCall(PetscObjectSetName((PetscObject)omegac_, "vorticity"));
     PetscCall(DMCreateLocalVector(g_->da, &wl_));
+    PetscCall(VecDuplicate(uc_, &ulab_));
+    PetscCall(PetscObjectSetName((PetscObject)ulab_, "u"));
   }
   PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+bool LagrangianSet::IsVelocity(const std::string &name) {
+  const std::string suffix = "_velocity";
+  return name == "velocity" ||
+         (name.size() > suffix.size() && name.compare(name.size() - suffix.size(), suffix.size(), suffix) == 0);
+}
+
+LagrangianSet LagrangianSet::Shifted(const FrameShift &f) const {
+  LagrangianSet b = *this;
+  for (size_t k = 0; k < b.xy.size(); k += 2) b.xy[k] += f.dx;
+  for (auto &vec : b.vectors)
+    if (IsVelocity(vec.first))
+      for (size_t k = 0; k < vec.second.size(); k += 2) vec.second[k] += f.du;
+  return b;
 }
 
 FieldWriter::BodyMeta FieldWriter::BodyMeta::Of(const LagrangianSet &b) {
@@ -115,7 +132,7 @@ PetscErrorCode FieldWriter::WriteSerial(PetscViewer viewer, const char *name, co
 }
 
 PetscErrorCode FieldWriter::Write(PetscInt step, PetscReal t, FluidSolver *fluid,
-                                  const std::vector<LagrangianSet> &bodies) {
+                                  const std::vector<LagrangianSet> &bodies_computational, const FrameShift &frame) {
   PetscFunctionBeginUser;
   PetscCall(PetscLogEventBegin(Events().output, 0, 0, 0, 0));
   Entry e;
@@ -124,6 +141,12 @@ PetscErrorCode FieldWriter::Write(PetscInt step, PetscReal t, FluidSolver *fluid
   e.t = t;
   e.file = Format("fields_%06d.h5", (int)e.index);
   const std::string path = dir_ + "/" + e.file, tmp = path + ".tmp";
+
+  const bool moving = frame.dx != 0 || frame.du != 0;
+  std::vector<LagrangianSet> shifted;
+  if (moving)
+    for (const LagrangianSet &b : bodies_computational) shifted.push_back(b.Shifted(frame));
+  const std::vector<LagrangianSet> &bodies = moving ? shifted : bodies_computational;
 
   PetscViewer viewer;
   PetscCall(PetscViewerHDF5Open(comm_, tmp.c_str(), FILE_MODE_WRITE, &viewer));
@@ -147,7 +170,7 @@ PetscErrorCode FieldWriter::Write(PetscInt step, PetscReal t, FluidSolver *fluid
         for (PetscInt i = g.xs; i < g.xs + g.xm; ++i) {
           const PetscReal top = (j + 1 < g.ny) ? w[j + 1][i] + w[j + 1][i + 1] : 0.0;
           wc[j][i] = 0.25 * (w[j][i] + w[j][i + 1] + top);
-          vel[j][i][0] = a[j][i];
+          vel[j][i][0] = a[j][i] + frame.du;
           vel[j][i][1] = b[j][i];
           vel[j][i][2] = 0.0;
         }
@@ -157,15 +180,24 @@ PetscErrorCode FieldWriter::Write(PetscInt step, PetscReal t, FluidSolver *fluid
       PetscCall(DMDAVecRestoreArray(g.da, omegac_, &wc));
       PetscCall(DMDAVecRestoreArrayDOF(da3_, vel3_, &vel));
     }
-    PetscCall(VecView(fluid->u, viewer));
+    if (frame.du != 0) {
+      PetscCall(VecCopy(fluid->u, ulab_));
+      PetscCall(VecShift(ulab_, frame.du));
+      PetscCall(VecView(ulab_, viewer));
+    } else {
+      PetscCall(VecView(fluid->u, viewer));
+    }
     PetscCall(VecView(fluid->v, viewer));
     PetscCall(VecView(fluid->p, viewer));
     PetscCall(VecView(omega_, viewer));
     PetscCall(VecView(omegac_, viewer));
     PetscCall(VecView(vel3_, viewer));
     PetscCall(PetscViewerHDF5PushGroup(viewer, "/coordinates"));
-    PetscCall(WriteSerial(viewer, "x_face", g.xf, 1));
-    PetscCall(WriteSerial(viewer, "x_centre", g.xc, 1));
+    std::vector<double> xf(g.xf.begin(), g.xf.end()), xc(g.xc.begin(), g.xc.end());
+    for (double &x : xf) x += frame.dx;
+    for (double &x : xc) x += frame.dx;
+    PetscCall(WriteSerial(viewer, "x_face", xf, 1));
+    PetscCall(WriteSerial(viewer, "x_centre", xc, 1));
     PetscCall(WriteSerial(viewer, "y_face", g.yf, 1));
     PetscCall(WriteSerial(viewer, "y_centre", g.yc, 1));
     PetscCall(PetscViewerHDF5PopGroup(viewer));
@@ -181,6 +213,9 @@ PetscErrorCode FieldWriter::Write(PetscInt step, PetscReal t, FluidSolver *fluid
   PetscCall(PetscViewerHDF5WriteAttribute(viewer, "/", "time", PETSC_REAL, &t));
   PetscCall(PetscViewerHDF5WriteAttribute(viewer, "/", "step", PETSC_INT, &step));
   PetscCall(PetscViewerHDF5WriteAttribute(viewer, "/", "index", PETSC_INT, &e.index));
+  const PetscReal shift = frame.dx, speed = frame.du;
+  PetscCall(PetscViewerHDF5WriteAttribute(viewer, "/", "frame_shift", PETSC_REAL, &shift));
+  PetscCall(PetscViewerHDF5WriteAttribute(viewer, "/", "frame_velocity", PETSC_REAL, &speed));
   PetscCall(PetscViewerDestroy(&viewer));
   PetscCall(RenameFile(comm_, tmp, path));
   entries_.push_back(e);

@@ -9,9 +9,18 @@
 //   /vorticity                   omega averaged to the cell centres, [ny][nx],
 //   /coordinates/{x_face, x_centre, y_face, y_centre}   the 1-D grid coordinates,
 //   /bodies/<name>/X             Lagrangian points, [N][2], and per-point data,
-// and the attributes time, step and index on the root group. Each file is written
-// to a temporary name and renamed when complete; fields.xmf is rewritten (also
-// atomically) after every snapshot, so it is valid at any time.
+// and the attributes time, step, index, frame_shift and frame_velocity on the
+// root group. Each file is written to a temporary name and renamed when
+// complete; fields.xmf is rewritten (also atomically) after every snapshot, so
+// it is valid at any time.
+//
+// Everything is written in the lab frame. The writer is given the flow and the
+// bodies in the computational frame and the frame itself (io/frame.hpp): with
+// the flow in the wall's frame it writes u + du on the u-faces and in the
+// centred velocity, x + dx in the x coordinates and the bodies' points, and
+// adds du to the x component of the bodies' velocities (the vectors named
+// "velocity" or "*_velocity"); v, p and the vorticity are frame-invariant.
+// frame_shift and frame_velocity (dx, du; 0 in the lab frame) record it.
 #pragma once
 
 #include <string>
@@ -19,16 +28,23 @@
 #include <vector>
 
 #include "fluid/fluid_solver.hpp"
+#include "io/frame.hpp"
 
 namespace rf {
 
-// Replicated Lagrangian data of one body, for output.
+// Replicated Lagrangian data of one body, for output, in the computational
+// frame (FieldWriter::Write takes it to the lab frame).
 struct LagrangianSet {
   std::string name;
   std::vector<double> xy;  // 2N, interleaved x, y
   std::vector<std::pair<std::string, std::vector<double>>> scalars;  // N values each
   std::vector<std::pair<std::string, std::vector<double>>> vectors;  // 2N values each
   PetscInt Points() const { return (PetscInt)(xy.size() / 2); }
+  // Whether a vector of that name is a velocity (changes with the frame).
+  static bool IsVelocity(const std::string &name);
+  // This body in the frame shifted by f: x += f.dx at the points, x += f.du
+  // in the velocities.
+  LagrangianSet Shifted(const FrameShift &f) const;
 };
 
 class FieldWriter {
@@ -40,7 +56,10 @@ class FieldWriter {
 
   // grid may be null when there is no fluid (structure-only cases).
   PetscErrorCode Create(MPI_Comm comm, const StaggeredGrid *grid, const std::string &dir);
-  PetscErrorCode Write(PetscInt step, PetscReal t, FluidSolver *fluid, const std::vector<LagrangianSet> &bodies);
+  // One snapshot at time t; the fields and bodies in the computational frame,
+  // frame the computational frame at t (written in the lab frame).
+  PetscErrorCode Write(PetscInt step, PetscReal t, FluidSolver *fluid, const std::vector<LagrangianSet> &bodies,
+                       const FrameShift &frame = {});
   PetscInt Snapshots() const { return (PetscInt)entries_.size(); }
   // Checkpoint: the snapshots written so far (steps and times). After a restart
   // the snapshot files beyond them are removed and fields.xmf rewritten.
@@ -69,6 +88,7 @@ class FieldWriter {
   std::string dir_;
   DM da3_ = nullptr;  // dof-3 twin of the grid's DMDA, for the centred velocity
   Vec vel3_ = nullptr, uc_ = nullptr, vc_ = nullptr, omega_ = nullptr, omegac_ = nullptr, wl_ = nullptr;
+  Vec ulab_ = nullptr;  // u + du (a moving frame)
   std::vector<Entry> entries_;
 };
 

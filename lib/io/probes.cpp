@@ -50,7 +50,7 @@ PetscErrorCode Probes::SetFromOptions(MPI_Comm comm, const StaggeredGrid &g) {
 }
 
 PetscErrorCode Probes::Sample(const StaggeredGrid &g, const std::vector<double> &xy, Vec u, Vec v,
-                              std::vector<double> *uv) {
+                              std::vector<double> *uv, const FrameShift &frame) {
   PetscFunctionBeginUser;
   const PetscInt m = (PetscInt)(xy.size() / 2);
   std::vector<double> part(2 * m, 0.0);
@@ -60,20 +60,29 @@ PetscErrorCode Probes::Sample(const StaggeredGrid &g, const std::vector<double> 
   PetscCall(DMDAVecGetArrayRead(g.da, v, &b));
   auto owned = [&](PetscInt i, PetscInt j) { return i >= g.xs && i < g.xs + g.xm && j >= g.ys && j < g.ys + g.ym; };
   for (PetscInt k = 0; k < m; ++k) {
-    const double x = xy[2 * k], y = xy[2 * k + 1];
+    const double x = xy[2 * k] - frame.dx, y = xy[2 * k + 1];  // in the computational frame
     // u at (i dx, yc_j)
     {
       const double s = x / g.dx;
       const PetscInt i0 = (PetscInt)std::floor(s);
       const double wx = s - i0;
-      PetscInt j0;
-      double wy;
-      Bracket(g.yc, y, &j0, &wy);
-      for (int di = 0; di < 2; ++di)
-        for (int dj = 0; dj < 2; ++dj) {
-          const PetscInt i = ((i0 + di) % g.nx + g.nx) % g.nx, j = j0 + dj;
-          if (owned(i, j)) part[2 * k] += (di ? wx : 1 - wx) * (dj ? wy : 1 - wy) * PetscRealPart(a[j][i]);
+      if (g.no_slip_bottom && y < g.yc[0]) {
+        // between the wall (u' = 0) and the first row
+        const double wy = y / g.yc[0];
+        for (int di = 0; di < 2; ++di) {
+          const PetscInt i = ((i0 + di) % g.nx + g.nx) % g.nx;
+          if (owned(i, 0)) part[2 * k] += (di ? wx : 1 - wx) * wy * PetscRealPart(a[0][i]);
         }
+      } else {
+        PetscInt j0;
+        double wy;
+        Bracket(g.yc, y, &j0, &wy);
+        for (int di = 0; di < 2; ++di)
+          for (int dj = 0; dj < 2; ++dj) {
+            const PetscInt i = ((i0 + di) % g.nx + g.nx) % g.nx, j = j0 + dj;
+            if (owned(i, j)) part[2 * k] += (di ? wx : 1 - wx) * (dj ? wy : 1 - wy) * PetscRealPart(a[j][i]);
+          }
+      }
     }
     // v at (xc_i, yf_j); the top face (j = ny) carries v = 0 and is not stored
     {
@@ -94,6 +103,8 @@ PetscErrorCode Probes::Sample(const StaggeredGrid &g, const std::vector<double> 
   PetscCall(DMDAVecRestoreArrayRead(g.da, v, &b));
   uv->assign(2 * m, 0.0);
   PetscCallMPI(MPI_Allreduce(part.data(), uv->data(), (int)(2 * m), MPI_DOUBLE, MPI_SUM, g.comm));
+  if (frame.du != 0)
+    for (PetscInt k = 0; k < m; ++k) (*uv)[2 * k] += frame.du;
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -112,9 +123,9 @@ PetscErrorCode Probes::Open(const std::string &path) {
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-PetscErrorCode Probes::Write(double t, Vec u, Vec v) {
+PetscErrorCode Probes::Write(double t, Vec u, Vec v, const FrameShift &frame) {
   PetscFunctionBeginUser;
-  PetscCall(Sample(*g_, xy_, u, v, &uv_));
+  PetscCall(Sample(*g_, xy_, u, v, &uv_, frame));
   std::vector<double> row = {t};
   row.insert(row.end(), uv_.begin(), uv_.end());
   PetscCall(csv_.Row(row));

@@ -1067,6 +1067,15 @@ void Simulation::GatherFlapPositions() {
   for (const Filament &f : flaps->flaps) flap_xy_.insert(flap_xy_.end(), f.X.begin(), f.X.end());
 }
 
+FrameShift Simulation::Frame() const {
+  FrameShift f;
+  if (wall) {
+    f.dx = wall->FrameShift(t);
+    f.du = wall->FrameVelocity(t);
+  }
+  return f;
+}
+
 PetscErrorCode Simulation::WriteFields() {
   PetscFunctionBeginUser;
   // The flaps' fluid_velocity of the snapshot: u at their points now, the
@@ -1079,7 +1088,7 @@ PetscErrorCode Simulation::WriteFields() {
     PetscCall(flap_transfer_new_.SetPoints(flap_xy_, flap_groups_));
     PetscCall(flap_transfer_new_.Interpolate(fluid->u, fluid->v, &U));
   }
-  PetscCall(fields_.Write(step, t, fluid.get(), Bodies(coupled ? &U : nullptr)));
+  PetscCall(fields_.Write(step, t, fluid.get(), Bodies(coupled ? &U : nullptr), Frame()));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -1448,7 +1457,7 @@ PetscErrorCode Simulation::Run() {
     PetscCall(problem->SetInitialCondition(*this));
     PetscCall(UpdateDiagnostics());
     PetscCall(WriteTimeSeriesRow());
-    if (!probes.Empty()) PetscCall(probes.Write(t, fluid->u, fluid->v));
+    if (!probes.Empty()) PetscCall(probes.Write(t, fluid->u, fluid->v, Frame()));
     if (run.initial_fields) PetscCall(WriteFields());
   }
   InstallSignalHandlers();
@@ -1473,7 +1482,7 @@ PetscErrorCode Simulation::Run() {
     ierr = CheckHealth();
     if (ierr) break;
     PetscCall(problem->AfterStep(*this));
-    if (!probes.Empty()) PetscCall(probes.Write(t, fluid->u, fluid->v));
+    if (!probes.Empty()) PetscCall(probes.Write(t, fluid->u, fluid->v, Frame()));
     const bool last = Finished();
     if (step % run.timeseries_interval == 0 || last) PetscCall(WriteTimeSeriesRow());
     bool snap = run.field_interval > 0 && step % run.field_interval == 0;

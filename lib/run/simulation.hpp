@@ -114,6 +114,8 @@ class Simulation {
   PetscErrorCode CheckHealth();
   PetscErrorCode WriteTimeSeriesRow();
   PetscErrorCode WriteFields();
+  // The computational frame at t relative to the lab frame (output is in the lab frame).
+  FrameShift Frame() const;
   PetscErrorCode WriteSummary(const std::string &status);
   PetscErrorCode Monitor(bool force);
   PetscErrorCode CheckUnusedOptions();

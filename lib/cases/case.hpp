@@ -22,10 +22,12 @@ class Case {
   virtual ~Case() = default;
   virtual std::string Name() const = 0;
 
-  // Grid defaults, applied before the -grid_* options are read.
-  virtual void SetGridDefaults(GridSpec *) const {}
   // Reads the case's options and derives its parameters. Collective.
   virtual PetscErrorCode SetFromOptions(MPI_Comm comm) = 0;
+  // Grid defaults, applied after SetFromOptions (so that they may follow the
+  // case's options, e.g. the bottom's condition) and before the -grid_*
+  // options are read.
+  virtual void SetGridDefaults(GridSpec *) const {}
   // Whether the case has a flow field (structure-only cases do not).
   virtual bool HasFluid() const { return true; }
   // Whether the case has immersed boundaries (then -ib_kernel is read).

@@ -1,5 +1,6 @@
 #include "cases/stokes_layer.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "run/simulation.hpp"
@@ -12,6 +13,7 @@ constexpr double kPi = 3.14159265358979323846;
 void StokesLayerCase::SetGridDefaults(GridSpec *spec) const {
   spec->lx = 0.1;  // six cells of the paper's dx: the flow is one-dimensional
   spec->nx = 6;
+  spec->no_slip_bottom = wall_opt_.treatment == WallTreatment::Boundary;  // the wall is the bottom
 }
 
 PetscErrorCode StokesLayerCase::SetFromOptions(MPI_Comm comm) {
@@ -27,7 +29,7 @@ PetscErrorCode StokesLayerCase::SetFromOptions(MPI_Comm comm) {
 PetscErrorCode StokesLayerCase::Build(Simulation &sim) {
   PetscFunctionBeginUser;
   PetscCall(sim.CreateWall(wall_opt_, phys_));
-  const double top = wall_opt_.y_wall + heights_.back();
+  const double top = sim.wall->options.y_wall + heights_.back();
   PetscCheck(top + 2 * sim.grid->dy < sim.grid->y_uniform, sim.comm, kErrInput,
              "the highest sample (y = %g) is too close to the top of the uniform band", top);
   PetscFunctionReturn(PETSC_SUCCESS);
@@ -37,19 +39,22 @@ JsonObject StokesLayerCase::Parameters() const {
   JsonObject o = phys_.ToJson();
   o.Add("omega", omega_).Add("k", k_).Add("layer_thickness_1_over_k", 1.0 / k_);
   o.Add("sample_heights_above_wall", heights_);
+  o.Add("wall_treatment", std::string(WallTreatmentName(wall_opt_.treatment)));
   return o;
 }
 
 PetscErrorCode StokesLayerCase::SetInitialCondition(Simulation &sim) {
   PetscFunctionBeginUser;
-  PetscCall(VecSet(sim.fluid->u, 0));  // fluid at rest; the wall starts at full speed
+  // Fluid at rest in the lab frame (u' = -U_w(0) in the wall's); the wall starts at full speed.
+  PetscCall(VecSet(sim.fluid->u, -sim.wall->FrameVelocity(0.0)));
   PetscCall(VecSet(sim.fluid->v, 0));
   PetscCall(VecSet(sim.fluid->p, 0));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-// x-averaged u at the sample heights: cubic Lagrange interpolation in y on the
-// u-nodes (uniform band), then the average over i.
+// x-averaged lab-frame u at the sample heights: cubic Lagrange interpolation
+// in y on the u-nodes (uniform band; the lowest four rows near the bottom),
+// then the average over i, plus the frame's velocity.
 PetscErrorCode StokesLayerCase::SampleProfile(Simulation &sim, std::vector<double> *u) const {
   PetscFunctionBeginUser;
   const StaggeredGrid &g = *sim.grid;
@@ -57,8 +62,9 @@ PetscErrorCode StokesLayerCase::SampleProfile(Simulation &sim, std::vector<doubl
   const PetscScalar **a;
   PetscCall(DMDAVecGetArrayRead(g.da, sim.fluid->u, &a));
   for (size_t m = 0; m < heights_.size(); ++m) {
-    const double y = wall_opt_.y_wall + heights_[m];
-    const PetscInt j0 = (PetscInt)std::floor(y / g.dy - 0.5) - 1;  // nodes j0 .. j0 + 3 around y
+    const double y = sim.wall->options.y_wall + heights_[m];
+    // nodes j0 .. j0 + 3 around y
+    const PetscInt j0 = std::max<PetscInt>(0, (PetscInt)std::floor(y / g.dy - 0.5) - 1);
     for (int q = 0; q < 4; ++q) {
       const PetscInt j = j0 + q;
       if (j < g.ys || j >= g.ys + g.ym) continue;
@@ -71,6 +77,8 @@ PetscErrorCode StokesLayerCase::SampleProfile(Simulation &sim, std::vector<doubl
   PetscCall(DMDAVecRestoreArrayRead(g.da, sim.fluid->u, &a));
   u->assign(heights_.size(), 0.0);
   PetscCallMPI(MPI_Allreduce(part.data(), u->data(), (int)part.size(), MPI_DOUBLE, MPI_SUM, g.comm));
+  const double du = sim.wall->FrameVelocity(sim.t);
+  for (double &x : *u) x += du;
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 

@@ -1,11 +1,18 @@
 // Stokes' second problem: the flat wall alone, oscillating in its plane with
 // velocity cos(omega t), omega = 2 pi / T, under fluid at rest (VALIDATION.md
-// section 3). Above the wall (y' = y - y_w) the periodic state is
+// section 3). Above the wall (y' the height above it) the periodic state is
 //     u(y', t) = exp(-k y') cos(omega t - k y'),   k = sqrt(omega Re / 2).
+// With -wall_treatment immersed (the paper's scheme) the wall is an immersed
+// boundary at y = y_w in the lab frame, y' = y - y_w, fluid at rest at t = 0.
+// With -wall_treatment boundary the flow is solved in the wall's frame: the
+// wall is the grid's no-slip bottom, y' = y, and the fluid at rest in the lab
+// frame is u' = -U_w(0) = -1; the samples are taken back to the lab frame,
+// u = u' + U_w(t).
 // The flow is one-dimensional, so a narrow periodic strip serves (default
-// lx = 0.1, six cells). The case records the x-averaged u at y' = 0.5/k, 1/k,
-// 2/k (cubic interpolation in y) every step and, at the end, fits amplitude and
-// phase over the last full period by Fourier projection:
+// lx = 0.1, six cells). The case records the x-averaged lab-frame u at
+// y' = 0.5/k, 1/k, 2/k (cubic interpolation in y on the four nearest rows)
+// every step and, at the end, fits amplitude and phase over the last full
+// period by Fourier projection:
 //     u ~ M cos(omega t - phi),  M e^{i phi} = (2/T) int u e^{i omega t} dt,
 // and reports M / M_exact - 1 and phi - phi_exact. Re and T come from the
 // physical parameters (alpha = 8 degrees: Re = 128.0, T = 2.632, k = 12.36).

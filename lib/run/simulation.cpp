@@ -73,8 +73,8 @@ PetscErrorCode Simulation::Setup() {
   PetscCall(run.Validate(comm));
   if (run.timing) PetscCall(PetscLogDefaultBegin());
   (void)Events();
-  problem->SetGridDefaults(&grid_spec);
   PetscCall(problem->SetFromOptions(comm));
+  problem->SetGridDefaults(&grid_spec);  // after the case's options: they may choose the bottom's condition
 
   if (problem->HasImmersedBoundary()) {
     char name[64] = "peskin4";

@@ -73,8 +73,8 @@ PetscErrorCode Simulation::Setup() {
   PetscCall(run.Validate(comm));
   if (run.timing) PetscCall(PetscLogDefaultBegin());
   (void)Events();
-  problem->SetGridDefaults(&grid_spec);
   PetscCall(problem->SetFromOptions(comm));
+  problem->SetGridDefaults(&grid_spec);  // after the case's options: they may choose the bottom's condition
 
   if (problem->HasImmersedBoundary()) {
     char name[64] = "peskin4";
@@ -568,12 +568,14 @@ PetscErrorCode Simulation::Advance(PetscReal h) {
   if (flaps) PetscCall(AdvanceFlaps(h, !iterate));
   if (!fluid) PetscFunctionReturn(PETSC_SUCCESS);
   PetscCall(fluid->Predict(h));
+  // In the wall's frame the fluid feels -dU_w/dt e_x: its exact impulse over the step.
+  if (wall && wall->InWallFrame()) PetscCall(fluid->AddUniformImpulse(-(wall->Velocity(t + h) - wall->Velocity(t))));
   if (wall) {
     const PetscInt n = wall->Points();
     wall->Positions(t + h, &wall_xy_);
     PetscCall(wall_transfer_.SetPoints(wall_xy_, {{"wall", 0, n}}));
     wall_target_.assign(2 * n, 0.0);
-    const double uw = wall->Velocity(t + h);
+    const double uw = wall->PointVelocity(t + h);  // in the computational frame
     for (PetscInt k = 0; k < n; ++k) wall_target_[2 * k] = uw;
   }
   if (coupled) PetscCall(CoupleFlaps(h));  // u* += dt S G (and the wall's forcing, if iterated)
@@ -1065,6 +1067,15 @@ void Simulation::GatherFlapPositions() {
   for (const Filament &f : flaps->flaps) flap_xy_.insert(flap_xy_.end(), f.X.begin(), f.X.end());
 }
 
+FrameShift Simulation::Frame() const {
+  FrameShift f;
+  if (wall) {
+    f.dx = wall->FrameShift(t);
+    f.du = wall->FrameVelocity(t);
+  }
+  return f;
+}
+
 PetscErrorCode Simulation::WriteFields() {
   PetscFunctionBeginUser;
   // The flaps' fluid_velocity of the snapshot: u at their points now, the
@@ -1077,7 +1088,7 @@ PetscErrorCode Simulation::WriteFields() {
     PetscCall(flap_transfer_new_.SetPoints(flap_xy_, flap_groups_));
     PetscCall(flap_transfer_new_.Interpolate(fluid->u, fluid->v, &U));
   }
-  PetscCall(fields_.Write(step, t, fluid.get(), Bodies(coupled ? &U : nullptr)));
+  PetscCall(fields_.Write(step, t, fluid.get(), Bodies(coupled ? &U : nullptr), Frame()));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -1446,7 +1457,7 @@ PetscErrorCode Simulation::Run() {
     PetscCall(problem->SetInitialCondition(*this));
     PetscCall(UpdateDiagnostics());
     PetscCall(WriteTimeSeriesRow());
-    if (!probes.Empty()) PetscCall(probes.Write(t, fluid->u, fluid->v));
+    if (!probes.Empty()) PetscCall(probes.Write(t, fluid->u, fluid->v, Frame()));
     if (run.initial_fields) PetscCall(WriteFields());
   }
   InstallSignalHandlers();
@@ -1471,7 +1482,7 @@ PetscErrorCode Simulation::Run() {
     ierr = CheckHealth();
     if (ierr) break;
     PetscCall(problem->AfterStep(*this));
-    if (!probes.Empty()) PetscCall(probes.Write(t, fluid->u, fluid->v));
+    if (!probes.Empty()) PetscCall(probes.Write(t, fluid->u, fluid->v, Frame()));
     const bool last = Finished();
     if (step % run.timeseries_interval == 0 || last) PetscCall(WriteTimeSeriesRow());
     bool snap = run.field_interval > 0 && step % run.field_interval == 0;

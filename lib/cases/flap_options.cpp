@@ -10,7 +10,12 @@ PetscErrorCode FlapOptions::SetFromOptions(MPI_Comm comm, double gamma_default, 
   PetscInt ng = 2;
   PetscBool gset = PETSC_FALSE;
   PetscOptionsBegin(comm, nullptr, "Flaps (filaments)", nullptr);
-  PetscCall(PetscOptionsInt("-flap_points", "Lagrangian points per flap", nullptr, points, &points, nullptr));
+  PetscBool pset = PETSC_FALSE;
+  PetscCall(PetscOptionsInt("-flap_points",
+                            "Lagrangian points per flap (retina case with the wall as the boundary: default 60 times "
+                            "-grid_refine, ds about dx)",
+                            nullptr, points, &points, &pset));
+  points_set = pset;
   if (gamma_default > 0)
     PetscCall(PetscOptionsReal("-flap_gamma", "Bending stiffness gamma in the paper's scaling", nullptr, gamma, &gamma,
                                nullptr));

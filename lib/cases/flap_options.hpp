@@ -9,6 +9,7 @@ namespace rf {
 
 struct FlapOptions {
   PetscInt points = 120;            // -flap_points
+  bool points_set = false;          // whether -flap_points was given
   double gamma = 0;                 // -flap_gamma (structure-only cases: the stiffness itself)
   Eigen::Vector2d gravity{0, 0};    // -gravity gx,gy
   double damping = 0;               // -flap_damping

@@ -168,7 +168,13 @@ PetscErrorCode RetinaCase::Build(Simulation &sim) {
   PetscCall(sim.CreateWall(wall_opt_, phys_));
   const Wall &w = *sim.wall;
   const double th = angle_deg_ * kPi / 180, c = std::cos(th), s = std::sin(th);
-  const PetscInt n = flap_opt_.points;
+  // With the wall as the boundary, ds about dx: 60 points on the paper's grid,
+  // scaled with -grid_refine unless -flap_points is given (MODEL.md section 10).
+  const bool in_wall_frame = w.InWallFrame();
+  const PetscInt n = (in_wall_frame && !flap_opt_.points_set)
+                         ? std::max<PetscInt>(10, (PetscInt)std::lround(60 * sim.grid->refine))
+                         : flap_opt_.points;
+  points_ = n;
   const double ds = 1.0 / (n - 1);
   const double xl = w.x_c - (0.5 * gap_ + c), xr = w.x_c + (0.5 * gap_ + c);
   PetscCheck(xl >= 0 && xr <= sim.grid->lx, sim.comm, kErrInput,
@@ -206,7 +212,7 @@ PetscErrorCode RetinaCase::Build(Simulation &sim) {
   drive.eps = phys_.eps;
   drive.gravity = flap_opt_.gravity;
   drive.damping = flap_opt_.damping;
-  drive.bases_move_with_wall = true;
+  drive.bases_move_with_wall = !in_wall_frame;
   drive.length_error_max = flap_opt_.length_error_max;
   drive.coupling_iterations = coupling_iterations_;
   drive.coupling_rtol = coupling_rtol_;
@@ -248,7 +254,7 @@ PetscErrorCode RetinaCase::OpenOutput(Simulation &sim) {
 JsonObject RetinaCase::Parameters() const {
   JsonObject o = phys_.ToJson();
   JsonObject f;
-  f.Add("points", (long long)flap_opt_.points).Add("angle_deg", angle_deg_).Add("tip_gap", gap_);
+  f.Add("points", (long long)points_).Add("angle_deg", angle_deg_).Add("tip_gap", gap_);
   f.Add("tip_spring_stiffness", spring_k_).Add("coupling", (bool)coupling_);
   f.Add("beta1", beta1_).Add("beta2", beta2_).Add("run_until_periodic", (bool)until_periodic_);
   f.Add("periodic_tol", periodic_tol_);
@@ -269,7 +275,12 @@ PetscInt RetinaCase::StepsPerPeriod(const Simulation &sim) const {
 
 PetscErrorCode RetinaCase::SetInitialCondition(Simulation &sim) {
   PetscFunctionBeginUser;
-  PetscCall(VecSet(sim.fluid->u, 0));
+  // Fluid and flaps at rest in the lab frame; the wall starts at full speed U_w(0).
+  // In the wall's frame that is u' = -U_w(0) and, but at the clamps, X_t = -U_w(0) e_x.
+  const double u0 = -sim.wall->FrameVelocity(0.0);
+  PetscCall(VecSet(sim.fluid->u, u0));
+  for (Filament &f : sim.flaps->flaps)
+    for (PetscInt k = 1; k < f.Points(); ++k) f.V[2 * k] = u0;
   PetscCall(VecSet(sim.fluid->v, 0));
   PetscCall(VecSet(sim.fluid->p, 0));
   for (int i = 0; i < 2; ++i) hbar0_[i] = hbar_[i] = MeanHeight(sim, i);

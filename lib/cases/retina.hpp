@@ -32,6 +32,10 @@ class RetinaCase : public Case {
  public:
   std::string Name() const override { return "retina"; }
   PetscErrorCode SetFromOptions(MPI_Comm comm) override;
+  // The wall as the boundary: the grid's bottom is the no-slip wall.
+  void SetGridDefaults(GridSpec *spec) const override {
+    spec->no_slip_bottom = wall_opt_.treatment == WallTreatment::Boundary;
+  }
   bool HasImmersedBoundary() const override { return true; }
   PetscReal Reynolds() const override { return phys_.reynolds; }
   PetscReal Period() const override { return phys_.period; }
@@ -62,6 +66,7 @@ class RetinaCase : public Case {
   PhysicalParameters phys_;
   WallOptions wall_opt_;
   FlapOptions flap_opt_;
+  PetscInt points_ = 0;         // per flap, as built
   double angle_deg_ = 0;        // theta (default acos(5/6))
   double gap_ = 1.0 / 3;        // Delta
   double spring_k_ = 1e6;

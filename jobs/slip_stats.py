@@ -3,8 +3,7 @@ quotes them: per run (and with --per-period, per period of the wall motion), ove
 after the first N periods, the largest slip over the flaps' points at each step -- median,
 mean, 99th percentile, maximum, the share of steps above the target -- where those steps
 lie (next to a clamp, at a free end, elsewhere), the wall's largest slip, the tip spring's
-largest excess and, for the sub-iterated coupling, the repeated passes per step and the
-share of steps that end on the limit.
+largest excess.
 
     /usr/bin/python3 jobs/slip_stats.py [--after-periods N] [--per-period] [--target 0.01]
                                         [--near 0.1] <run_dir> [<run_dir> ...]
@@ -34,8 +33,7 @@ import postprocess as pp  # noqa: E402  (the CSV and JSON readers of the sweep's
 
 def read_run(d):
     """The columns of d/timeseries.csv (a half-written last line dropped), d/summary.json's
-    period T, the coupling's limit on the repeated passes (0: not sub-iterated) and the
-    summary itself."""
+    period T and the summary itself."""
     path = os.path.join(d, "timeseries.csv")
     if not os.path.isfile(path):
         raise ValueError("%s: no timeseries.csv" % d)
@@ -48,8 +46,7 @@ def read_run(d):
     T = pp.dig(summary, "parameters", "derived", "period_T")
     if not isinstance(T, (int, float)) or not T > 0:
         raise ValueError("%s/summary.json has no parameters.derived.period_T (not a retina run?)" % d)
-    limit = pp.dig(summary, "flaps", "coupling_subiterations")
-    return cols, float(T), int(limit) if isinstance(limit, (int, float)) else 0, summary
+    return cols, float(T), summary
 
 
 def periods_of(cols, T):
@@ -58,7 +55,7 @@ def periods_of(cols, T):
     return np.ceil((cols["t"] - 0.5 * cols["dt"]) / T)
 
 
-def stats(cols, mask, target, near, limit):
+def stats(cols, mask, target, near):
     """The figures of one set of rows (a dict; None if the set is empty)."""
     if not mask.any():
         return None
@@ -77,25 +74,18 @@ def stats(cols, mask, target, near, limit):
         "elsewhere": int((big & (where >= near) & (where <= 1 - near)).sum()),
         "wall_max": float(cols["wall_slip"][mask].max()) if "wall_slip" in cols else math.nan,
         "excess_max": float(cols["tip_distance_ratio"][mask].max() - 1) if "tip_distance_ratio" in cols else math.nan,
-        "passes": math.nan,
-        "at_limit": math.nan,
     }
-    if limit > 0 and "coupling_subiterations" in cols:
-        k = cols["coupling_subiterations"][mask]
-        out["passes"] = float(k.mean())
-        out["at_limit"] = float((k >= limit).mean())
     return out
 
 
 HEADER = ("| run | periods | rows | slip median | mean | p99 | max | steps above target | (clamp, free end, "
-          "elsewhere) | wall slip max | tip excess max | passes per step (at the limit) |")
+          "elsewhere) | wall slip max | tip excess max |")
 
 
 def line(name, label, r):
-    passes = "-" if math.isnan(r["passes"]) else "%.1f (%.0f %%)" % (r["passes"], 100 * r["at_limit"])
-    return "| %s | %s | %d | %.4f | %.4f | %.4f | %.4f | %.2f %% | (%d, %d, %d) | %.4f | %.4f | %s |" % (
+    return "| %s | %s | %d | %.4f | %.4f | %.4f | %.4f | %.2f %% | (%d, %d, %d) | %.4f | %.4f |" % (
         name, label, r["rows"], r["median"], r["mean"], r["p99"], r["max"], 100 * r["above"], r["clamp"],
-        r["free_end"], r["elsewhere"], r["wall_max"], r["excess_max"], passes)
+        r["free_end"], r["elsewhere"], r["wall_max"], r["excess_max"])
 
 
 GAIN_HEADER = ("| beta1 | beta2 | flap slip: median, mean, max | free ends: median | RMS: median, mean | wall slip: max"
@@ -105,7 +95,7 @@ GAIN_HEADER = ("| beta1 | beta2 | flap slip: median, mean, max | free ends: medi
 def gain_line(d, after_periods):
     """The gain study's line of run d, and its sort key (beta1, beta2); ValueError when d
     has no usable rows or no completed period."""
-    cols, T, _, summary = read_run(d)
+    cols, T, summary = read_run(d)
     if summary.get("status") != "completed":
         raise ValueError("%s: the run is not completed (%s)" % (d, str(summary.get("status", "no status"))[:60]))
     b1 = pp.dig(summary, "parameters", "flaps", "beta1")
@@ -166,7 +156,7 @@ def main(argv=None):
     for d in a.runs:
         name = os.path.basename(os.path.normpath(d))
         try:
-            cols, T, limit, _ = read_run(d)
+            cols, T, _ = read_run(d)
         except (OSError, ValueError, KeyError) as e:
             print("%s: %s" % (d, e), file=sys.stderr)
             failed += 1
@@ -178,7 +168,7 @@ def main(argv=None):
                   file=sys.stderr)
         period = periods_of(cols, T)
         mask = period > a.after_periods
-        r = stats(cols, mask, a.target, a.near, limit)
+        r = stats(cols, mask, a.target, a.near)
         last = int(period.max())
         if r is None:
             print("%s: no rows after period %d (the run reaches period %d)" % (name, a.after_periods, last),
@@ -188,7 +178,7 @@ def main(argv=None):
         print(line(name, "%d-%d" % (a.after_periods + 1, last), r))
         if a.per_period:
             for k in range(a.after_periods + 1, last + 1):
-                rk = stats(cols, period == k, a.target, a.near, limit)
+                rk = stats(cols, period == k, a.target, a.near)
                 if rk is not None:
                     print(line(name, "%d" % k, rk))
     return 1 if failed else 0

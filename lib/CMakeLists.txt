@@ -26,8 +26,6 @@ add_library(retinaflaps_lib STATIC
   ib/direct_forcing.cpp
   ib/feedback.cpp
   ib/penalty_forcing.cpp
-  ib/joint_forcing.cpp
-  ib/sparse_ldlt.cpp
   structure/filament.cpp
   structure/filament_system.cpp
   body/buckle.cpp

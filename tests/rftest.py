@@ -24,26 +24,6 @@ RETINA_COARSE = ["-case", "retina", "-alpha_deg", "8", "-buckle_height", "0.0833
                  "-grid_refine", "0.75", "-dt", "5e-4", "-run_monitor_interval", "0"]
 
 
-# The sub-iterated coupling as the coarse retina tests run it (regression,
-# rank independence): gains -1e7 / -3e5 with 30 forcing iterations, in one pass
-# or with up to 20 repeats to a tolerance of 1e-3, with or without the
-# multiplier update.
-COUPLING_ONE_PASS = ["-coupling_beta1", "-1e7", "-coupling_beta2", "-3e5", "-coupling_iterations", "30"]
-COUPLING_SUBITERATED = COUPLING_ONE_PASS + ["-coupling_subiterations", "20", "-coupling_subiteration_tol", "1e-3"]
-# The same passes with the Uzawa update of the multiplier (-coupling_multiplier).
-COUPLING_MULTIPLIER = COUPLING_SUBITERATED + ["-coupling_multiplier", "0.35"]
-# The same passes with the wall's and the flaps' points forced together (-coupling_joint_forcing).
-COUPLING_JOINT = COUPLING_SUBITERATED + ["-coupling_joint_forcing", "true", "-coupling_joint_regularization", "1"]
-# The same with the flaps' penalty forcing solved exactly (-coupling_penalty_direct).
-COUPLING_JOINT_DIRECT = COUPLING_JOINT + ["-coupling_penalty_direct", "true"]
-# The joint forcing with the projected velocity corrected (-coupling_projection_passes).
-COUPLING_JOINT_PROJECTED = COUPLING_JOINT + ["-coupling_projection_passes", "5"]
-# The same corrections as GMRES iterations (-coupling_projection_krylov).
-COUPLING_JOINT_KRYLOV = COUPLING_JOINT_PROJECTED + ["-coupling_projection_krylov", "true"]
-# The same at the flaps' points after the step (-coupling_projection_new_positions).
-COUPLING_JOINT_KRYLOV_NEW = COUPLING_JOINT_KRYLOV + ["-coupling_projection_new_positions", "true"]
-
-
 def parse_args(extra=None):
     p = argparse.ArgumentParser()
     p.add_argument("--app", required=True)

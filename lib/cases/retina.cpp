@@ -29,70 +29,6 @@ PetscErrorCode RetinaCase::SetFromOptions(MPI_Comm comm) {
                             coupling_iterations_, &coupling_iterations_, nullptr));
   PetscCall(PetscOptionsReal("-coupling_rtol", "Relative tolerance of the implicit fluid-side coupling force",
                              nullptr, coupling_rtol_, &coupling_rtol_, nullptr));
-  PetscCall(PetscOptionsBool("-coupling_penalty_direct",
-                             "Solve the implicit fluid-side coupling force exactly (sparse LDL^T) instead of iterating",
-                             nullptr, penalty_direct_, &penalty_direct_, nullptr));
-  PetscCall(PetscOptionsInt("-coupling_subiterations",
-                            "Largest number of repeats per step of the flaps' step and forcing and the wall's forcing (0: none)",
-                            nullptr, subiterations_, &subiterations_, nullptr));
-  PetscCall(PetscOptionsReal("-coupling_subiteration_tol",
-                             "Change of J u** at the flaps' points (velocity scale U) that ends the sub-iterations",
-                             nullptr, subiteration_tol_, &subiteration_tol_, nullptr));
-  PetscCall(PetscOptionsReal("-coupling_multiplier",
-                             "Uzawa factor omega of the passes: beta1 I += omega beta2 (W - V) after each (0: off)", nullptr,
-                             multiplier_, &multiplier_, nullptr));
-  PetscCall(PetscOptionsBool("-coupling_joint_forcing",
-                             "In each pass, force the wall's and the flaps' points together (one sparse solve)", nullptr,
-                             joint_, &joint_, nullptr));
-  PetscCall(PetscOptionsReal("-coupling_joint_regularization",
-                             "Regularisation of the joint forcing's matrix, relative to its diagonal", nullptr,
-                             joint_reg_, &joint_reg_, nullptr));
-  PetscCall(PetscOptionsInt("-coupling_projection_passes",
-                            "Largest number of joint forcings of the projected velocity, each followed by the projection "
-                            "again, while the flaps' slip after the projection exceeds -coupling_projection_tol (0: none)",
-                            nullptr, projection_passes_, &projection_passes_, nullptr));
-  PetscCall(PetscOptionsReal("-coupling_projection_tol",
-                             "Slip of the projected velocity at the flaps' points (velocity scale U) above which "
-                             "-coupling_projection_passes corrects it",
-                             nullptr, projection_tol_, &projection_tol_, nullptr));
-  PetscCall(PetscOptionsReal("-coupling_projection_reduction",
-                             "A correction of -coupling_projection_passes that lowers the slip by less than this factor "
-                             "ends them",
-                             nullptr, projection_reduction_, &projection_reduction_, nullptr));
-  PetscCall(PetscOptionsBool("-coupling_projection_krylov",
-                             "Make the corrections of -coupling_projection_passes GMRES iterations on the projected "
-                             "forcing (one projection per iteration) instead of repeated joint forcings",
-                             nullptr, projection_krylov_, &projection_krylov_, nullptr));
-  PetscCall(PetscOptionsReal("-coupling_projection_krylov_weighting",
-                             "Power p of the weights of -coupling_projection_krylov's inner product: each point's rows "
-                             "weighted by (|r0| / max |r0|)^p, r0 the slip before the corrections (0: unweighted)",
-                             nullptr, krylov_weighting_, &krylov_weighting_, nullptr));
-  PetscCall(PetscOptionsReal("-coupling_projection_krylov_flap_weight",
-                             "Weight of the flaps' rows in -coupling_projection_krylov's inner product (the wall's: 1)",
-                             nullptr, krylov_flap_weight_, &krylov_flap_weight_, nullptr));
-  PetscCall(PetscOptionsReal("-coupling_projection_krylov_max_growth",
-                             "Largest ratio of -coupling_projection_krylov's increments to the joint forcing's solve of "
-                             "the slip before them (largest |m| over the points); an iteration beyond it ends the "
-                             "iterations and is not applied (0: no bound)",
-                             nullptr, krylov_max_growth_, &krylov_max_growth_, nullptr));
-  PetscCall(PetscOptionsReal("-coupling_projection_krylov_max_energy",
-                             "Largest kinetic energy -coupling_projection_krylov's corrections may add to the flow in a "
-                             "step, as a fraction of the flow's; an iteration beyond it ends the iterations and is not "
-                             "applied (0: no bound)",
-                             nullptr, krylov_max_energy_, &krylov_max_energy_, nullptr));
-  PetscCall(PetscOptionsReal("-coupling_projection_krylov_bound_slip",
-                             "The bounds of -coupling_projection_krylov_max_growth and _max_energy end the iterations "
-                             "only once the flaps' largest residual is below this (velocity scale U); above it GMRES "
-                             "goes on without them (0: the bounds always hold)",
-                             nullptr, krylov_bound_slip_, &krylov_bound_slip_, nullptr));
-  PetscCall(PetscOptionsBool("-coupling_projection_new_positions",
-                             "Make -coupling_projection_krylov's corrections at the flaps' points after the step "
-                             "(X^{n+1}, where the next step measures the slip) instead of those the step spread at (X^n)",
-                             nullptr, projection_new_positions_, &projection_new_positions_, nullptr));
-  PetscCall(PetscOptionsInt("-coupling_smoothing",
-                            "Passes of a [1 2 1]/4 average along each flap of the fluid's velocity at its points and "
-                            "of the force it gives the fluid (0: none)",
-                            nullptr, smoothing_, &smoothing_, nullptr));
   PetscCall(PetscOptionsBool("-flap_coupling", "Couple the flaps to the flow (false: they follow their bases only)",
                              nullptr, coupling_, &coupling_, nullptr));
   PetscCall(PetscOptionsBool("-run_until_periodic", "Stop at the first periodic period (at most -periods)", nullptr,
@@ -112,49 +48,6 @@ PetscErrorCode RetinaCase::SetFromOptions(MPI_Comm comm) {
              "the feedback gains must be negative: -coupling_beta1 %g <= 0, -coupling_beta2 %g < 0", beta1_, beta2_);
   PetscCheck(coupling_iterations_ >= 0, comm, kErrInput, "-coupling_iterations must be >= 0");
   PetscCheck(coupling_rtol_ > 0, comm, kErrInput, "-coupling_rtol must be positive");
-  PetscCheck(subiterations_ >= 0, comm, kErrInput, "-coupling_subiterations must be >= 0 (got %" PetscInt_FMT ")",
-             subiterations_);
-  PetscCheck(subiteration_tol_ > 0, comm, kErrInput, "-coupling_subiteration_tol must be positive (got %g)",
-             subiteration_tol_);
-  PetscCheck(multiplier_ >= 0 && multiplier_ <= 1, comm, kErrInput,
-             "-coupling_multiplier must lie in [0, 1] (got %g)", multiplier_);
-  PetscCheck(multiplier_ == 0 || (subiterations_ > 0 && beta1_ < 0), comm, kErrInput,
-             "-coupling_multiplier needs -coupling_subiterations > 0 and -coupling_beta1 < 0");
-  PetscCheck(!joint_ || (subiterations_ > 0 && beta1_ < 0), comm, kErrInput,
-             "-coupling_joint_forcing needs -coupling_subiterations > 0 and -coupling_beta1 < 0");
-  PetscCheck(smoothing_ >= 0 && smoothing_ <= 4, comm, kErrInput, "-coupling_smoothing must be 0-4 (got %d)",
-             (int)smoothing_);
-  PetscCheck(projection_passes_ >= 0, comm, kErrInput, "-coupling_projection_passes must be >= 0 (got %" PetscInt_FMT ")",
-             projection_passes_);
-  PetscCheck(projection_passes_ == 0 || joint_, comm, kErrInput,
-             "-coupling_projection_passes needs -coupling_joint_forcing (it corrects with the joint forcing's solve)");
-  PetscCheck(!projection_krylov_ || projection_passes_ > 0, comm, kErrInput,
-             "-coupling_projection_krylov needs -coupling_projection_passes > 0 (its largest number of iterations)");
-  PetscCheck(!projection_new_positions_ || projection_krylov_, comm, kErrInput,
-             "-coupling_projection_new_positions needs -coupling_projection_krylov");
-  PetscCheck(projection_krylov_ || (krylov_weighting_ == 0 && krylov_flap_weight_ == 1 && krylov_max_growth_ == 0 &&
-                                    krylov_max_energy_ == 0),
-             comm, kErrInput,
-             "-coupling_projection_krylov_weighting, -coupling_projection_krylov_flap_weight, "
-             "-coupling_projection_krylov_max_growth and -coupling_projection_krylov_max_energy need "
-             "-coupling_projection_krylov");
-  PetscCheck(krylov_bound_slip_ == 0 || krylov_max_growth_ > 0 || krylov_max_energy_ > 0, comm, kErrInput,
-             "-coupling_projection_krylov_bound_slip needs -coupling_projection_krylov_max_growth or "
-             "-coupling_projection_krylov_max_energy");
-  PetscCheck(krylov_bound_slip_ >= 0, comm, kErrInput,
-             "-coupling_projection_krylov_bound_slip must be 0 or positive (got %g)", krylov_bound_slip_);
-  PetscCheck(krylov_max_energy_ >= 0 && krylov_max_energy_ <= 1, comm, kErrInput,
-             "-coupling_projection_krylov_max_energy must lie in [0, 1] (0: no bound; got %g)", krylov_max_energy_);
-  PetscCheck(krylov_max_growth_ == 0 || krylov_max_growth_ >= 1, comm, kErrInput,
-             "-coupling_projection_krylov_max_growth must be 0 (no bound) or at least 1 (got %g)", krylov_max_growth_);
-  PetscCheck(krylov_weighting_ >= 0 && krylov_weighting_ <= 4, comm, kErrInput,
-             "-coupling_projection_krylov_weighting must lie in [0, 4] (got %g)", krylov_weighting_);
-  PetscCheck(krylov_flap_weight_ > 0, comm, kErrInput,
-             "-coupling_projection_krylov_flap_weight must be positive (got %g)", krylov_flap_weight_);
-  PetscCheck(projection_tol_ > 0, comm, kErrInput, "-coupling_projection_tol must be positive (got %g)", projection_tol_);
-  PetscCheck(projection_reduction_ > 0 && projection_reduction_ <= 1, comm, kErrInput,
-             "-coupling_projection_reduction must lie in (0, 1] (got %g)", projection_reduction_);
-  PetscCheck(joint_reg_ > 0, comm, kErrInput, "-coupling_joint_regularization must be positive (got %g)", joint_reg_);
   PetscCheck(periodic_tol_ > 0, comm, kErrInput, "-run_periodic_tol must be positive (got %g)", periodic_tol_);
   PetscCheck(periodic_cycles_ >= 1, comm, kErrInput, "-run_periodic_cycles must be >= 1 (got %" PetscInt_FMT ")",
              periodic_cycles_);
@@ -210,23 +103,6 @@ PetscErrorCode RetinaCase::Build(Simulation &sim) {
   drive.length_error_max = flap_opt_.length_error_max;
   drive.coupling_iterations = coupling_iterations_;
   drive.coupling_rtol = coupling_rtol_;
-  drive.penalty_direct = penalty_direct_;
-  drive.subiterations = subiterations_;
-  drive.subiteration_tol = subiteration_tol_;
-  drive.multiplier = multiplier_;
-  drive.joint = joint_;
-  drive.joint_regularization = joint_reg_;
-  drive.smoothing = smoothing_;
-  drive.projection_passes = projection_passes_;
-  drive.projection_tol = projection_tol_;
-  drive.projection_reduction = projection_reduction_;
-  drive.projection_krylov = projection_krylov_;
-  drive.projection_krylov_weighting = krylov_weighting_;
-  drive.projection_krylov_flap_weight = krylov_flap_weight_;
-  drive.projection_krylov_max_growth = krylov_max_growth_;
-  drive.projection_krylov_max_energy = krylov_max_energy_;
-  drive.projection_krylov_bound_slip = krylov_bound_slip_;
-  drive.projection_new_positions = projection_new_positions_;
   PetscCall(sim.CreateFlaps(std::move(sys), drive));
   PetscFunctionReturn(PETSC_SUCCESS);
 }

@@ -12,7 +12,6 @@ const LogEvents &Events() {
     (void)PetscLogEventRegister("RF_FlapSolve", cls, &ev.flap_solve);
     (void)PetscLogEventRegister("RF_Spread", cls, &ev.spread);
     (void)PetscLogEventRegister("RF_WallForcing", cls, &ev.wall_forcing);
-    (void)PetscLogEventRegister("RF_JointFactor", cls, &ev.joint_factor);
     (void)PetscLogEventRegister("RF_FlapForcing", cls, &ev.flap_forcing);
     (void)PetscLogEventRegister("RF_Momentum", cls, &ev.momentum);
     (void)PetscLogEventRegister("RF_Poisson", cls, &ev.poisson);

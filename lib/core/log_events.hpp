@@ -12,8 +12,7 @@ struct LogEvents {
   PetscLogEvent interpolate = 0;  // fluid velocity -> Lagrangian points (IB)
   PetscLogEvent flap_solve = 0;   // filament dynamics
   PetscLogEvent spread = 0;       // Lagrangian forces -> grid (IB)
-  PetscLogEvent wall_forcing = 0; // direct forcing of the wall velocity (or the joint forcing)
-  PetscLogEvent joint_factor = 0; // the joint forcing's matrix: assembly and factorisation (nested in wall_forcing)
+  PetscLogEvent wall_forcing = 0; // direct forcing of the wall velocity
   PetscLogEvent flap_forcing = 0; // the flaps' implicit force on the fluid
   PetscLogEvent momentum = 0;     // advection, diffusion, predictor
   PetscLogEvent poisson = 0;      // pressure Poisson solve

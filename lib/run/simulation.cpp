@@ -37,32 +37,9 @@ std::string HumanTime(double seconds) {
   return Format("%02ld:%02ld:%02ld", s / 3600, (s / 60) % 60, s % 60);
 }
 
-// max |a - b| over the components (velocities at the flaps' points).
-double MaxDifference(const std::vector<double> &a, const std::vector<double> &b) {
-  double d = 0;
-  for (size_t m = 0; m < a.size(); ++m) d = std::fmax(d, std::fabs(a[m] - b[m]));
-  return d;
-}
-
 }  // namespace
 
-Simulation::~Simulation() {
-  (void)VecDestroy(&ustar_saved_);
-  (void)VecDestroy(&vstar_saved_);
-  (void)VecDestroy(&ucorr_);
-  (void)VecDestroy(&pcorr_);
-  (void)VecDestroy(&vcorr_);
-  (void)VecDestroy(&u0corr_);
-  (void)VecDestroy(&v0corr_);
-  (void)VecDestroy(&u0area_);
-  (void)VecDestroy(&v0area_);
-  (void)VecDestroy(&uarea_);
-  (void)VecDestroy(&varea_);
-  for (Vec &x : du_dir_) (void)VecDestroy(&x);
-  for (Vec &x : dv_dir_) (void)VecDestroy(&x);
-  (void)VecDestroy(&flap_fx_);
-  (void)VecDestroy(&flap_fy_);
-}
+Simulation::~Simulation() = default;
 
 PetscErrorCode Simulation::Setup() {
   PetscFunctionBeginUser;
@@ -167,11 +144,6 @@ PetscErrorCode Simulation::Setup() {
       cols.push_back("flap_slip_rms");
       cols.push_back("flap_slip_flap");
       cols.push_back("flap_slip_s");
-      if (flap_drive.subiterations > 0) {
-        cols.push_back("coupling_subiterations");
-        cols.push_back("coupling_subiteration_change");
-      }
-      if (flap_drive.projection_passes > 0) cols.push_back("coupling_projection_passes");
     }
     if (flaps->spring.enabled) {
       cols.push_back("tip_distance_ratio");
@@ -326,17 +298,10 @@ PetscErrorCode Simulation::CreateFlaps(std::unique_ptr<FilamentSystem> system, c
   }
   if (fluid && flap_drive.fluid) {
     PetscCall(flap_transfer_.Create(*grid, kernel));
-    flap_transfer_.SetSmoothing((int)flap_drive.smoothing, flap_groups_);
     PetscCall(flap_transfer_new_.Create(*grid, kernel));
     GatherFlapPositions();
     PetscCall(flap_transfer_.SetPoints(flap_xy_, flap_groups_));  // checks the kernel's support at t = 0
-    PetscCall(DMCreateGlobalVector(grid->da, &flap_fx_));
-    PetscCall(VecDuplicate(flap_fx_, &flap_fy_));
     PetscCall(flap_forcing_.Create(*grid));
-    flap_forcing_.SetDirect(flap_drive.penalty_direct);
-    // Passes apply the forcing many times to the same points: iterate on its
-    // Gram matrix (the same result, without a transfer per iteration).
-    flap_forcing_.SetGramIterations(flap_drive.subiterations > 0);
     flap_dsall_.clear();
     for (const auto &w : flap_ds_) flap_dsall_.insert(flap_dsall_.end(), w.begin(), w.end());
   }
@@ -345,27 +310,20 @@ PetscErrorCode Simulation::CreateFlaps(std::unique_ptr<FilamentSystem> system, c
 
 // The flaps' sub-step: interpolate u^n at their points X^n (one Allreduce),
 // then step every flap to t^{n+1} with the feedback forces relaxing towards
-// that velocity (committed unless the coupling is sub-iterated).
-PetscErrorCode Simulation::AdvanceFlaps(PetscReal h, bool commit) {
+// that velocity.
+PetscErrorCode Simulation::AdvanceFlaps(PetscReal h) {
   PetscFunctionBeginUser;
   const bool coupled = fluid && flap_drive.fluid;
   if (coupled) {
     GatherFlapPositions();
     PetscCall(flap_transfer_.SetPoints(flap_xy_, flap_groups_));
     PetscCall(flap_transfer_.Interpolate(fluid->u, fluid->v, &flap_U_));
-    // The slip is measured with the fluid's velocity at the points themselves,
-    // also where the coupling sees it smoothed (-coupling_smoothing).
-    const std::vector<double> *at_points = &flap_U_;
-    if (flap_transfer_.Smoothing() > 0) {
-      PetscCall(flap_transfer_.InterpolateUnsmoothed(fluid->u, fluid->v, &flap_U_points_));
-      at_points = &flap_U_points_;
-    }
     SlipStats slip;
     PetscInt offset = 0;
     for (size_t i = 0; i < flaps->flaps.size(); ++i) {
       Filament &f = flaps->flaps[i];
       const PetscInt n = f.Points();
-      std::copy(at_points->begin() + 2 * offset, at_points->begin() + 2 * (offset + n), f.U_ib.begin());
+      std::copy(flap_U_.begin() + 2 * offset, flap_U_.begin() + 2 * (offset + n), f.U_ib.begin());
       slip.Add(f.U_ib.data(), f.V, flap_ds_[i]);
       offset += n;
     }
@@ -376,13 +334,13 @@ PetscErrorCode Simulation::AdvanceFlaps(PetscReal h, bool commit) {
     flap_slip_s = slip.max_s;
     if (step > 0) flap_slip_max = std::fmax(flap_slip_max, flap_slip);
   }
-  PetscCall(StepFlaps(h, flap_U_, commit));
+  PetscCall(StepFlaps(h, flap_U_));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
 // Every flap to t^{n+1}, with the fluid velocity U (all flaps' points
 // concatenated; unused without coupling) as the target of the feedback.
-PetscErrorCode Simulation::StepFlaps(PetscReal h, const std::vector<double> &U, bool commit) {
+PetscErrorCode Simulation::StepFlaps(PetscReal h, const std::vector<double> &U) {
   PetscFunctionBeginUser;
   PetscCall(PetscLogEventBegin(Events().flap_solve, 0, 0, 0, 0));
   const bool coupled = fluid && flap_drive.fluid;
@@ -412,7 +370,7 @@ PetscErrorCode Simulation::StepFlaps(PetscReal h, const std::vector<double> &U, 
     bases.push_back(flap_bases0_[i] + Eigen::Vector2d(xp, 0));
     offset += n;
   }
-  PetscCall(flaps->Step(comm, h, bases, accel, kappa, target, commit));
+  PetscCall(flaps->Step(comm, h, bases, accel, kappa, target));
   flap_iterations_max = std::max(flap_iterations_max, flaps->last_iterations);
   PetscCall(PetscLogEventEnd(Events().flap_solve, 0, 0, 0, 0));
   PetscFunctionReturn(PETSC_SUCCESS);
@@ -433,139 +391,36 @@ PetscErrorCode Simulation::SpreadFlapForces(PetscReal h, const std::vector<doubl
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-// The coupling of a step after the momentum predictor. Without sub-iterations:
-// the forcing for the flaps' committed velocity. With them (block Gauss-Seidel,
-// -coupling_subiterations): each pass takes the flaps' step again with the
-// fluid velocity of the last pass at their points as its target, restarts from
-// u* plus the wall's force so far, applies the flaps' forcing for their new
-// velocity and then the wall's direct forcing on top (the two act on the same
-// fluid near the clamps), and interpolates the result, until it changes by
-// less than -coupling_subiteration_tol at every point; then the flaps' step is
-// committed. At convergence the force on the flaps and the force on the fluid
-// are the same penalty of the same slip, and the wall's forcing is part of the
-// fixed point instead of undoing the flaps' near the clamps. With
-// -coupling_multiplier omega > 0 the integral term is also a Lagrange
-// multiplier within the step: after each pass beta1 I += omega beta2 (W - V)
-// (Uzawa's update, the penalty beta2 its augmentation), so that the fixed
-// point has W = V, no slip at u**, whatever force the flaps need; the passes
-// then end only when the slip W - V is below the tolerance too. With
-// -coupling_joint_forcing the wall's forcing of each pass is replaced by one
-// solve that holds the fluid at the wall's and the flaps' points together
-// (ib/joint_forcing.hpp); the flaps' share is added to their integral term
-// and to F, and the passes end on the slip as well. Finally F = G / eps
-// and the integrated slip.
+// The coupling of a step after the momentum predictor: the flaps' forcing for
+// their committed velocity V^{n+1} (u* += dt S G), F = G / eps (the output)
+// and the integrated slip I += dt (J u** - V^{n+1}).
 PetscErrorCode Simulation::CoupleFlaps(PetscReal h) {
   PetscFunctionBeginUser;
-  auto velocities = [&](bool trial) {
-    std::vector<double> v;
-    for (const Filament &f : flaps->flaps) {
-      const std::vector<double> fv = trial ? f.TrialVelocity(h) : f.V;
-      v.insert(v.end(), fv.begin(), fv.end());
-    }
-    return v;
-  };
-  // I += increment(i) at every flap point, i its index in the concatenated
-  // arrays (flap_W_, flap_V_, flap_joint_F_).
-  auto add_to_integral_each = [&](auto increment) {
-    PetscInt off = 0;
-    for (Filament &f : flaps->flaps) {
-      for (PetscInt m = 0; m < 2 * f.Points(); ++m) f.feedback_integral[m] += increment(2 * off + m);
-      off += f.Points();
-    }
-  };
-  // I += c (W - V) at every flap point (W = flap_W_, V = flap_V_).
-  auto add_to_integral = [&](double c) {
-    add_to_integral_each([&](PetscInt i) { return c * (flap_W_[i] - flap_V_[i]); });
-  };
-  const PetscInt kmax = flap_drive.subiterations;
-  if (kmax == 0) {
-    flap_V_ = velocities(false);
-    PetscCall(SpreadFlapForces(h, flap_V_));
-  } else {
-    if (!ustar_saved_) {
-      PetscCall(VecDuplicate(fluid->u_star, &ustar_saved_));
-      PetscCall(VecDuplicate(fluid->v_star, &vstar_saved_));
-    }
-    PetscCall(VecCopy(fluid->u_star, ustar_saved_));
-    PetscCall(VecCopy(fluid->v_star, vstar_saved_));
-    std::vector<double> target = flap_U_, wall_force, dF;
-    if (wall) wall_force.assign(2 * wall->Points(), 0.0);
-    PetscInt k = 0;
-    double change = 0;
-    if (wall && flap_drive.joint)
-      PetscCall(joint_forcing_.Factor(comm, wall_transfer_, flap_transfer_, flap_drive.joint_regularization));
-    for (;; ++k) {
-      flap_V_ = velocities(true);
-      if (k > 0) {
-        PetscCall(VecCopy(ustar_saved_, fluid->u_star));
-        PetscCall(VecCopy(vstar_saved_, fluid->v_star));
-        if (wall)
-          PetscCall(wall_transfer_.Spread(0, wall->Points(), wall_force.data(), wall->ds.data(), fluid->u_star,
-                                          fluid->v_star, h));
-      }
-      PetscCall(SpreadFlapForces(h, flap_V_));
-      if (wall && flap_drive.joint) {
-        // The wall's and the flaps' points forced together to the wall's
-        // velocity and the flaps' (ib/joint_forcing.hpp); the flaps' share
-        // joins their integral term, so that the force on the flaps is the
-        // force on the fluid.
-        PetscCall(joint_forcing_.Apply(wall_transfer_, wall->ds, wall_target_, flap_transfer_, flap_dsall_, flap_V_, h,
-                                       fluid->u_star, fluid->v_star, &dF, &flap_joint_F_, &wall_residual_));
-        for (size_t m = 0; m < dF.size(); ++m) wall_force[m] += dF[m];
-        const double to_integral = 1.0 / (flap_drive.eps * flap_drive.gains.beta1);
-        add_to_integral_each([&](PetscInt i) { return to_integral * flap_joint_F_[i]; });
-        PetscCall(flap_transfer_.Interpolate(fluid->u_star, fluid->v_star, &flap_W_));
-      } else if (wall) {
-        // The wall's forcing on top of its force so far, and the flaps'
-        // velocity after it (their target in the next pass).
-        PetscCall(ForceWall(h, &dF));
-        for (size_t m = 0; m < dF.size(); ++m) wall_force[m] += dF[m];
-        PetscCall(flap_transfer_.Interpolate(fluid->u_star, fluid->v_star, &flap_W_));
-      }
-      change = MaxDifference(flap_W_, target);
-      // With -coupling_multiplier: the slip at the flaps' points after this
-      // pass, W - V, which the passes then also bring below the tolerance.
-      const double pass_slip =
-          (flap_drive.multiplier > 0 || flap_drive.joint) ? MaxDifference(flap_W_, flap_V_) : 0.0;
-      if ((change < flap_drive.subiteration_tol && pass_slip < flap_drive.subiteration_tol) || k == kmax) break;
-      // Uzawa update of the multiplier beta1 I by omega beta2 (W - V).
-      if (flap_drive.multiplier > 0)
-        add_to_integral(flap_drive.multiplier * flap_drive.gains.beta2 / flap_drive.gains.beta1);
-      target = flap_W_;
-      PetscCall(StepFlaps(h, target, false));
-    }
-    flaps->Commit(h);
-    if (wall) wall->force = wall_force;
-    subiterations_last_ = k;
-    subiteration_change_last_ = change;
-  }
-  // flap_V_ is the committed velocity in both branches (Commit sets V to the
-  // last pass's trial velocity).
+  flap_V_.clear();
+  for (const Filament &f : flaps->flaps) flap_V_.insert(flap_V_.end(), f.V.begin(), f.V.end());
+  PetscCall(SpreadFlapForces(h, flap_V_));
   PetscInt offset = 0;
-  const bool joint = wall && flap_drive.joint && kmax > 0;
   for (Filament &f : flaps->flaps) {
-    for (PetscInt m = 0; m < 2 * f.Points(); ++m)
-      f.F[m] = (flap_G_[2 * offset + m] + (joint ? flap_joint_F_[2 * offset + m] : 0.0)) / flap_drive.eps;
+    for (PetscInt m = 0; m < 2 * f.Points(); ++m) {
+      const PetscInt i = 2 * offset + m;
+      f.F[m] = flap_G_[i] / flap_drive.eps;
+      f.feedback_integral[m] += h * (flap_W_[i] - flap_V_[i]);
+    }
     offset += f.Points();
   }
-  add_to_integral(h);
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
 // One time step, in order (MODEL.md section 6):
 //   1. flaps: interpolate u^n at X^n, feedback forces F^n, flaps to t^{n+1};
-//   2. momentum predictor u* (explicit AB2) plus the spread flap forces eps F^n
-//      (with -coupling_subiterations, 1 and 2 iterated: CoupleFlaps);
+//   2. momentum predictor u* (explicit AB2) plus the spread flap forces eps F^n;
 //   3. the wall at t^{n+1}: its points, their weights, and direct forcing of
-//      its velocity on u* (with -coupling_subiterations, inside the passes);
-//   4. projection: pressure Poisson solve and correction (with
-//      -coupling_projection_passes, then the corrections of the flaps' slip
-//      of the projected velocity: CorrectAfterProjection).
+//      its velocity on u*;
+//   4. projection: pressure Poisson solve and correction.
 PetscErrorCode Simulation::Advance(PetscReal h) {
   PetscFunctionBeginUser;
   const bool coupled = flaps && fluid && flap_drive.fluid;
-  const bool iterate = coupled && flap_drive.subiterations > 0;
-  if (flaps) PetscCall(AdvanceFlaps(h, !iterate));
+  if (flaps) PetscCall(AdvanceFlaps(h));
   if (!fluid) PetscFunctionReturn(PETSC_SUCCESS);
   PetscCall(fluid->Predict(h));
   if (wall) {
@@ -576,355 +431,9 @@ PetscErrorCode Simulation::Advance(PetscReal h) {
     const double uw = wall->Velocity(t + h);
     for (PetscInt k = 0; k < n; ++k) wall_target_[2 * k] = uw;
   }
-  if (coupled) PetscCall(CoupleFlaps(h));  // u* += dt S G (and the wall's forcing, if iterated)
-  if (wall && !iterate) PetscCall(ForceWall(h, &wall->force));
+  if (coupled) PetscCall(CoupleFlaps(h));  // u* += dt S G
+  if (wall) PetscCall(ForceWall(h, &wall->force));
   PetscCall(fluid->Project(h));
-  if (iterate && wall && flap_drive.joint && flap_drive.projection_passes > 0) PetscCall(CorrectAfterProjection(h));
-  PetscFunctionReturn(PETSC_SUCCESS);
-}
-
-// -coupling_projection_passes: the projection removes the gradient part of the
-// forcing, and with it part of the velocity the passes gave the fluid at the
-// points: where a load changes within a few steps (the tip spring going taut)
-// the slip of u^{n+1} is several times that of u**. Each correction forces the
-// projected velocity at the wall's and the flaps' points with the joint
-// forcing's solve (the same matrix, factored in CoupleFlaps), adds that force
-// to u_star and projects again, until the flaps' slip after the projection is
-// below -coupling_projection_tol. The projected operator J P S is approximated
-// by J S; the iteration still converges, as P only removes part of each
-// force's effect, but slowly where the slip lies in nearly pressure-balanced
-// modes (a load across a flap that the pressure takes up): there each pass
-// would add a large force for a small gain, so the passes also end when one
-// lowers the slip by less than the factor -coupling_projection_reduction.
-// Without that end the run diverged from rest (slips of 5-20 % in the first
-// steps, every correction at its limit). The correction acts on the fluid
-// only: it is not added to the flaps' integral term (that made the run
-// diverge within a period, the force of those modes kicking the flaps a step
-// late), so it is the part of the force on the fluid that the flaps do not
-// feel. F (the output) includes it; its largest share of F is reported.
-PetscErrorCode Simulation::CorrectAfterProjection(PetscReal h) {
-  PetscFunctionBeginUser;
-  if (!ucorr_) {
-    PetscCall(VecDuplicate(fluid->u, &ucorr_));
-    PetscCall(VecDuplicate(fluid->v, &vcorr_));
-  }
-  std::vector<double> W, dF, dFf, correction(flap_V_.size(), 0.0);
-  PetscInt c = 0;
-  double r_last = 0;
-  if (flap_drive.projection_krylov) {
-    PetscCall(CorrectAfterProjectionKrylov(h, &correction, &c));
-  } else {
-    for (;; ++c) {
-      PetscCall(flap_transfer_.Interpolate(fluid->u, fluid->v, &W));
-      const double r = MaxDifference(W, flap_V_);
-      if (r < flap_drive.projection_tol || c == flap_drive.projection_passes) break;
-      if (c > 0 && r > flap_drive.projection_reduction * r_last) break;  // slip the correction cannot reach
-      r_last = r;
-      // (ucorr, vcorr) = dt S dF, the correction's velocity, from u^{n+1}.
-      PetscCall(VecCopy(fluid->u, ucorr_));
-      PetscCall(VecCopy(fluid->v, vcorr_));
-      double residual;
-      PetscCall(joint_forcing_.Apply(wall_transfer_, wall->ds, wall_target_, flap_transfer_, flap_dsall_, flap_V_, h,
-                                     ucorr_, vcorr_, &dF, &dFf, &residual));
-      PetscCall(VecAXPY(ucorr_, -1.0, fluid->u));
-      PetscCall(VecAXPY(vcorr_, -1.0, fluid->v));
-      PetscCall(VecAXPY(fluid->u_star, 1.0, ucorr_));
-      PetscCall(VecAXPY(fluid->v_star, 1.0, vcorr_));
-      for (size_t m = 0; m < dF.size(); ++m) wall->force[m] += dF[m];
-      for (size_t m = 0; m < dFf.size(); ++m) correction[m] += dFf[m];
-      PetscCall(fluid->Reproject(h));
-    }
-  }
-  projection_passes_last_ = c;
-  projection_passes_total_ += c;
-  if (c > 0) {
-    ++projection_steps_;
-    // Share of the correction in the flaps' force on the fluid: sum |.| ds.
-    double fc = 0, ft = 0;
-    PetscInt off = 0;
-    for (Filament &f : flaps->flaps) {
-      for (PetscInt m = 0; m < 2 * f.Points(); ++m) {
-        const double ds = flap_dsall_[off + m / 2];
-        f.F[m] += correction[2 * off + m] / flap_drive.eps;
-        fc += std::fabs(correction[2 * off + m]) * ds;
-        ft += std::fabs(f.F[m] * flap_drive.eps) * ds;
-      }
-      off += f.Points();
-    }
-    if (ft > 0) projection_share_max_ = std::fmax(projection_share_max_, fc / ft);
-  }
-  PetscFunctionReturn(PETSC_SUCCESS);
-}
-
-// The work vectors of the Krylov corrections' energies: u^{n+1} before the
-// corrections and sqrt(dA) u^{n+1}, sqrt(dA) of the faces' control areas
-// (those of the kinetic energy, ComputeFlowNorms), and room for k
-// directions' fields.
-PetscErrorCode Simulation::EnsureCorrectionFields(PetscInt k) {
-  PetscFunctionBeginUser;
-  if (!uarea_) {
-    PetscCall(VecDuplicate(fluid->u, &u0corr_));
-    PetscCall(VecDuplicate(fluid->v, &v0corr_));
-    PetscCall(VecDuplicate(fluid->u, &u0area_));
-    PetscCall(VecDuplicate(fluid->v, &v0area_));
-    PetscCall(VecDuplicate(fluid->u, &uarea_));
-    PetscCall(VecDuplicate(fluid->v, &varea_));
-    const StaggeredGrid &g = *grid;
-    PetscScalar **a, **b;
-    PetscCall(DMDAVecGetArray(g.da, uarea_, &a));
-    PetscCall(DMDAVecGetArray(g.da, varea_, &b));
-    for (PetscInt j = g.ys; j < g.ys + g.ym; ++j)
-      for (PetscInt i = g.xs; i < g.xs + g.xm; ++i) {
-        a[j][i] = std::sqrt(g.dx * g.hy[j]);
-        b[j][i] = j > 0 ? std::sqrt(g.dx * g.hyc[j]) : 0.0;
-      }
-    PetscCall(DMDAVecRestoreArray(g.da, uarea_, &a));
-    PetscCall(DMDAVecRestoreArray(g.da, varea_, &b));
-  }
-  while ((PetscInt)du_dir_.size() < k) {
-    du_dir_.emplace_back();
-    dv_dir_.emplace_back();
-    PetscCall(VecDuplicate(fluid->u, &du_dir_.back()));
-    PetscCall(VecDuplicate(fluid->v, &dv_dir_.back()));
-  }
-  PetscFunctionReturn(PETSC_SUCCESS);
-}
-
-// -coupling_projection_krylov: the corrections of CorrectAfterProjection as a
-// Krylov solve instead of repeated joint forcings. The unknowns are the
-// increments m = dt ds F at the wall's and the flaps' points, the equation
-// J P S m = r0 = U_target - J u^{n+1} (P the projection), its preconditioner
-// the joint forcing's factored matrix M = J S + reg diag(J S). The repeated
-// forcings are Richardson's iteration m += M^-1 r: where P removes most of a
-// force's effect they stall (the reduction test ends them). Here GMRES,
-// preconditioned on the right, finds in k iterations the increments that
-// minimise |r|_2 over the span of M^-1 r0, (J P S M^-1) M^-1 r0, ... Each
-// iteration costs one projection (of u* plus S z, z the preconditioned
-// direction), the end one more (of u* plus S m). At most
-// -coupling_projection_passes iterations; they end at -coupling_projection_tol
-// (the flaps' largest residual) or when one leaves it above the smallest so
-// far divided by -coupling_projection_reduction, or at an iterate beyond the
-// bounds set on the increments' size and on the kinetic energy they add
-// (-coupling_projection_krylov_max_growth, _max_energy); the increments of
-// the smallest are applied. ucorr_, vcorr_ hold the u* whose projection is
-// u^{n+1}; u* and u^{n+1} become the corrected ones, p stays (below). The
-// flaps' share of F is added to *correction.
-PetscErrorCode Simulation::CorrectAfterProjectionKrylov(PetscReal h, std::vector<double> *correction,
-                                                        PetscInt *passes) {
-  PetscFunctionBeginUser;
-  const PetscInt nw = wall->Points(), nf = (PetscInt)flap_V_.size() / 2, n2 = 2 * (nw + nf);
-  const PetscInt kmax = flap_drive.projection_passes;
-  std::vector<double> Jbase, r(n2), w, Fw, Ff;
-  // The flaps' points of the corrections: those of the step (X^n, where its
-  // forcing was spread) or, with -coupling_projection_new_positions, the
-  // flaps' points after it (X^{n+1}, committed), where the next step measures
-  // the slip of u^{n+1} against V^{n+1}. The wall's are at t^{n+1} in both.
-  // The preconditioner stays the matrix factored at X^n.
-  const IBTransfer *flap_points = &flap_transfer_;
-  if (flap_drive.projection_new_positions) {
-    GatherFlapPositions();
-    PetscCall(flap_transfer_new_.SetPoints(flap_xy_, flap_groups_));
-    flap_points = &flap_transfer_new_;
-  }
-  // J u of the current velocity, both sets: wall first, then the flaps.
-  auto interpolate = [&](std::vector<double> *J) {
-    return JointForcing::Interpolate(wall_transfer_, *flap_points, fluid->u, fluid->v, J);
-  };
-  auto flap_residual = [&](const std::vector<double> &v) {
-    double m = 0;
-    for (PetscInt k = 2 * nw; k < n2; ++k) m = std::fmax(m, std::fabs(v[k]));
-    return m;
-  };
-  // The inner product of the Arnoldi process, sum_k d_k a_k b_k: GMRES
-  // minimises |r|_D. d = 1 by default; -coupling_projection_krylov_weighting
-  // p weights each point by (|r0| / max |r0|)^p (both components alike, at
-  // least 1e-3^p), -coupling_projection_krylov_flap_weight the flaps' rows.
-  std::vector<double> d;
-  auto dot = [&d](const std::vector<double> &a, const std::vector<double> &b) {
-    double s = 0;
-    for (size_t k = 0; k < a.size(); ++k) s += d[k] * a[k] * b[k];
-    return s;
-  };
-  // (u, v) = P (u*_0 + S m).
-  auto project = [&](const std::vector<double> &m) -> PetscErrorCode {
-    PetscFunctionBeginUser;
-    PetscCall(VecCopy(ucorr_, fluid->u_star));
-    PetscCall(VecCopy(vcorr_, fluid->v_star));
-    PetscCall(joint_forcing_.SpreadIncrements(wall_transfer_, wall->ds, *flap_points, flap_dsall_, h, m,
-                                              fluid->u_star, fluid->v_star, &Fw, &Ff));
-    PetscCall(fluid->Reproject(h));
-    PetscFunctionReturn(PETSC_SUCCESS);
-  };
-  PetscCall(interpolate(&Jbase));
-  for (PetscInt k = 0; k < 2 * nw; ++k) r[k] = wall_target_[k] - Jbase[k];
-  for (PetscInt k = 0; k < 2 * nf; ++k) r[2 * nw + k] = flap_V_[k] - Jbase[2 * nw + k];
-  double r_best = flap_residual(r);
-  d.assign(n2, 1.0);
-  if (flap_drive.projection_krylov_weighting > 0) {
-    double rmax = 0;
-    for (PetscInt k = 0; k < n2; k += 2) rmax = std::fmax(rmax, std::hypot(r[k], r[k + 1]));
-    for (PetscInt k = 0; k < n2 && rmax > 0; k += 2)
-      d[k] = d[k + 1] =
-          std::pow(std::fmax(std::hypot(r[k], r[k + 1]) / rmax, 1e-3), flap_drive.projection_krylov_weighting);
-  }
-  for (PetscInt k = 2 * nw; k < n2; ++k) d[k] *= flap_drive.projection_krylov_flap_weight;
-  const double beta = std::sqrt(dot(r, r));
-  *passes = 0;
-  if (r_best < flap_drive.projection_tol || kmax == 0 || !(beta > 0)) PetscFunctionReturn(PETSC_SUCCESS);
-  PetscCall(VecCopy(fluid->u_star, ucorr_));
-  PetscCall(VecCopy(fluid->v_star, vcorr_));
-  if (!pcorr_) PetscCall(VecDuplicate(fluid->p, &pcorr_));
-  PetscCall(VecCopy(fluid->p, pcorr_));
-  PetscCall(EnsureCorrectionFields(kmax));
-  PetscCall(VecCopy(fluid->u, u0corr_));
-  PetscCall(VecCopy(fluid->v, v0corr_));
-  PetscCall(VecPointwiseMult(u0area_, u0corr_, uarea_));
-  PetscCall(VecPointwiseMult(v0area_, v0corr_, varea_));
-  double flow_energy;  // of u^{n+1} before the corrections
-  {
-    PetscScalar cu, cv;
-    PetscCall(VecDot(u0area_, u0area_, &cu));
-    PetscCall(VecDot(v0area_, v0area_, &cv));
-    flow_energy = 0.5 * PetscRealPart(cu + cv);
-  }
-  // The kinetic energy of an iterate's correction, 1/2 |P S m|^2 = 1/2 y^T E y
-  // with E_ij = <P S z_i, P S z_j>, and its change of the flow's, e^T y + that
-  // with e_i = <u^{n+1}, P S z_i> (inner products weighted by dA).
-  Eigen::MatrixXd Egram = Eigen::MatrixXd::Zero(kmax, kmax);
-  Eigen::VectorXd ecross = Eigen::VectorXd::Zero(kmax);
-  double energy_ref = 0, energy_added_best = 0;  // the last: of the increments applied / KE
-  // Arnoldi: V the orthonormal basis of the residuals, Z = M^-1 V the
-  // directions, H the Hessenberg matrix (A Z_j = sum_i H_ij V_i).
-  std::vector<std::vector<double>> V(1, r), Z;
-  for (double &x : V[0]) x /= beta;
-  Eigen::MatrixXd H = Eigen::MatrixXd::Zero(kmax + 1, kmax);
-  std::vector<double> m(n2, 0.0);    // the increments applied: those of the best iterate (none: 0)
-  double m_ref = 0, growth_best = 0;  // |M^-1 r0|_max; the growth of the increments applied
-  std::vector<double> r_predicted = r;  // the residual GMRES gives the increments applied
-  for (PetscInt j = 0; j < kmax; ++j) {
-    *passes = j + 1;
-    Z.emplace_back();
-    joint_forcing_.Solve(nw, nf, V[j], &Z[j]);
-    PetscCall(project(Z[j]));
-    PetscCall(interpolate(&w));
-    {
-      // sqrt(dA) (P S z_j), and its products with the earlier ones and u^{n+1}.
-      PetscCall(VecWAXPY(du_dir_[j], -1.0, u0corr_, fluid->u));
-      PetscCall(VecWAXPY(dv_dir_[j], -1.0, v0corr_, fluid->v));
-      PetscCall(VecPointwiseMult(du_dir_[j], du_dir_[j], uarea_));
-      PetscCall(VecPointwiseMult(dv_dir_[j], dv_dir_[j], varea_));
-      std::vector<PetscScalar> gu(j + 1), gv(j + 1);
-      PetscCall(VecMDot(du_dir_[j], j + 1, du_dir_.data(), gu.data()));
-      PetscCall(VecMDot(dv_dir_[j], j + 1, dv_dir_.data(), gv.data()));
-      for (PetscInt i = 0; i <= j; ++i) Egram(i, j) = Egram(j, i) = PetscRealPart(gu[i] + gv[i]);
-      PetscScalar cu, cv;
-      PetscCall(VecDot(du_dir_[j], u0area_, &cu));
-      PetscCall(VecDot(dv_dir_[j], v0area_, &cv));
-      ecross[j] = PetscRealPart(cu + cv);
-    }
-    for (PetscInt k = 0; k < n2; ++k) w[k] -= Jbase[k];
-    for (PetscInt i = 0; i <= j; ++i) {  // modified Gram-Schmidt
-      H(i, j) = dot(w, V[i]);
-      for (PetscInt k = 0; k < n2; ++k) w[k] -= H(i, j) * V[i][k];
-    }
-    H(j + 1, j) = std::sqrt(dot(w, w));
-    // The least-squares coefficients of the first j + 1 directions and their
-    // residual r = beta V_0 - V H y.
-    Eigen::VectorXd g = Eigen::VectorXd::Zero(j + 2);
-    g[0] = beta;
-    const Eigen::MatrixXd Hj = H.topLeftCorner(j + 2, j + 1);
-    const Eigen::VectorXd y = Hj.colPivHouseholderQr().solve(g);
-    const Eigen::VectorXd c = g - Hj * y;
-    const bool breakdown = !(H(j + 1, j) > 1e-12 * beta);
-    if (!breakdown) {
-      V.push_back(w);
-      for (double &x : V.back()) x /= H(j + 1, j);
-    }
-    std::fill(r.begin(), r.end(), 0.0);
-    for (PetscInt i = 0; i < (PetscInt)V.size() && i < j + 2; ++i)
-      for (PetscInt k = 0; k < n2; ++k) r[k] += c[i] * V[i][k];
-    const double rf = flap_residual(r);
-    // The increments of this iterate against the joint forcing's own solve of
-    // r0 (M^-1 r0 = beta Z_0): their largest values over the points.
-    std::vector<double> mj(n2, 0.0);
-    for (PetscInt i = 0; i <= j; ++i)
-      for (PetscInt k = 0; k < n2; ++k) mj[k] += y[i] * Z[i][k];
-    if (j == 0)
-      for (double x : Z[0]) m_ref = std::fmax(m_ref, beta * std::fabs(x));
-    double m_max = 0;
-    for (double x : mj) m_max = std::fmax(m_max, std::fabs(x));
-    const double growth = m_ref > 0 ? m_max / m_ref : 0.0;
-    const double energy = 0.5 * y.dot(Egram.topLeftCorner(j + 1, j + 1) * y);
-    const double energy_change = ecross.head(j + 1).dot(y) + energy;
-    if (j == 0) energy_ref = energy;
-    // The bounds set (-coupling_projection_krylov_max_growth G on the
-    // increments, -coupling_projection_krylov_max_energy on the kinetic energy
-    // the corrections add, as a fraction of the flow's): an iterate beyond
-    // every one of them ends the iterations and is not applied. With both, a
-    // large increment is let through where it adds little energy.
-    const double energy_added = flow_energy > 0 ? energy_change / flow_energy : 0.0;
-    // With -coupling_projection_krylov_bound_slip S the bounds hold only
-    // once the best iterate so far has brought the flaps' largest residual
-    // below S; above it the iterations go on without them.
-    const bool bound_growth = flap_drive.projection_krylov_max_growth > 0;
-    const bool bound_energy = flap_drive.projection_krylov_max_energy > 0;
-    const bool bounds_hold = flap_drive.projection_krylov_bound_slip == 0 || r_best < flap_drive.projection_krylov_bound_slip;
-    if (bounds_hold && (bound_growth || bound_energy) && (!bound_growth || growth > flap_drive.projection_krylov_max_growth) &&
-        (!bound_energy || energy_added > flap_drive.projection_krylov_max_energy)) {
-      if (bound_growth) ++krylov_growth_stops_;
-      if (bound_energy) ++krylov_energy_stops_;
-      break;
-    }
-    // r = V c is D-orthonormal V's combination only if the Arnoldi process
-    // kept V orthonormal in the inner product dot(): then |r|_D = |c|_2.
-    krylov_orthogonality_error_max_ =
-        std::fmax(krylov_orthogonality_error_max_, std::fabs(std::sqrt(dot(r, r)) - c.norm()) / beta);
-    PetscCall(PetscInfo(nullptr,
-                        "step %" PetscInt_FMT ": GMRES iteration %" PetscInt_FMT
-                        ": |r|_2 %g, flaps' largest %g (%g before), increments %g times M^-1 r0's, "
-                        "correction's energy %g (%g times the first iterate's), flow's energy changed by %g (%g of it)\n",
-                        step + 1, j + 1, c.norm(), rf, r_best, growth, energy,
-                        energy_ref > 0 ? energy / energy_ref : 0.0, energy_change, energy_added));
-    const bool better = rf < r_best;
-    if (better) {
-      r_best = rf;
-      m = mj;
-      r_predicted = r;
-      growth_best = growth;
-      energy_added_best = energy_added;
-    }
-    if (breakdown || rf < flap_drive.projection_tol || (!better && rf > r_best / flap_drive.projection_reduction))
-      break;
-  }
-  krylov_growth_max_ = std::fmax(krylov_growth_max_, growth_best);
-  krylov_energy_max_ = std::fmax(krylov_energy_max_, energy_added_best);
-  PetscCall(project(m));
-  // The residual of the corrected velocity against GMRES's own (they differ
-  // by the Poisson solves' tolerance and round-off: the operator is linear).
-  PetscCall(interpolate(&w));
-  for (PetscInt k = 0; k < n2; ++k) {
-    const double target = k < 2 * nw ? wall_target_[k] : flap_V_[k - 2 * nw];
-    krylov_residual_error_max_ = std::fmax(krylov_residual_error_max_, std::fabs(target - w[k] - r_predicted[k]));
-  }
-  // And the kinetic energy the corrections added, measured on the corrected
-  // velocity, against the one predicted from the directions' fields (the
-  // first direction's work vectors, no longer needed, hold sqrt(dA) u).
-  if (*passes > 0 && flow_energy > 0) {
-    PetscScalar cu, cv;
-    PetscCall(VecPointwiseMult(du_dir_[0], fluid->u, uarea_));
-    PetscCall(VecPointwiseMult(dv_dir_[0], fluid->v, varea_));
-    PetscCall(VecDot(du_dir_[0], du_dir_[0], &cu));
-    PetscCall(VecDot(dv_dir_[0], dv_dir_[0], &cv));
-    const double added = (0.5 * PetscRealPart(cu + cv) - flow_energy) / flow_energy;
-    krylov_energy_error_max_ = std::fmax(krylov_energy_error_max_, std::fabs(added - energy_added_best));
-  }
-  // The pressure stays the one of the first projection. The correction acts
-  // on the fluid only; its pressure, carried into the next step's predictor
-  // (-pressure_in_predictor) without the force it balanced, made the run
-  // diverge within 20 steps of a clamp event.
-  PetscCall(VecCopy(pcorr_, fluid->p));
-  for (PetscInt k = 0; k < 2 * nw; ++k) wall->force[k] += Fw[k];
-  for (PetscInt k = 0; k < 2 * nf; ++k) (*correction)[k] += Ff[k];
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -1037,11 +546,6 @@ PetscErrorCode Simulation::WriteTimeSeriesRow() {
       row.push_back(flap_slip_rms);
       row.push_back((double)flap_slip_flap);
       row.push_back(flap_slip_s);
-      if (flap_drive.subiterations > 0) {
-        row.push_back((double)subiterations_last_);
-        row.push_back(subiteration_change_last_);
-      }
-      if (flap_drive.projection_passes > 0) row.push_back((double)projection_passes_last_);
     }
     if (flaps->spring.enabled) {
       row.push_back(flaps->TipDistance() / flaps->spring.rest);
@@ -1169,38 +673,6 @@ PetscErrorCode Simulation::WriteSummary(const std::string &status) {
     if (flap_drive.fluid && fluid) {
       fo2.Add("beta1", flap_drive.gains.beta1).Add("beta2", flap_drive.gains.beta2).Add("eps", flap_drive.eps);
       fo2.Add("slip_max", flap_slip_max).Add("slip_last", flap_slip);
-      fo2.Add("coupling_penalty_direct", flap_drive.penalty_direct);
-      fo2.Add("coupling_subiterations", (long long)flap_drive.subiterations);
-      fo2.Add("coupling_subiteration_tol", flap_drive.subiteration_tol);
-      fo2.Add("coupling_multiplier", flap_drive.multiplier);
-      fo2.Add("coupling_smoothing", (long long)flap_drive.smoothing);
-      fo2.Add("coupling_joint_forcing", flap_drive.joint);
-      if (flap_drive.joint) fo2.Add("coupling_joint_regularization", flap_drive.joint_regularization);
-      fo2.Add("coupling_projection_passes", (long long)flap_drive.projection_passes);
-      if (flap_drive.projection_passes > 0) {
-        // Counted in this run (since the restart, if any).
-        fo2.Add("coupling_projection_tol", flap_drive.projection_tol);
-        fo2.Add("coupling_projection_reduction", flap_drive.projection_reduction);
-        fo2.Add("coupling_projection_krylov", flap_drive.projection_krylov);
-        if (flap_drive.projection_krylov) {
-          fo2.Add("coupling_projection_krylov_weighting", flap_drive.projection_krylov_weighting);
-          fo2.Add("coupling_projection_krylov_flap_weight", flap_drive.projection_krylov_flap_weight);
-          fo2.Add("coupling_projection_new_positions", flap_drive.projection_new_positions);
-          fo2.Add("projection_krylov_residual_error_max", krylov_residual_error_max_);
-          fo2.Add("projection_krylov_orthogonality_error_max", krylov_orthogonality_error_max_);
-          fo2.Add("coupling_projection_krylov_max_growth", flap_drive.projection_krylov_max_growth);
-          fo2.Add("projection_krylov_growth_max", krylov_growth_max_);
-          fo2.Add("projection_krylov_growth_stops", (long long)krylov_growth_stops_);
-          fo2.Add("coupling_projection_krylov_max_energy", flap_drive.projection_krylov_max_energy);
-          fo2.Add("projection_krylov_energy_added_max", krylov_energy_max_);
-          fo2.Add("projection_krylov_energy_stops", (long long)krylov_energy_stops_);
-          fo2.Add("projection_krylov_energy_error_max", krylov_energy_error_max_);
-          fo2.Add("coupling_projection_krylov_bound_slip", flap_drive.projection_krylov_bound_slip);
-        }
-        fo2.Add("projection_corrections", (long long)projection_passes_total_);
-        fo2.Add("projection_corrected_steps", (long long)projection_steps_);
-        fo2.Add("projection_correction_share_max", projection_share_max_);
-      }
     }
     fo2.Add("length_error_max", flap_length_error_max);
     fo2.Add("projection_iterations_max", (long long)flap_iterations_max);
@@ -1375,10 +847,12 @@ PetscErrorCode Simulation::RestartFromCheckpoint() {
   if (wall) PetscCall(wall->LoadState(comm, bag));
   PetscCall(problem->LoadState(comm, bag));
   PetscCall(problem->Resume(*this));
-  PetscCall(fields_.LoadState(comm, bag, Bodies()));
+  // timeseries.csv first: it refuses options that write other columns before
+  // anything else (the snapshots' index) is rewritten.
   double bytes;
   PetscCall(bag.Get(comm, "timeseries_bytes", &bytes));
   PetscCall(timeseries_.Reopen(comm, run.output_dir + "/timeseries.csv", timeseries_columns_, bytes));
+  PetscCall(fields_.LoadState(comm, bag, Bodies()));
   if (!probes.Empty()) {
     PetscCall(bag.Get(comm, "probes_bytes", &bytes));
     PetscCall(probes.Reopen(run.output_dir + "/probes.csv", bytes));

@@ -31,7 +31,7 @@ a = rftest.parse_args()
 F = rftest.Failures()
 files = sorted(glob.glob("petsc-options/*.opts") + glob.glob("petsc-options/sweep/*.opts"))
 files = [f for f in files if os.path.basename(f) not in INCLUDES]
-F.check(len(files) >= 30, "%d case files found (the top level and the sweep's 15)" % len(files))
+F.check(len(files) >= 27, "%d case files found (the top level's 12 and the sweep's 15)" % len(files))
 for path in files:
     name = os.path.relpath(path, "petsc-options").replace("/", "_")[:-5]
     status, out, d = rftest.run(a, name, ["-options_file", path, "-max_steps", "2", "-io_field_dt", "0",

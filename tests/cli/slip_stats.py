@@ -9,8 +9,7 @@ slip of 0.005 everywhere except rows placed by construction:
   - period 3: one row of 0.011 at s = 0.08.
 Expected over periods 2-3 (200 rows): median 0.005, max 0.03, 7 rows above 1 % (3.50 %),
 (4, 2, 1) next to a clamp / at a free end / elsewhere; per period 2: 100 rows, 6 above,
-max 0.03; period 3: 100 rows, 1 above, max 0.011. Passes: 20 (the limit) on 10 rows of
-period 2, 5 elsewhere: 5.75 per step, 5 % at the limit. Wall slip 0.007 in period 1, 0.004
+max 0.03; period 3: 100 rows, 1 above, max 0.011. Wall slip 0.007 in period 1, 0.004
 in period 3: max 0.0040. Tip ratio 1.002 in period 2: excess 0.0020. --gains (the table
 of jobs/gain_study.sh) on this run, a copy with a lower beta1 and a failed copy: the
 figures as constructed (below), the runs sorted by beta1, the failed one named. Then: a directory
@@ -44,7 +43,7 @@ rows = []
 for n in range(N + 1):
     t = n * DT * (1 + 1e-15 * (n % 3 - 1))  # rounding either side of k T
     r = {"t": t, "step": n, "dt": DT, "flap_slip": 0.005, "flap_slip_s": 0.3, "wall_slip": 0.001,
-         "tip_distance_ratio": 0.99, "coupling_subiterations": 5, "flap_slip_tip": 0.004,
+         "tip_distance_ratio": 0.99, "flap_slip_tip": 0.004,
          "flap_slip_rms": 0.002 if t > 2.005 else 0.001}
     rows.append(r)
 rows[100].update(flap_slip=0.5)  # t = 1: period 1
@@ -56,8 +55,6 @@ for n in (150, 151):
 rows[200].update(flap_slip=0.015, flap_slip_s=0.5)  # t = 2: period 2
 rows[250].update(flap_slip=0.011, flap_slip_s=0.08, wall_slip=0.004)
 rows[160].update(tip_distance_ratio=1.002)
-for n in range(170, 180):
-    rows[n].update(coupling_subiterations=20)
 with open(os.path.join(run, "timeseries.csv"), "w", newline="") as f:
     w = csv.DictWriter(f, fieldnames=list(rows[0]))
     w.writeheader()
@@ -66,8 +63,8 @@ with open(os.path.join(run, "timeseries.csv"), "w", newline="") as f:
 
 def write_summary(d, beta1, status="completed"):
     with open(os.path.join(d, "summary.json"), "w") as f:
-        json.dump({"status": status, "parameters": {"derived": {"period_T": T}, "flaps": {"beta1": beta1, "beta2": -3e4}},
-                   "flaps": {"coupling_subiterations": 20}}, f)
+        json.dump({"status": status, "parameters": {"derived": {"period_T": T}, "flaps": {"beta1": beta1, "beta2": -3e4}}},
+              f)
     with open(os.path.join(d, "periods.csv"), "w") as f:
         f.write("period,hhat_left,hhat_right,tip_excess_max\n1,0.3,0.3,0.01\n2,0.22,0.19,0.005\n3,0.21,0.2,0.0042\n")
 
@@ -95,12 +92,9 @@ check(status == 0 and len(t) == 3, "exit status 0 and three lines (periods 2-3, 
       % (status, len(t), err.strip()))
 if len(t) == 3:
     expect = [
-        ["synthetic", "2-3", "200", "0.0050", None, None, "0.0300", "3.50 %", "(4, 2, 1)", "0.0040", "0.0020",
-         "5.8 (5 %)"],
-        ["synthetic", "2", "100", "0.0050", None, None, "0.0300", "6.00 %", "(3, 2, 1)", "0.0010", "0.0020",
-         "6.5 (10 %)"],
-        ["synthetic", "3", "100", "0.0050", None, None, "0.0110", "1.00 %", "(1, 0, 0)", "0.0040", "-0.0100",
-         "5.0 (0 %)"],
+        ["synthetic", "2-3", "200", "0.0050", None, None, "0.0300", "3.50 %", "(4, 2, 1)", "0.0040", "0.0020"],
+        ["synthetic", "2", "100", "0.0050", None, None, "0.0300", "6.00 %", "(3, 2, 1)", "0.0010", "0.0020"],
+        ["synthetic", "3", "100", "0.0050", None, None, "0.0110", "1.00 %", "(1, 0, 0)", "0.0040", "-0.0100"],
     ]
     for got, want in zip(t, expect):
         bad = [(g, w) for g, w in zip(got, want) if w is not None and g != w]

@@ -15,9 +15,6 @@ a = rftest.parse_args()
 F = rftest.Failures()
 TG = ["-case", "taylor_green", "-run_monitor_interval", "0"]
 RE = ["-case", "retina", "-dt", "5e-4", "-max_steps", "2", "-run_monitor_interval", "0"]
-# The retina case with the GMRES corrections of the projected velocity.
-KRYLOV = RE + ["-coupling_subiterations", "5", "-coupling_joint_forcing", "true", "-coupling_projection_passes", "5",
-               "-coupling_projection_krylov", "true"]
 ST = ["-case", "stokes_layer", "-dt", "5e-4", "-grid_lx", "6", "-grid_nx", "360", "-run_monitor_interval", "0"]
 
 input_errors = [
@@ -65,46 +62,6 @@ input_errors = [
     ("few_points", RE + ["-flap_points", "5"], r"-flap_points must be >= 10"),
     ("bad_angle", RE + ["-flap_angle_deg", "95"], r"-flap_angle_deg must lie in \(0, 90\)"),
     ("positive_gain", RE + ["-coupling_beta2", "100"], r"the feedback gains must be negative"),
-    ("negative_subiterations", RE + ["-coupling_subiterations", "-1"], r"-coupling_subiterations must be >= 0"),
-    ("zero_subiteration_tol", RE + ["-coupling_subiteration_tol", "0"], r"-coupling_subiteration_tol must be positive"),
-    ("multiplier_without_passes", RE + ["-coupling_multiplier", "0.5"],
-     r"-coupling_multiplier needs -coupling_subiterations > 0 and -coupling_beta1 < 0"),
-    ("multiplier_too_large", RE + ["-coupling_subiterations", "5", "-coupling_multiplier", "1.5"],
-     r"-coupling_multiplier must lie in \[0, 1\] \(got 1\.5\)"),
-    ("joint_without_passes", RE + ["-coupling_joint_forcing", "true"],
-     r"-coupling_joint_forcing needs -coupling_subiterations > 0 and -coupling_beta1 < 0"),
-    ("joint_regularization_zero", RE + ["-coupling_subiterations", "5", "-coupling_joint_forcing", "true",
-                                        "-coupling_joint_regularization", "0"],
-     r"-coupling_joint_regularization must be positive \(got 0\.?\)"),
-    ("krylov_without_corrections", RE + ["-coupling_subiterations", "5", "-coupling_joint_forcing", "true",
-                                         "-coupling_projection_krylov", "true"],
-     r"-coupling_projection_krylov needs -coupling_projection_passes > 0"),
-    ("new_positions_without_krylov", RE + ["-coupling_subiterations", "5", "-coupling_joint_forcing", "true",
-                                           "-coupling_projection_passes", "5",
-                                           "-coupling_projection_new_positions", "true"],
-     r"-coupling_projection_new_positions needs -coupling_projection_krylov"),
-    ("krylov_weighting_range", KRYLOV + ["-coupling_projection_krylov_weighting", "5"],
-     r"-coupling_projection_krylov_weighting must lie in \[0, 4\] \(got 5\.?\)"),
-    ("krylov_flap_weight_zero", KRYLOV + ["-coupling_projection_krylov_flap_weight", "0"],
-     r"-coupling_projection_krylov_flap_weight must be positive \(got 0\.?\)"),
-    ("weighting_without_krylov", RE + ["-coupling_projection_krylov_weighting", "1"],
-     r"-coupling_projection_krylov_weighting, -coupling_projection_krylov_flap_weight, "
-     r"-coupling_projection_krylov_max_growth and -coupling_projection_krylov_max_energy need "
-     r"-coupling_projection_krylov"),
-    ("max_growth_without_krylov", RE + ["-coupling_projection_krylov_max_growth", "4"],
-     r"-coupling_projection_krylov_max_energy need -coupling_projection_krylov"),
-    ("max_energy_without_krylov", RE + ["-coupling_projection_krylov_max_energy", "0.01"],
-     r"-coupling_projection_krylov_max_energy need -coupling_projection_krylov"),
-    ("bound_slip_without_bound", KRYLOV + ["-coupling_projection_krylov_bound_slip", "5e-3"],
-     r"-coupling_projection_krylov_bound_slip needs -coupling_projection_krylov_max_growth or "
-     r"-coupling_projection_krylov_max_energy"),
-    ("bound_slip_negative", KRYLOV + ["-coupling_projection_krylov_max_growth", "10",
-                                      "-coupling_projection_krylov_bound_slip", "-1"],
-     r"-coupling_projection_krylov_bound_slip must be 0 or positive \(got -1\.?\)"),
-    ("max_energy_range", KRYLOV + ["-coupling_projection_krylov_max_energy", "2"],
-     r"-coupling_projection_krylov_max_energy must lie in \[0, 1\] \(0: no bound; got 2\.?\)"),
-    ("max_growth_below_one", KRYLOV + ["-coupling_projection_krylov_max_growth", "0.5"],
-     r"-coupling_projection_krylov_max_growth must be 0 \(no bound\) or at least 1 \(got 0\.5\)"),
     ("gravity_one_number", ["-case", "cantilever", "-dt", "0.01", "-gravity", "1"], r"-gravity needs two numbers"),
     ("structure_without_dt", ["-case", "cantilever", "-run_cfl_target", "0.5"], r"case 'cantilever' has no flow: give a fixed -dt"),
     ("periodic_without_dt", ["-case", "retina", "-run_cfl_target", "0.2"], r"follows the wall's period: give a fixed -dt"),

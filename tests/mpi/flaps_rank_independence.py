@@ -3,12 +3,7 @@
 The coarse retina set-up of the regression test, 200 steps, Poisson rtol 1e-12:
 the tip positions and mean heights of both flaps at every step agree between 1
 and 2 ranks to 1e-9 (the Lagrangian data are replicated; only the order of the
-Allreduce sums and of the AMG's work differs). The same with the sub-iterated
-coupling (rftest.COUPLING_SUBITERATED): its
-passes end on a test of Allreduced values, so 1 and 2 ranks must also take
-the same number of passes at every step. The same again with the multiplier
-update (rftest.COUPLING_MULTIPLIER), whose passes also end on the Allreduced
-slip.
+Allreduce sums and of the AMG's work differs).
 """
 import rftest
 
@@ -16,20 +11,15 @@ a = rftest.parse_args()
 F = rftest.Failures()
 opts = rftest.RETINA_COARSE + ["-max_steps", "200", "-pressure_ksp_rtol", "1e-12", "-io_initial_fields", "0",
                                "-io_final_fields", "0"]
-for variant, extra in (("", []), ("subiterated_", rftest.COUPLING_SUBITERATED),
-                       ("multiplier_", rftest.COUPLING_MULTIPLIER)):
-    series = {}
-    for n in (1, 2):
-        _, _, out = rftest.run(a, "%sranks%d" % (variant, n), opts + extra, ranks=n)
-        series[n] = rftest.read_csv(out + "/timeseries.csv")
-    h1, r1 = series[1]
-    h2, r2 = series[2]
-    F.check(h1 == h2 and len(r1) == len(r2) == 201, "%ssame columns and 201 rows" % variant)
-    cols = ["tip_x_left", "tip_y_left", "tip_x_right", "tip_y_right", "hbar_left", "hbar_right"]
-    if variant:
-        cols.append("coupling_subiterations")
-    for col in cols:
-        i = h1.index(col)
-        d = max(abs(x[i] - y[i]) for x, y in zip(r1, r2))
-        F.check(d <= 1e-9, "%s%s: max |1 rank - 2 ranks| over 200 steps = %.2e <= 1e-9" % (variant, col, d))
+series = {}
+for n in (1, 2):
+    _, _, out = rftest.run(a, "ranks%d" % n, opts, ranks=n)
+    series[n] = rftest.read_csv(out + "/timeseries.csv")
+h1, r1 = series[1]
+h2, r2 = series[2]
+F.check(h1 == h2 and len(r1) == len(r2) == 201, "same columns and 201 rows")
+for col in ("tip_x_left", "tip_y_left", "tip_x_right", "tip_y_right", "hbar_left", "hbar_right"):
+    i = h1.index(col)
+    d = max(abs(x[i] - y[i]) for x, y in zip(r1, r2))
+    F.check(d <= 1e-9, "%s: max |1 rank - 2 ranks| over 200 steps = %.2e <= 1e-9" % (col, d))
 F.exit()

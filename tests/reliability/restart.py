@@ -21,8 +21,9 @@ The coarse retina set-up (refine 0.75, H = 1/12, alpha = 8 deg), Poisson rtol
      that ends a period, accepted, and the next period is a whole period of
      the new steps (it ends at t = n T).
   9. a restart whose options write other columns to timeseries.csv (here
-     -coupling_subiterations, which adds two): refused, naming the file and
-     both sets of columns, and the run's files are left as they were.
+     -flap_coupling false, which leaves out the flaps' slip): refused, naming
+     the file and both sets of columns, and the run's files are left as they
+     were.
 """
 import filecmp
 import json
@@ -198,10 +199,10 @@ F.check(status == 0 and period_rows(d) == rows2 + 1 and abs(float(last[1]) - (ro
 # 9. options that change the columns of timeseries.csv
 d = os.path.join(a.workdir, "same_ranks")
 before = {f: open(os.path.join(d, f), "rb").read() for f in ("timeseries.csv", "periods.csv", "fields.xmf")}
-status, out, _ = run("same_ranks", ["-max_steps", "300", "-restart", "latest"] + rftest.COUPLING_SUBITERATED,
+status, out, _ = run("same_ranks", ["-max_steps", "300", "-restart", "latest", "-flap_coupling", "false"],
                      fresh=False)
 after = {f: open(os.path.join(d, f), "rb").read() for f in before}
-F.check(status == 1 and "timeseries.csv' has the columns" in out and "coupling_subiteration_change" in out
+F.check(status == 1 and "timeseries.csv' has the columns" in out and "flap_slip_rms" in out
         and before == after, "a restart that would write other columns to timeseries.csv is refused, the files "
         "untouched (status %d: %s)" % (status, [l for l in out.splitlines() if "error" in l.lower()][:1]))
 F.exit()

@@ -6,15 +6,10 @@
 //  * a point whose support leaves the uniform band is an error;
 //  * the blocks of J S from IBTransfer::AppendGram, for two sets of points,
 //    give the same velocities as spreading and interpolating (to round-off);
-//  * the joint direct forcing of two sets (ib/joint_forcing.hpp) meets both
-//    targets to round-off without regularisation, and with the regularisation
-//    reg leaves exactly J u - U_target = -reg diag(B) m at every point
-//    (m_l = dt ds_l F_l), the diagonal taken from the Gram blocks;
-//  * the flaps' penalty forcing solved directly (ib/penalty_forcing.hpp) gives
-//    the force and the velocity of its Richardson iteration run to
-//    convergence, on points dx/2 apart, also with the factor reused; and its
-//    Richardson iteration on the Gram matrix gives the same G, u** and J u**
-//    as on the grid after the same (unconverged) number of iterations;
+//  * the flaps' penalty forcing (ib/penalty_forcing.hpp), its Richardson
+//    iteration run to convergence on points dx/2 apart, leaves the force of
+//    its implicit equation, G = eps [beta1 I + beta2 (J u** - V)] with J u**
+//    interpolated afresh from the u** it returns;
 //  * with smoothing along groups (IBTransfer::SetSmoothing, 1 and 2 passes):
 //    interpolation is P^p of the points' own values, spreading stays its
 //    adjoint and keeps the total force, the Gram blocks (smoothed, mixed with
@@ -22,7 +17,6 @@
 #include <cmath>
 #include <random>
 
-#include "ib/joint_forcing.hpp"
 #include "ib/penalty_forcing.hpp"
 #include "ib/transfer.hpp"
 #include "testing.hpp"
@@ -187,55 +181,9 @@ static PetscErrorCode TestTransfer() {
       RF_CHECK(scale > 0 && worst <= 1e-12 * scale);
     }
 
-    // JointForcing: a row of points along y = 0.3 and one 1.5 dy above it,
-    // both dx apart, with random targets on a random field.
-    for (double reg : {0.0, 1.0}) {
-      std::vector<double> xa, xb, dsa, dsb, Ta, Tb;
-      for (int k = 0; k < 40; ++k) {
-        xa.insert(xa.end(), {5.5 + k * g.dx, 0.3});
-        xb.insert(xb.end(), {5.7 + k * g.dx, 0.3 + 1.5 * g.dy});
-        dsa.push_back(g.dx);
-        dsb.push_back(0.5 * g.dx);
-        Ta.insert(Ta.end(), {uf(gen), uf(gen)});
-        Tb.insert(Tb.end(), {uf(gen), uf(gen)});
-      }
-      IBTransfer A, B;
-      PetscCall(A.Create(g, kernel));
-      PetscCall(B.Create(g, kernel));
-      PetscCall(A.SetPoints(xa, {{"a", 0, 40}}));
-      PetscCall(B.SetPoints(xb, {{"b", 0, 40}}));
-      std::vector<double> diag(160, 0.0);  // (point, component), a then b
-      for (int c = 0; c < 2; ++c) {
-        std::vector<GramEntry> ent;
-        A.AppendGram(A, c, 0, 0, &ent);
-        B.AppendGram(B, c, 40, 40, &ent);
-        for (const GramEntry &e : ent)
-          if (e.row == e.col) diag[2 * e.row + c] = e.value;
-      }
-      PetscCall(VecSetRandom(u, rnd));
-      PetscCall(VecSetRandom(v, rnd));
-      JointForcing joint;
-      PetscCall(joint.Factor(PETSC_COMM_WORLD, A, B, reg));
-      const double dt = 0.01;
-      std::vector<double> Fa, Fb, Ua, Ub;
-      double res0;
-      PetscCall(joint.Apply(A, dsa, Ta, B, dsb, Tb, dt, u, v, &Fa, &Fb, &res0));
-      PetscCall(A.Interpolate(u, v, &Ua));
-      PetscCall(B.Interpolate(u, v, &Ub));
-      double ea = 0, eb = 0;
-      for (int m = 0; m < 80; ++m) {
-        ea = std::fmax(ea, std::fabs(Ua[m] - Ta[m] + reg * diag[m] * dt * dsa[m / 2] * Fa[m]));
-        eb = std::fmax(eb, std::fabs(Ub[m] - Tb[m] + reg * diag[80 + m] * dt * dsb[m / 2] * Fb[m]));
-      }
-      PetscCall(PetscPrintf(PETSC_COMM_WORLD, "%s: joint forcing (reg = %g): residual %.2e before; after, against "
-                            "-reg diag(B) m, %.2e on a, %.2e on b\n", kernel.Name(), reg, res0, ea, eb));
-      RF_CHECK(res0 > 0.1 && ea < 1e-9 && eb < 1e-9);
-    }
-
-    // PenaltyForcing: the direct solve against the Richardson iteration run
-    // to convergence, on a flap-like row of points dx/2 apart (nearly
-    // singular J S) across the seam, with random u*, V and I; then the
-    // factor reused for a second V (one pass of a sub-iterated step).
+    // PenaltyForcing: the Richardson iteration run to convergence on a
+    // flap-like row of points dx/2 apart (nearly singular J S) across the
+    // seam, with random u*, V and I, against its implicit equation.
     {
       std::vector<double> xf, dsf, V(160), I(160);
       for (int k = 0; k < 80; ++k) {
@@ -247,73 +195,28 @@ static PetscErrorCode TestTransfer() {
       PetscCall(T.SetPoints(xf, {{"flap", 0, 80}}));
       PetscCall(VecSetRandom(u, rnd));
       PetscCall(VecSetRandom(v, rnd));
-      Vec u0, v0;
-      PetscCall(VecDuplicate(u, &u0));
-      PetscCall(VecDuplicate(v, &v0));
-      PenaltyForcing iter, direct, gram;
-      PetscCall(iter.Create(g));
-      PetscCall(direct.Create(g));
-      PetscCall(gram.Create(g));
-      direct.SetDirect(true);
-      const double eps = 0.018, beta1 = -1e3, beta2 = -3e3, dt = 0.01;  // alpha = dt eps |beta2| = 0.54
-      for (int pass = 0; pass < 2; ++pass) {
-        for (int m = 0; m < 160; ++m) {
-          V[m] = uf(gen);
-          if (pass == 0) I[m] = 1e-3 * uf(gen);
-        }
-        std::vector<double> Gi, Wi, Gd, Wd;
-        PetscCall(VecCopy(u, u0));
-        PetscCall(VecCopy(v, v0));
-        PetscCall(iter.Apply(T, dsf, V, I, eps, beta1, beta2, dt, 20000, 1e-13, u0, v0, &Gi, &Wi));
-        PetscCall(VecCopy(u, u0));
-        PetscCall(VecCopy(v, v0));
-        PetscCall(direct.Apply(T, dsf, V, I, eps, beta1, beta2, dt, 0, 1, u0, v0, &Gd, &Wd));
-        double eG = 0, eW = 0, sG = 0;
-        for (int m = 0; m < 160; ++m) {
-          eG = std::fmax(eG, std::fabs(Gd[m] - Gi[m]));
-          eW = std::fmax(eW, std::fabs(Wd[m] - Wi[m]));
-          sG = std::fmax(sG, std::fabs(Gi[m]));
-        }
-        PetscCall(PetscPrintf(PETSC_COMM_WORLD, "%s: penalty forcing, pass %d: direct against %d Richardson "
-                              "iterations (residual %.1e): G differs by %.2e (values up to %.2e), J u** by %.2e; "
-                              "direct residual %.1e\n", kernel.Name(), pass, (int)iter.last_iterations,
-                              iter.last_residual, eG, sG, eW, direct.last_residual));
-        RF_CHECK(iter.last_residual < 1e-13 && sG > 0.1 && eG < 1e-10 * sG && eW < 1e-10 &&
-                 direct.last_residual < 1e-12 && direct.last_iterations == 1);
-        // The Richardson iteration on the Gram matrix: the same G, u** and
-        // J u** as on the grid after the same 30 iterations (unconverged).
-        std::vector<double> Gt, Wt, Gg, Wg;
-        PetscCall(VecCopy(u, u0));
-        PetscCall(VecCopy(v, v0));
-        PetscCall(iter.Apply(T, dsf, V, I, eps, beta1, beta2, dt, 30, 1e-14, u0, v0, &Gt, &Wt));
-        const double res_t = iter.last_residual;
-        Vec u1, v1;
-        PetscCall(VecDuplicate(u, &u1));
-        PetscCall(VecDuplicate(v, &v1));
-        PetscCall(VecCopy(u, u1));
-        PetscCall(VecCopy(v, v1));
-        gram.SetGramIterations(true);
-        PetscCall(gram.Apply(T, dsf, V, I, eps, beta1, beta2, dt, 30, 1e-14, u1, v1, &Gg, &Wg));
-        double eGg = 0, eWg = 0;
-        for (int m = 0; m < 160; ++m) {
-          eGg = std::fmax(eGg, std::fabs(Gg[m] - Gt[m]));
-          eWg = std::fmax(eWg, std::fabs(Wg[m] - Wt[m]));
-        }
-        PetscReal du;
-        PetscCall(VecAXPY(u1, -1.0, u0));
-        PetscCall(VecNorm(u1, NORM_INFINITY, &du));
-        PetscCall(PetscPrintf(PETSC_COMM_WORLD, "%s: penalty forcing, pass %d: 30 iterations on the Gram matrix "
-                              "against 30 on the grid (residual %.1e, unconverged): G differs by %.2e, J u** by "
-                              "%.2e, u** by %.2e\n", kernel.Name(), pass, res_t, eGg, eWg, (double)du));
-        RF_CHECK(res_t > 1e-6 && gram.last_iterations == 30 && eGg < 1e-10 * sG && eWg < 1e-12 && du < 1e-12);
-        PetscCall(VecDestroy(&u1));
-        PetscCall(VecDestroy(&v1));
+      for (int m = 0; m < 160; ++m) {
+        V[m] = uf(gen);
+        I[m] = 1e-3 * uf(gen);
       }
-      PetscCall(VecDestroy(&u0));
-      PetscCall(VecDestroy(&v0));
+      PenaltyForcing iter;
+      PetscCall(iter.Create(g));
+      const double eps = 0.018, beta1 = -1e3, beta2 = -3e3, dt = 0.01;  // alpha = dt eps |beta2| = 0.54
+      std::vector<double> G, W, Jnew;
+      PetscCall(iter.Apply(T, dsf, V, I, eps, beta1, beta2, dt, 20000, 1e-13, u, v, &G, &W));
+      PetscCall(T.Interpolate(u, v, &Jnew));
+      double e = 0, sG = 0;
+      for (int m = 0; m < 160; ++m) {
+        e = std::fmax(e, std::fabs(G[m] - eps * (beta1 * I[m] + beta2 * (Jnew[m] - V[m]))));
+        sG = std::fmax(sG, std::fabs(G[m]));
+      }
+      PetscCall(PetscPrintf(PETSC_COMM_WORLD, "%s: penalty forcing: %d Richardson iterations (residual %.1e): "
+                            "G against eps [beta1 I + beta2 (J u** - V)] %.2e (values up to %.2e)\n", kernel.Name(),
+                            (int)iter.last_iterations, iter.last_residual, e, sG));
+      RF_CHECK(iter.last_residual < 1e-13 && sG > 0.1 && e < 1e-10 * sG);
     }
 
-    // Smoothing along the groups (-coupling_smoothing): two flap-like rows
+    // Smoothing along the groups (IBTransfer::SetSmoothing): two flap-like rows
     // of 40 points dx/2 apart, one across the seam, 1 and 2 passes; a row of
     // unsmoothed points 1.5 dy below them for the mixed Gram blocks.
     for (int passes : {1, 2}) {

@@ -26,6 +26,8 @@ add_library(retinaflaps_lib STATIC
   ib/direct_forcing.cpp
   ib/feedback.cpp
   ib/penalty_forcing.cpp
+  coupling/coupling.cpp
+  coupling/paper_scheme.cpp
   structure/filament.cpp
   structure/filament_system.cpp
   body/buckle.cpp

@@ -171,9 +171,10 @@ PetscErrorCode RetinaCase::AfterStep(Simulation &sim) {
     integral_[i] += 0.5 * sim.dt * (hbar_[i] + h);
     hbar_[i] = h;
   }
-  period_slip_ = std::fmax(period_slip_, sim.flap_slip);
-  period_slip_sum_ += sim.flap_slip;
-  period_slip_rms_sum_ += sim.flap_slip_rms;
+  const SlipReport slip = sim.coupling->FlapSlip();
+  period_slip_ = std::fmax(period_slip_, slip.max);
+  period_slip_sum_ += slip.max;
+  period_slip_rms_sum_ += slip.rms;
   period_excess_ = std::fmax(period_excess_, sim.flaps->spring.last_excess);
   if (++steps_in_period_ < period_steps_) PetscFunctionReturn(PETSC_SUCCESS);
   // A period is complete.

@@ -7,7 +7,9 @@
 //     (the wall frame's body force on u*)
 //     coupling->AfterPredictor(t, h);    // Lagrangian forces, bodies' step, projection
 // and on return of AfterPredictor (u, v, p) hold the flow at t^{n+1} (divergence
-// free to the Poisson tolerance) and the flaps are committed at t^{n+1}.
+// free to the Poisson tolerance) and the flaps are committed at t^{n+1}. The
+// cases without a flow (cantilever, hanging_chain) have no coupling: their
+// flaps take StepFlaps() under their drive alone (Simulation::AdvanceStructure).
 //
 // Implementations (chosen once, by -wall_treatment):
 //   ConstraintCoupling (coupling/constraint.hpp)   the wall as the domain's boundary,
@@ -26,6 +28,7 @@
 #include "fluid/fluid_solver.hpp"
 #include "ib/delta_kernel.hpp"
 #include "ib/feedback.hpp"
+#include "ib/transfer.hpp"
 #include "io/checkpoint.hpp"
 #include "io/json.hpp"
 #include "structure/filament_system.hpp"
@@ -45,6 +48,20 @@ struct FlapDrive {
   PetscInt coupling_iterations = 6;  // -coupling_iterations: of the implicit fluid-side feedback forcing
   double coupling_rtol = 1e-3;       // -coupling_rtol
 };
+
+// The flaps' step to t + h (FilamentSystem::Step), committed: the drive's
+// gravity and damping, their bases at bases0 + (shift, 0) (the initial ones,
+// shift the wall's displacement at t + h when they move with it), and a
+// scheme's own load, the explicit accelerations a and a relaxation of the
+// velocity at the rate `rate` towards `target` (both 2 per point, all flaps
+// in order; empty: none).
+PetscErrorCode StepFlaps(MPI_Comm comm, const FlapDrive &drive, const std::vector<Eigen::Vector2d> &bases0,
+                         double shift, double h, const std::vector<double> &a, double rate,
+                         const std::vector<double> &target, FilamentSystem *flaps);
+// The flaps as flat arrays of Lagrangian points (ib/transfer.hpp): one group
+// per flap, in order, and their current points (2 per point).
+std::vector<PointGroup> FlapGroups(const FilamentSystem &flaps);
+void FlapPositions(const FilamentSystem &flaps, std::vector<double> *xy);
 
 // The slip of a set of points, |J u - V| per point (velocity scale U = 1).
 struct SlipReport {
@@ -75,20 +92,30 @@ class Coupling {
   virtual PetscErrorCode BeforePredictor(double t, double h) = 0;
   virtual PetscErrorCode AfterPredictor(double t, double h) = 0;
 
-  // The flaps' slip (of the step just taken) and the wall's.
+  // The flaps' slip (of the step just taken) and the wall's. WallSlip is
+  // measured when asked (collective: it interpolates the flow at the wall's
+  // points), only for the rows of timeseries.csv, whose statistics it feeds.
   virtual SlipReport FlapSlip() const = 0;
-  virtual double WallSlip() const = 0;
+  virtual PetscErrorCode WallSlip(double *slip) = 0;
   // The force per unit length each body exerts on the fluid (fluid scaling),
   // at its points, for output: the wall's (2 per point) and the flaps' (F).
   virtual const std::vector<double> &WallForce() const = 0;
 
-  // Extra columns of timeseries.csv and their values for the last step.
+  // Extra columns of timeseries.csv (after the wall's, before the case's) and
+  // their values for the last step.
   virtual std::vector<std::string> Columns() const { return {}; }
   virtual void ColumnValues(std::vector<double> *) const {}
-  // The scheme's keys of summary.json.
-  virtual void AddSummary(JsonObject *) const {}
+  // The scheme's keys of summary.json, in its wall and flaps blocks (null
+  // when the case has no such body), after the bodies' own keys.
+  virtual void AddSummary(JsonObject * /*wall*/, JsonObject * /*flaps*/) const {}
   virtual void SaveState(StateBag *) const {}
   virtual PetscErrorCode LoadState(MPI_Comm, const StateBag &) { return PETSC_SUCCESS; }
 };
+
+// The coupling of -wall_treatment (WallTreatment): immersed, the paper's
+// scheme (coupling/paper_scheme.hpp); boundary, an input error until the
+// constraint coupling lands. Without a wall (wall null: taylor_green, a flow
+// without bodies) the paper's scheme, which then only projects.
+PetscErrorCode CreateCoupling(MPI_Comm comm, const WallOptions *wall, std::unique_ptr<Coupling> *coupling);
 
 }  // namespace rf

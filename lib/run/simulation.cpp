@@ -79,6 +79,11 @@ PetscErrorCode Simulation::Setup() {
   }
   if (fluid) PetscCall(probes.SetFromOptions(comm, *grid));
   PetscCall(problem->Build(*this));
+  if (fluid) {  // the coupling of the flow and the case's bodies, chosen once
+    PetscCall(CreateCoupling(comm, wall ? &wall->options : nullptr, &coupling));
+    PetscCall(coupling->Setup({comm, grid.get(), fluid.get(), kernel, wall.get(), flaps.get(), &flap_drive}));
+    if (flaps && flap_drive.fluid) PetscCall(snapshot_transfer_.Create(*grid, kernel));
+  }
   if (!fluid)
     PetscCheck(run.dt > 0, comm, kErrInput, "case '%s' has no flow: give a fixed -dt", run.case_name.c_str());
   const PetscReal period = problem->Period();
@@ -155,6 +160,8 @@ PetscErrorCode Simulation::Setup() {
     cols.push_back("wall_velocity");
     cols.push_back("wall_slip");
   }
+  if (coupling)
+    for (const std::string &c : coupling->Columns()) cols.push_back(c);
   for (const std::string &c : problem->Columns()) cols.push_back(c);
   if (restarted_) {
     timeseries_columns_ = cols;
@@ -275,10 +282,6 @@ PetscErrorCode Simulation::CreateWall(const WallOptions &opt, const PhysicalPara
   PetscCheck(grid && fluid, comm, PETSC_ERR_ORDER, "the wall needs the flow solver");
   wall = std::make_unique<Wall>();
   PetscCall(wall->Create(comm, opt, phys, *grid, kernel.HalfWidth()));
-  PetscCall(wall_transfer_.Create(*grid, kernel));
-  PetscCall(wall_forcing_.Create(*grid));
-  wall->Positions(0.0, &wall_xy_);
-  PetscCall(wall_transfer_.SetPoints(wall_xy_, {{"wall", 0, wall->Points()}}));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -287,172 +290,37 @@ PetscErrorCode Simulation::CreateFlaps(std::unique_ptr<FilamentSystem> system, c
   flaps = std::move(system);
   flap_drive = drive;
   flap_bases0_.clear();
-  flap_ds_.clear();
-  flap_groups_.clear();
-  PetscInt offset = 0;
-  for (const Filament &f : flaps->flaps) {
-    flap_bases0_.push_back(f.Node(f.X, 0));
-    flap_ds_.push_back(f.Weights());
-    flap_groups_.push_back({"flap " + f.name, offset, f.Points()});
-    offset += f.Points();
-  }
-  if (fluid && flap_drive.fluid) {
-    PetscCall(flap_transfer_.Create(*grid, kernel));
-    PetscCall(flap_transfer_new_.Create(*grid, kernel));
-    GatherFlapPositions();
-    PetscCall(flap_transfer_.SetPoints(flap_xy_, flap_groups_));  // checks the kernel's support at t = 0
-    PetscCall(flap_forcing_.Create(*grid));
-    flap_dsall_.clear();
-    for (const auto &w : flap_ds_) flap_dsall_.insert(flap_dsall_.end(), w.begin(), w.end());
-  }
+  for (const Filament &f : flaps->flaps) flap_bases0_.push_back(f.Node(f.X, 0));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-// The flaps' sub-step: interpolate u^n at their points X^n (one Allreduce),
-// then step every flap to t^{n+1} with the feedback forces relaxing towards
-// that velocity.
-PetscErrorCode Simulation::AdvanceFlaps(PetscReal h) {
-  PetscFunctionBeginUser;
-  const bool coupled = fluid && flap_drive.fluid;
-  if (coupled) {
-    GatherFlapPositions();
-    PetscCall(flap_transfer_.SetPoints(flap_xy_, flap_groups_));
-    PetscCall(flap_transfer_.Interpolate(fluid->u, fluid->v, &flap_U_));
-    SlipStats slip;
-    PetscInt offset = 0;
-    for (size_t i = 0; i < flaps->flaps.size(); ++i) {
-      Filament &f = flaps->flaps[i];
-      const PetscInt n = f.Points();
-      std::copy(flap_U_.begin() + 2 * offset, flap_U_.begin() + 2 * (offset + n), f.U_ib.begin());
-      slip.Add(f.U_ib.data(), f.V, flap_ds_[i]);
-      offset += n;
-    }
-    flap_slip = slip.max;
-    flap_slip_tip = slip.tip;
-    flap_slip_rms = slip.Rms();
-    flap_slip_flap = slip.max_body;
-    flap_slip_s = slip.max_s;
-    if (step > 0) flap_slip_max = std::fmax(flap_slip_max, flap_slip);
-  }
-  PetscCall(StepFlaps(h, flap_U_));
-  PetscFunctionReturn(PETSC_SUCCESS);
-}
-
-// Every flap to t^{n+1}, with the fluid velocity U (all flaps' points
-// concatenated; unused without coupling) as the target of the feedback.
-PetscErrorCode Simulation::StepFlaps(PetscReal h, const std::vector<double> &U) {
-  PetscFunctionBeginUser;
-  PetscCall(PetscLogEventBegin(Events().flap_solve, 0, 0, 0, 0));
-  const bool coupled = fluid && flap_drive.fluid;
-  // Accelerations: the explicit integral term of the feedback -beta1 I^n,
-  // gravity; implicit: the slip term (rate -beta2, towards U) and damping.
-  const double kappa = (coupled ? -flap_drive.gains.beta2 : 0.0) + flap_drive.damping;
-  std::vector<Eigen::Vector2d> bases;
-  std::vector<std::vector<double>> accel, target;
-  PetscInt offset = 0;
-  const double xp = (wall && flap_drive.bases_move_with_wall) ? wall->Displacement(t + h) : 0.0;
-  for (size_t i = 0; i < flaps->flaps.size(); ++i) {
-    Filament &f = flaps->flaps[i];
-    const PetscInt n = f.Points();
-    std::vector<double> a(2 * n, 0.0), u(2 * n, 0.0);
-    if (coupled) {
-      for (PetscInt k = 0; k < 2 * n; ++k) {
-        a[k] = -flap_drive.gains.beta1 * f.feedback_integral[k];
-        u[k] = kappa > 0 ? -flap_drive.gains.beta2 * U[2 * offset + k] / kappa : 0.0;
-      }
-    }
-    for (PetscInt k = 0; k < n; ++k) {
-      a[2 * k] += flap_drive.gravity[0];
-      a[2 * k + 1] += flap_drive.gravity[1];
-    }
-    accel.push_back(a);
-    target.push_back(u);
-    bases.push_back(flap_bases0_[i] + Eigen::Vector2d(xp, 0));
-    offset += n;
-  }
-  PetscCall(flaps->Step(comm, h, bases, accel, kappa, target));
-  flap_iterations_max = std::max(flap_iterations_max, flaps->last_iterations);
-  PetscCall(PetscLogEventEnd(Events().flap_solve, 0, 0, 0, 0));
-  PetscFunctionReturn(PETSC_SUCCESS);
-}
-
-// The flaps' force on the fluid, implicit in the fluid velocity
-// (ib/penalty_forcing.hpp), spread from the points X^n (the weights of the
-// interpolation: adjoint), for the flaps' velocity V at t^{n+1}. Leaves G and
-// J u** in flap_G_ and flap_W_.
-PetscErrorCode Simulation::SpreadFlapForces(PetscReal h, const std::vector<double> &V) {
-  PetscFunctionBeginUser;
-  flap_I_.clear();
-  for (const Filament &f : flaps->flaps)
-    flap_I_.insert(flap_I_.end(), f.feedback_integral.begin(), f.feedback_integral.end());
-  PetscCall(flap_forcing_.Apply(flap_transfer_, flap_dsall_, V, flap_I_, flap_drive.eps, flap_drive.gains.beta1,
-                                flap_drive.gains.beta2, h, flap_drive.coupling_iterations, flap_drive.coupling_rtol,
-                                fluid->u_star, fluid->v_star, &flap_G_, &flap_W_));
-  PetscFunctionReturn(PETSC_SUCCESS);
-}
-
-// The coupling of a step after the momentum predictor: the flaps' forcing for
-// their committed velocity V^{n+1} (u* += dt S G), F = G / eps (the output)
-// and the integrated slip I += dt (J u** - V^{n+1}).
-PetscErrorCode Simulation::CoupleFlaps(PetscReal h) {
-  PetscFunctionBeginUser;
-  flap_V_.clear();
-  for (const Filament &f : flaps->flaps) flap_V_.insert(flap_V_.end(), f.V.begin(), f.V.end());
-  PetscCall(SpreadFlapForces(h, flap_V_));
-  PetscInt offset = 0;
-  for (Filament &f : flaps->flaps) {
-    for (PetscInt m = 0; m < 2 * f.Points(); ++m) {
-      const PetscInt i = 2 * offset + m;
-      f.F[m] = flap_G_[i] / flap_drive.eps;
-      f.feedback_integral[m] += h * (flap_W_[i] - flap_V_[i]);
-    }
-    offset += f.Points();
-  }
-  PetscFunctionReturn(PETSC_SUCCESS);
-}
-
-// One time step, in order (MODEL.md section 6):
-//   1. flaps: interpolate u^n at X^n, feedback forces F^n, flaps to t^{n+1};
-//   2. momentum predictor u* (explicit AB2) plus the spread flap forces eps F^n;
-//   3. the wall at t^{n+1}: its points, their weights, and direct forcing of
-//      its velocity on u*;
-//   4. projection: pressure Poisson solve and correction.
+// One time step of a case with a flow, its sub-steps in the coupling's order
+// (coupling/coupling.hpp; the paper's scheme: coupling/paper_scheme.hpp). On
+// return (u, v, p) hold the flow at t + h and the bodies are at t + h.
 PetscErrorCode Simulation::Advance(PetscReal h) {
   PetscFunctionBeginUser;
-  const bool coupled = flaps && fluid && flap_drive.fluid;
-  if (flaps) PetscCall(AdvanceFlaps(h));
-  if (!fluid) PetscFunctionReturn(PETSC_SUCCESS);
-  PetscCall(fluid->Predict(h));
-  if (wall) {
-    const PetscInt n = wall->Points();
-    wall->Positions(t + h, &wall_xy_);
-    PetscCall(wall_transfer_.SetPoints(wall_xy_, {{"wall", 0, n}}));
-    wall_target_.assign(2 * n, 0.0);
-    const double uw = wall->Velocity(t + h);
-    for (PetscInt k = 0; k < n; ++k) wall_target_[2 * k] = uw;
-  }
-  if (coupled) PetscCall(CoupleFlaps(h));  // u* += dt S G
-  if (wall) PetscCall(ForceWall(h, &wall->force));
-  PetscCall(fluid->Project(h));
+  PetscCall(coupling->BeforePredictor(t, h));  // the paper's scheme: the flaps' step from u^n
+  PetscCall(fluid->Predict(h));                // the momentum predictor u*
+  // (-wall_treatment boundary: the wall frame's body force on u*)
+  PetscCall(coupling->AfterPredictor(t, h));   // the bodies' forces on u*, the projection
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-// The wall's direct forcing of its velocity at t^{n+1} on u* (its points set
-// by Advance); F the total force per unit length.
-PetscErrorCode Simulation::ForceWall(PetscReal h, std::vector<double> *F) {
+// One time step of a case without a flow: the flaps under their drive alone
+// (gravity, damping; fixed bases).
+PetscErrorCode Simulation::AdvanceStructure(PetscReal h) {
   PetscFunctionBeginUser;
-  PetscCall(wall_forcing_.Apply(wall_transfer_, 0, wall->Points(), wall->ds, wall_target_, h,
-                                wall->options.forcing_iterations, fluid->u_star, fluid->v_star, F, &wall_residual_));
+  PetscCall(StepFlaps(comm, flap_drive, flap_bases0_, 0.0, h, {}, 0.0, {}, flaps.get()));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-// Slip of the wall after the projection: max |U_ib - U_wall| (velocity scale U = 1).
+// Slip of the wall after the projection: max |U_ib - U_wall| (velocity scale
+// U = 1), for a row of timeseries.csv.
 PetscErrorCode Simulation::MeasureWallSlip() {
   PetscFunctionBeginUser;
   if (!wall || step == 0) PetscFunctionReturn(PETSC_SUCCESS);
-  PetscCall(wall_transfer_.Interpolate(fluid->u, fluid->v, &wall_U_));
-  double s = 0;
-  for (size_t m = 0; m < wall_U_.size(); ++m) s = std::fmax(s, std::fabs(wall_U_[m] - wall_target_[m]));
+  double s;
+  PetscCall(coupling->WallSlip(&s));
   wall->slip_last = s;
   wall->slip_max = std::fmax(wall->slip_max, s);
   if (t >= wall->Period()) wall->slip_max_after_first_period = std::fmax(wall->slip_max_after_first_period, s);
@@ -483,7 +351,7 @@ std::vector<LagrangianSet> Simulation::Bodies(const std::vector<double> *fluid_a
     LagrangianSet w;
     w.name = "wall";
     wall->Positions(t, &w.xy);
-    w.vectors.emplace_back("force", wall->force);
+    w.vectors.emplace_back("force", coupling->WallForce());
     bodies.push_back(w);
   }
   return bodies;
@@ -506,6 +374,7 @@ PetscErrorCode Simulation::CheckHealth() {
     double e = 0;
     for (const Filament &f : flaps->flaps) e = std::fmax(e, f.LengthError());
     flap_length_error_max = std::fmax(flap_length_error_max, e);
+    flap_iterations_max = std::max(flap_iterations_max, flaps->last_iterations);
     PetscCheck(std::isfinite(e) && e <= flap_drive.length_error_max, comm, kErrRuntime,
                "the flaps diverged at step %" PetscInt_FMT " (t = %g): length error max |X_s.X_s - 1| = %g exceeds "
                "-flap_length_error_max %g; reduce -dt",
@@ -541,11 +410,12 @@ PetscErrorCode Simulation::WriteTimeSeriesRow() {
     }
     row.push_back(e);
     if (flap_drive.fluid && fluid) {
-      row.push_back(flap_slip);
-      row.push_back(flap_slip_tip);
-      row.push_back(flap_slip_rms);
-      row.push_back((double)flap_slip_flap);
-      row.push_back(flap_slip_s);
+      const SlipReport slip = coupling->FlapSlip();
+      row.push_back(slip.max);
+      row.push_back(slip.tip);
+      row.push_back(slip.rms);
+      row.push_back((double)slip.body);
+      row.push_back(slip.s);
     }
     if (flaps->spring.enabled) {
       row.push_back(flaps->TipDistance() / flaps->spring.rest);
@@ -558,15 +428,11 @@ PetscErrorCode Simulation::WriteTimeSeriesRow() {
     row.push_back(wall->Velocity(t));
     row.push_back(wall->slip_last);
   }
+  if (coupling) coupling->ColumnValues(&row);
   PetscCall(problem->ColumnValues(*this, &row));
   PetscCall(timeseries_.Row(row));
   PetscCall(PetscLogEventEnd(Events().diagnostics, 0, 0, 0, 0));
   PetscFunctionReturn(PETSC_SUCCESS);
-}
-
-void Simulation::GatherFlapPositions() {
-  flap_xy_.clear();
-  for (const Filament &f : flaps->flaps) flap_xy_.insert(flap_xy_.end(), f.X.begin(), f.X.end());
 }
 
 PetscErrorCode Simulation::WriteFields() {
@@ -577,9 +443,10 @@ PetscErrorCode Simulation::WriteFields() {
   std::vector<double> U;
   const bool coupled = flaps && fluid && flap_drive.fluid;
   if (coupled) {
-    GatherFlapPositions();
-    PetscCall(flap_transfer_new_.SetPoints(flap_xy_, flap_groups_));
-    PetscCall(flap_transfer_new_.Interpolate(fluid->u, fluid->v, &U));
+    std::vector<double> xy;
+    FlapPositions(*flaps, &xy);
+    PetscCall(snapshot_transfer_.SetPoints(xy, FlapGroups(*flaps)));
+    PetscCall(snapshot_transfer_.Interpolate(fluid->u, fluid->v, &U));
   }
   PetscCall(fields_.Write(step, t, fluid.get(), Bodies(coupled ? &U : nullptr)));
   PetscFunctionReturn(PETSC_SUCCESS);
@@ -600,7 +467,7 @@ PetscErrorCode Simulation::Monitor(bool force) {
     double e = 0;
     for (const Filament &f : flaps->flaps) e = std::fmax(e, f.LengthError());
     extra = Format("  |Xs|-1 %.1e", e);
-    if (flap_drive.fluid && fluid) extra += Format("  slip %.2e", flap_slip);
+    if (flap_drive.fluid && fluid) extra += Format("  slip %.2e", coupling->FlapSlip().max);
   }
   PetscCall(PetscPrintf(comm,
                         "step %7" PetscInt_FMT "  t %10.5f  dt %.3e  CFL %.4f  KE %.6e  KSP %3" PetscInt_FMT
@@ -648,16 +515,24 @@ PetscErrorCode Simulation::WriteSummary(const std::string &status) {
   }
   fo.Add("field_snapshots", (long long)fields_.Snapshots());
   s.Add("final", fo);
+  // The bodies' blocks, each with the coupling's keys after the body's own.
+  JsonObject wo, fo2;
   if (wall) {
-    JsonObject wo = wall->ToJson();
+    wo = wall->ToJson();
     wo.Add("kernel", kernel.Name()).Add("slip_max", wall->slip_max).Add("slip_last", wall->slip_last);
     if (wall->slip_max_after_first_period >= 0)
       wo.Add("slip_max_after_first_period", wall->slip_max_after_first_period);
     else
       wo.AddNull("slip_max_after_first_period");
-    wo.Add("forcing_residual_last", wall_residual_);
-    s.Add("wall", wo);
   }
+  if (flaps) {
+    fo2.Add("count", (long long)flaps->flaps.size()).Add("points", (long long)flaps->flaps[0].Points());
+    fo2.Add("gamma", flaps->flaps[0].gamma).Add("bending_damping", flaps->flaps[0].bending_damping);
+    fo2.Add("base", flaps->flaps[0].base == BaseCondition::Clamped ? "clamped" : "hinged");
+    fo2.Add("fluid_coupling", flap_drive.fluid && fluid != nullptr);
+  }
+  if (coupling) coupling->AddSummary(wall ? &wo : nullptr, flaps ? &fo2 : nullptr);
+  if (wall) s.Add("wall", wo);
   if (!probes.Empty()) s.Add("probes", probes.ToJson());
   if (run.timing) {
     JsonObject to;
@@ -665,15 +540,6 @@ PetscErrorCode Simulation::WriteSummary(const std::string &status) {
     s.Add("timing", to);
   }
   if (flaps) {
-    JsonObject fo2;
-    fo2.Add("count", (long long)flaps->flaps.size()).Add("points", (long long)flaps->flaps[0].Points());
-    fo2.Add("gamma", flaps->flaps[0].gamma).Add("bending_damping", flaps->flaps[0].bending_damping);
-    fo2.Add("base", flaps->flaps[0].base == BaseCondition::Clamped ? "clamped" : "hinged");
-    fo2.Add("fluid_coupling", flap_drive.fluid && fluid != nullptr);
-    if (flap_drive.fluid && fluid) {
-      fo2.Add("beta1", flap_drive.gains.beta1).Add("beta2", flap_drive.gains.beta2).Add("eps", flap_drive.eps);
-      fo2.Add("slip_max", flap_slip_max).Add("slip_last", flap_slip);
-    }
     fo2.Add("length_error_max", flap_length_error_max);
     fo2.Add("projection_iterations_max", (long long)flap_iterations_max);
     if (flaps->spring.enabled) {
@@ -779,10 +645,11 @@ PetscErrorCode Simulation::WriteCheckpointNow() {
   bag.Put("meta", {(double)(grid ? grid->nx : 0), (double)(grid ? grid->ny : 0), (double)(wall ? wall->Points() : 0),
                    (double)(flaps ? flaps->flaps.size() : 0)});
   bag.Put("loop", {(double)t, (double)step, (double)dt, (double)cfl, (double)next_field_time_index_});
-  bag.Put("flap_stats", {flap_slip, flap_slip_max, flap_length_error_max, (double)flap_iterations_max, wall_residual_});
+  bag.Put("flap_stats", {flap_length_error_max, (double)flap_iterations_max});
   if (fluid) fluid->SaveState(&bag);
   if (flaps) flaps->SaveState(&bag);
   if (wall) wall->SaveState(&bag);
+  if (coupling) coupling->SaveState(&bag);
   problem->SaveState(&bag);
   fields_.SaveState(&bag);
   double bytes = 0;
@@ -837,14 +704,12 @@ PetscErrorCode Simulation::RestartFromCheckpoint() {
   cfl = loop[3];
   next_field_time_index_ = (PetscInt)loop[4];
   PetscCall(bag.Get(comm, "flap_stats", &fs));
-  flap_slip = fs[0];
-  flap_slip_max = fs[1];
-  flap_length_error_max = fs[2];
-  flap_iterations_max = (PetscInt)fs[3];
-  wall_residual_ = fs[4];
+  flap_length_error_max = fs[0];
+  flap_iterations_max = (PetscInt)fs[1];
   if (fluid) PetscCall(fluid->LoadState(comm, bag));
   if (flaps) PetscCall(flaps->LoadState(comm, bag));
   if (wall) PetscCall(wall->LoadState(comm, bag));
+  if (coupling) PetscCall(coupling->LoadState(comm, bag));  // after the bodies' own state
   PetscCall(problem->LoadState(comm, bag));
   PetscCall(problem->Resume(*this));
   // timeseries.csv first: it refuses options that write other columns before
@@ -858,10 +723,6 @@ PetscErrorCode Simulation::RestartFromCheckpoint() {
     PetscCall(probes.Reopen(run.output_dir + "/probes.csv", bytes));
   }
   PetscCall(problem->ReopenOutput(*this, bag));
-  if (flaps && fluid && flap_drive.fluid) {  // the transfer weights at the restored positions
-    GatherFlapPositions();
-    PetscCall(flap_transfer_.SetPoints(flap_xy_, flap_groups_));
-  }
   PetscCall(UpdateDiagnostics());
   PetscCall(PetscPrintf(comm, "restart: continuing from %s at step %" PetscInt_FMT ", t = %g\n", run.restart.c_str(), step,
                         (double)t));
@@ -936,7 +797,7 @@ PetscErrorCode Simulation::Run() {
     const double step_start = MPI_Wtime();
     PetscReal h;
     PetscCall(ChooseTimeStep(&h));
-    ierr = Advance(h);
+    ierr = fluid ? Advance(h) : AdvanceStructure(h);
     if (ierr) break;
     t += h;
     dt = h;

@@ -1,6 +1,7 @@
 // The simulation: builds every object from the options database, owns them,
 // and runs the time loop (one Advance() per step, then diagnostics, guards and
-// output). The order of the sub-steps of a time step lives in Advance() only.
+// output). The order of the sub-steps of a time step lives in Advance() and
+// the coupling it calls (coupling/coupling.hpp), chosen once in Setup().
 #pragma once
 
 #include <memory>
@@ -9,10 +10,8 @@
 
 #include "body/wall.hpp"
 #include "cases/case.hpp"
+#include "coupling/coupling.hpp"
 #include "fluid/fluid_solver.hpp"
-#include "ib/direct_forcing.hpp"
-#include "ib/feedback.hpp"
-#include "ib/penalty_forcing.hpp"
 #include "ib/transfer.hpp"
 #include "io/field_writer.hpp"
 #include "io/files.hpp"
@@ -21,20 +20,6 @@
 #include "structure/filament_system.hpp"
 
 namespace rf {
-
-// How the flaps are driven: by the fluid (feedback forcing), by gravity and a
-// damping (verification cases), and by their bases, fixed or moving with the wall.
-struct FlapDrive {
-  bool fluid = true;                 // feedback coupling to the flow (-flap_coupling)
-  FeedbackGains gains;               // -coupling_beta1, -coupling_beta2
-  double eps = 0.018;                // rho_1 / (rho_f L): filament force -> fluid force density
-  Eigen::Vector2d gravity{0, 0};     // -gravity
-  double damping = 0;                // -flap_damping: acceleration -damping X_t
-  bool bases_move_with_wall = false; // the bases translate with the wall
-  double length_error_max = 1e-3;    // -flap_length_error_max: a larger |X_s.X_s - 1| stops the run
-  PetscInt coupling_iterations = 6;  // -coupling_iterations: of the implicit fluid-side forcing
-  double coupling_rtol = 1e-3;       // -coupling_rtol
-};
 
 class Simulation {
  public:
@@ -56,8 +41,8 @@ class Simulation {
   // -help: queries every module's options (of every case) so that PETSc lists them.
   static PetscErrorCode PrintAllOptions(MPI_Comm comm);
 
-  // Builds the moving wall (for a case's Build()): its points, their transfer
-  // weights and the direct forcing that imposes its velocity on the flow.
+  // Builds the moving wall (for a case's Build()): its shape and points; the
+  // coupling makes its forcing.
   PetscErrorCode CreateWall(const WallOptions &opt, const PhysicalParameters &phys);
   // Installs the flaps (for a case's Build()); their bases are the first nodes
   // of their initial positions.
@@ -74,12 +59,11 @@ class Simulation {
   Probes probes;                        // -probes
   std::unique_ptr<FilamentSystem> flaps;  // the retinal flaps (filaments), when the case has them
   FlapDrive flap_drive;
-  double flap_slip = 0, flap_slip_max = 0;  // max |U_ib - X_t| at the start of the last step / over the run
-  double flap_slip_tip = 0, flap_slip_rms = 0;  // the last step's slip at the free ends, and its RMS over the flaps
-  int flap_slip_flap = 0;                        // where the last step's largest slip lies: the flap's number
-  double flap_slip_s = 0;                        // and the point's arclength
+  // The coupling of the flow and the bodies (-wall_treatment); null for
+  // structure-only cases. It reports the flaps' and the wall's slip.
+  std::unique_ptr<Coupling> coupling;
   double flap_length_error_max = 0;
-  PetscInt flap_iterations_max = 0;
+  PetscInt flap_iterations_max = 0;  // of the flaps' constraint projection, over the steps
 
   // State of the time loop.
   PetscReal t = 0;
@@ -90,7 +74,8 @@ class Simulation {
   PetscReal max_div = 0; // of the current velocity
 
  private:
-  PetscErrorCode Advance(PetscReal dt);
+  PetscErrorCode Advance(PetscReal dt);           // a case with a flow
+  PetscErrorCode AdvanceStructure(PetscReal dt);  // a case without one
   PetscErrorCode ChooseTimeStep(PetscReal *dt);
   PetscErrorCode UpdateDiagnostics();
   PetscErrorCode CheckHealth();
@@ -111,26 +96,10 @@ class Simulation {
 
   FieldWriter fields_;
   CsvWriter timeseries_;
-  PetscErrorCode AdvanceFlaps(PetscReal h);
-  PetscErrorCode StepFlaps(PetscReal h, const std::vector<double> &U);
-  PetscErrorCode SpreadFlapForces(PetscReal h, const std::vector<double> &V);
-  PetscErrorCode CoupleFlaps(PetscReal h);
-  PetscErrorCode ForceWall(PetscReal h, std::vector<double> *F);
-  IBTransfer wall_transfer_, flap_transfer_;
-  // The flaps' points after the step, X^{n+1}, in a transfer of its own so
-  // that the step's weights (flap_transfer_, at X^n) are left as they are:
-  // for the fluid's velocity u^{n+1} at the flaps' points of a snapshot
-  // (WriteFields).
-  IBTransfer flap_transfer_new_;
-  std::vector<PointGroup> flap_groups_;  // one per flap, in the order of flaps->flaps
-  void GatherFlapPositions();            // flap_xy_ = the flaps' current points
-  std::vector<double> flap_xy_, flap_U_, flap_V_, flap_I_, flap_dsall_, flap_G_, flap_W_;
-  PenaltyForcing flap_forcing_;
-  std::vector<Eigen::Vector2d> flap_bases0_;
-  std::vector<std::vector<double>> flap_ds_;
-  DirectForcing wall_forcing_;
-  std::vector<double> wall_xy_, wall_target_, wall_U_;
-  double wall_residual_ = 0;
+  // The fluid's velocity at the flaps' points of a snapshot, u at their
+  // current points (WriteFields), in a transfer of its own (not the coupling's).
+  IBTransfer snapshot_transfer_;
+  std::vector<Eigen::Vector2d> flap_bases0_;  // the flaps' initial bases (AdvanceStructure)
   PetscLogDouble wall_start_ = 0, wall_loop_start_ = 0, wall_last_monitor_ = 0;
   PetscInt last_monitor_step_ = 0;
   std::vector<double> step_times_;  // wall time of each timed step (after the warm-up)

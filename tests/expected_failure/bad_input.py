@@ -54,6 +54,8 @@ input_errors = [
     ("unknown_kernel", ST + ["-ib_kernel", "gauss"], r"unknown kernel 'gauss' for -ib_kernel; valid kernels: peskin4, roma3"),
     ("wall_too_low", ST + ["-wall_y", "0.04"], r"-wall_y 0.04 is too low"),
     ("light_flap", ST + ["-flap_density", "900"], r"-flap_density \(900\.?\) must exceed -fluid_density"),
+    ("wall_treatment_boundary", ST + ["-wall_treatment", "boundary"],
+     r"-wall_treatment boundary is not available yet .*use -wall_treatment immersed"),
     # flaps and run length
     ("flap_in_buckle", RE + ["-buckle_height", "0.1666667", "-flap_angle_deg", "5"],
      r"the left flap would start inside the buckle"),

@@ -41,6 +41,9 @@ PetscErrorCode ConstraintCoupling::Setup(const CouplingTargets &targets) {
   tg_ = targets;
   PetscCheck(tg_.grid && tg_.fluid && tg_.grid->no_slip_bottom, tg_.comm, PETSC_ERR_ORDER,
              "the constraint coupling needs the flow on a grid with the no-slip bottom wall");
+  PetscCheck(!tg_.flaps || tg_.drive->fluid, tg_.comm, kErrInput,
+             "-flap_coupling false needs -wall_treatment immersed (with the wall as the boundary the flaps are "
+             "always coupled)");
   PetscCall(options.SetFromOptions(tg_.comm));
   PetscCall(transfer_.Create(*tg_.grid, tg_.kernel));
   nb_ = tg_.wall ? tg_.wall->Points() : 0;
@@ -427,7 +430,7 @@ void ConstraintCoupling::ColumnValues(std::vector<double> *v) const {
   v->insert(v->end(), {slip_max_, (double)newton_last_, (double)ksp_last_, (double)solves_last_, momentum_error_});
 }
 
-void ConstraintCoupling::AddSummary(JsonObject *summary) const {
+void ConstraintCoupling::AddSummary(JsonObject *wall, JsonObject *flaps) const {
   JsonObject o;
   o.Add("tol", options.tol).Add("newton_max", (long long)options.newton_max);
   o.Add("pc_interval", (long long)options.pc_interval);
@@ -438,7 +441,8 @@ void ConstraintCoupling::AddSummary(JsonObject *summary) const {
   o.Add("newton_per_step", newton_total_ / ns).Add("gmres_per_step", ksp_total_ / ns);
   o.Add("poisson_solves_per_step", solves_total_ / ns);
   o.Add("gmres_max_step", (long long)ksp_max_step_).Add("newton_max_step", (long long)newton_max_step_);
-  summary->Add("constraint", o);
+  if (flaps) flaps->Add("constraint", o);
+  else if (wall) wall->Add("constraint", o);
 }
 
 void ConstraintCoupling::SaveState(StateBag *bag) const {

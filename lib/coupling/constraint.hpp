@@ -69,12 +69,15 @@ class ConstraintCoupling : public Coupling {
   PetscErrorCode AfterPredictor(double t, double h) override;
 
   SlipReport FlapSlip() const override { return flap_slip_; }
-  double WallSlip() const override { return buckle_slip_; }
+  PetscErrorCode WallSlip(double *slip) override {
+    *slip = buckle_slip_;  // the solve's residual at the buckle's points
+    return PETSC_SUCCESS;
+  }
   const std::vector<double> &WallForce() const override { return wall_force_; }
 
   std::vector<std::string> Columns() const override;
   void ColumnValues(std::vector<double> *values) const override;
-  void AddSummary(JsonObject *summary) const override;
+  void AddSummary(JsonObject *wall, JsonObject *flaps) const override;
   void SaveState(StateBag *bag) const override;
   PetscErrorCode LoadState(MPI_Comm comm, const StateBag &bag) override;
 

@@ -18,10 +18,15 @@ ENV = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIR
 
 # The coarse retina case of the regression, rank-independence and restart
 # tests: the production case (H = 1/12, alpha = 8 deg) on the grid 0.75 times
-# the paper's, dt = 5e-4, without progress lines. Each test adds its run
-# length, its Poisson tolerance and its output.
+# the paper's, dt = 5e-4, without progress lines, with the paper's scheme
+# (the immersed wall, 120 points per flap, the feedback's default gains).
+# Each test adds its run length, its Poisson tolerance and its output.
 RETINA_COARSE = ["-case", "retina", "-alpha_deg", "8", "-buckle_height", "0.08333333333333333",
-                 "-grid_refine", "0.75", "-dt", "5e-4", "-run_monitor_interval", "0"]
+                 "-grid_refine", "0.75", "-dt", "5e-4", "-run_monitor_interval", "0", "-wall_treatment", "immersed"]
+# The same case with the default formulation (the wall as the boundary, the
+# constraint coupling, 45 points per flap on this grid).
+RETINA_COARSE_CONSTRAINT = ["-case", "retina", "-alpha_deg", "8", "-buckle_height", "0.08333333333333333",
+                            "-grid_refine", "0.75", "-dt", "5e-4", "-run_monitor_interval", "0"]
 
 
 def parse_args(extra=None):

@@ -46,7 +46,7 @@ enum class WallTreatment { Boundary, Immersed };
 const char *WallTreatmentName(WallTreatment w);
 
 struct WallOptions {
-  WallTreatment treatment = WallTreatment::Immersed;  // -wall_treatment
+  WallTreatment treatment = WallTreatment::Boundary;  // -wall_treatment
   double y_wall = 0.1;            // -wall_y (immersed; 0 for boundary)
   double spacing = 1.0;           // -wall_spacing, in units of dx
   double point_min_height = 0.5;  // -wall_point_min_height, in units of dy (boundary)

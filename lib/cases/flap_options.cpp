@@ -12,8 +12,8 @@ PetscErrorCode FlapOptions::SetFromOptions(MPI_Comm comm, double gamma_default, 
   PetscOptionsBegin(comm, nullptr, "Flaps (filaments)", nullptr);
   PetscBool pset = PETSC_FALSE;
   PetscCall(PetscOptionsInt("-flap_points",
-                            "Lagrangian points per flap (retina case with the wall as the boundary: default 60 times "
-                            "-grid_refine, ds about dx)",
+                            "Lagrangian points per flap (retina case with the wall as the boundary: default 30 times "
+                            "-grid_refine + 1, ds about 2 dx)",
                             nullptr, points, &points, &pset));
   points_set = pset;
   if (gamma_default > 0)

@@ -61,11 +61,15 @@ PetscErrorCode RetinaCase::Build(Simulation &sim) {
   PetscCall(sim.CreateWall(wall_opt_, phys_));
   const Wall &w = *sim.wall;
   const double th = angle_deg_ * kPi / 180, c = std::cos(th), s = std::sin(th);
-  // With the wall as the boundary, ds about dx: 60 points on the paper's grid,
-  // scaled with -grid_refine unless -flap_points is given (MODEL.md section 10).
+  // With the wall as the boundary, ds about 2 dx: 31 points on the paper's
+  // grid, scaled with -grid_refine unless -flap_points is given. With ds about
+  // dx (60 points) a tangential force alternating from node to node is
+  // invisible to the fluid (the 4-point kernel's even-odd condition) and the
+  // inextensible flap takes it in its tension: the constraint solve then left
+  // alternating forces of several hundred at the clamps (docs/VERIFICATION.md).
   const bool in_wall_frame = w.InWallFrame();
   const PetscInt n = (in_wall_frame && !flap_opt_.points_set)
-                         ? std::max<PetscInt>(10, (PetscInt)std::lround(60 * sim.grid->refine))
+                         ? std::max<PetscInt>(10, (PetscInt)std::lround(30 * sim.grid->refine) + 1)
                          : flap_opt_.points;
   points_ = n;
   const double ds = 1.0 / (n - 1);

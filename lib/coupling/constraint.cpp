@@ -18,7 +18,13 @@ PetscErrorCode ConstraintOptions::SetFromOptions(MPI_Comm comm) {
                             "Steps between rebuilds of the flaps' block of the preconditioner (also rebuilt when the "
                             "tip spring goes taut or slack)",
                             nullptr, pc_interval, &pc_interval, nullptr));
+  PetscCall(PetscOptionsInt("-constraint_startup_levels",
+                            "The first step from rest in sub-steps h/2^L, h/2^L, h/2^(L-1), ..., h/2 (the wall starts "
+                            "at full speed: the impulse of the first instants; 0: one step)",
+                            nullptr, startup_levels, &startup_levels, nullptr));
   PetscOptionsEnd();
+  PetscCheck(startup_levels >= 0 && startup_levels <= 20, comm, kErrInput,
+             "-constraint_startup_levels must lie in [0, 20] (got %" PetscInt_FMT ")", startup_levels);
   PetscCheck(tol > 0 && tol < 1, comm, kErrInput, "-constraint_tol must lie in (0, 1) (got %g)", tol);
   PetscCheck(newton_max >= 1, comm, kErrInput, "-constraint_newton_max must be at least 1 (got %" PetscInt_FMT ")",
              newton_max);
@@ -255,7 +261,7 @@ PetscErrorCode ConstraintCoupling::ConvergedAll(KSP ksp, PetscInt it, PetscReal 
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-PetscErrorCode ConstraintCoupling::StepFlaps(double t, double h) {
+PetscErrorCode ConstraintCoupling::StepFlaps(double t, double h, bool *diverged) {
   PetscFunctionBeginUser;
   if (!tg_.flaps) PetscFunctionReturn(PETSC_SUCCESS);
   PetscCall(PetscLogEventBegin(Events().flap_solve, 0, 0, 0, 0));
@@ -280,7 +286,11 @@ PetscErrorCode ConstraintCoupling::StepFlaps(double t, double h) {
     accel.push_back(a);
     bases.push_back(f.Node(f.X, 0));  // the clamp, at rest in the wall's frame
   }
-  PetscCall(fs.Step(tg_.comm, h, bases, accel, drive.damping, {}, false));
+  PetscCall(fs.Step(tg_.comm, h, bases, accel, drive.damping, {}, false, diverged));
+  if (diverged && *diverged) {
+    PetscCall(PetscLogEventEnd(Events().flap_solve, 0, 0, 0, 0));
+    PetscFunctionReturn(PETSC_SUCCESS);
+  }
   for (size_t i = 0; i < fs.flaps.size(); ++i) {
     const std::vector<double> v = fs.flaps[i].TrialVelocity(h);
     const PetscInt np = fs.flaps[i].Points(), o = flap_offset_[i];
@@ -353,18 +363,42 @@ PetscErrorCode ConstraintCoupling::AfterPredictor(double t, double h) {
                steps_ + 1, t + h, KSPConvergedReasons[reason], (int)its, rmax);
     const PetscScalar *xa;
     PetscCall(VecGetArrayRead(kx_, &xa));
-    for (PetscInt m = 0; m < 2 * n; ++m) {
-      delta[m] = xa[m];
-      lambda_[m] += xa[m];
-    }
+    for (PetscInt m = 0; m < 2 * n; ++m) delta[m] = xa[m];
     PetscCall(VecRestoreArrayRead(kx_, &xa));
+    // Backtracking: where the linearised flaps' response is far off (large
+    // tensions, an impulsive start), a full Newton step can ask the flaps'
+    // inextensibility projection for more than it can take; halve it until
+    // their step converges.
+    const std::vector<double> lambda0 = lambda_;
+    double alpha = 1;
+    for (int cut = 0;; ++cut) {
+      for (PetscInt m = 0; m < 2 * n; ++m) lambda_[m] = lambda0[m] + alpha * delta[m];
+      bool diverged = false;
+      PetscCall(StepFlaps(t, h, &diverged));
+      int bad = diverged ? 1 : 0;
+      PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &bad, 1, MPI_INT, MPI_MAX, tg_.comm));
+      if (!bad) break;
+      PetscCheck(cut < 10, tg_.comm, kErrRuntime,
+                 "the constraint solve did not converge at step %lld (t = %g): the flaps' step diverged for every "
+                 "fraction of the Newton step down to 2^-10 (largest slip %g); reduce -dt",
+                 steps_ + 1, t + h, rmax);
+      alpha *= 0.5;
+      ++backtracks_;
+    }
+    for (PetscInt m = 0; m < 2 * n; ++m) delta[m] *= alpha;
     PetscCall(transfer_.Spread(0, n, delta.data(), ds_.data(), fluid.u_star, fluid.v_star, h));
     PetscCall(fluid.Reproject(h));
-    PetscCall(StepFlaps(t, h));
     PetscCall(Residual(&rmax));
     ++newton;
-    PetscCall(PetscInfo(nullptr, "constraint: step %lld Newton %d: GMRES %d (%s), largest slip %g\n", steps_ + 1,
-                        (int)newton, (int)its, KSPConvergedReasons[reason], rmax));
+    double lmax = 0, dmax = 0;
+    for (PetscInt m = 2 * nb_; m < 2 * n; ++m) {
+      lmax = std::fmax(lmax, std::fabs(lambda_[m]));
+      dmax = std::fmax(dmax, std::fabs(delta[m]));
+    }
+    PetscCall(PetscInfo(nullptr,
+                        "constraint: step %lld Newton %d: GMRES %d (%s), largest slip %g; flaps' largest force %g, "
+                        "its change %g\n",
+                        steps_ + 1, (int)newton, (int)its, KSPConvergedReasons[reason], rmax, lmax, dmax));
   }
   if (tg_.flaps) {
     tg_.flaps->Commit(h);
@@ -440,6 +474,7 @@ void ConstraintCoupling::AddSummary(JsonObject *wall, JsonObject *flaps) const {
   o.Add("steps", (long long)steps_);
   o.Add("newton_per_step", newton_total_ / ns).Add("gmres_per_step", ksp_total_ / ns);
   o.Add("poisson_solves_per_step", solves_total_ / ns);
+  o.Add("newton_backtracks", backtracks_);
   o.Add("gmres_max_step", (long long)ksp_max_step_).Add("newton_max_step", (long long)newton_max_step_);
   if (flaps) flaps->Add("constraint", o);
   else if (wall) wall->Add("constraint", o);
@@ -449,7 +484,7 @@ void ConstraintCoupling::SaveState(StateBag *bag) const {
   bag->Put("constraint.lambda", lambda_);
   bag->Put("constraint.stats", {slip_max_run_, momentum_error_max_, (double)newton_total_, (double)ksp_total_,
                                 (double)solves_total_, (double)steps_, (double)ksp_max_step_,
-                                (double)newton_max_step_});
+                                (double)newton_max_step_, (double)backtracks_});
 }
 
 PetscErrorCode ConstraintCoupling::LoadState(MPI_Comm comm, const StateBag &bag) {
@@ -471,6 +506,7 @@ PetscErrorCode ConstraintCoupling::LoadState(MPI_Comm comm, const StateBag &bag)
   steps_ = (long long)s[5];
   ksp_max_step_ = (PetscInt)s[6];
   newton_max_step_ = (PetscInt)s[7];
+  backtracks_ = s.size() > 8 ? (long long)s[8] : 0;
   flap_pc_age_ = -1;
   PetscFunctionReturn(PETSC_SUCCESS);
 }

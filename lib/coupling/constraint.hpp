@@ -53,6 +53,7 @@ struct ConstraintOptions {
   double tol = 1e-5;          // -constraint_tol: on the largest slip over all points
   PetscInt newton_max = 20;   // -constraint_newton_max: Newton iterations per step
   PetscInt pc_interval = 1;   // -constraint_pc_interval: steps between rebuilds of the flaps' preconditioner block
+  PetscInt startup_levels = 6;  // -constraint_startup_levels: the first step in sub-steps down to h / 2^L
   PetscErrorCode SetFromOptions(MPI_Comm comm);
 };
 
@@ -67,6 +68,7 @@ class ConstraintCoupling : public Coupling {
   PetscErrorCode Setup(const CouplingTargets &targets) override;
   PetscErrorCode BeforePredictor(double t, double h) override;
   PetscErrorCode AfterPredictor(double t, double h) override;
+  PetscInt StartupLevels() const override { return options.startup_levels; }
 
   SlipReport FlapSlip() const override { return flap_slip_; }
   PetscErrorCode WallSlip(double *slip) override {
@@ -88,7 +90,7 @@ class ConstraintCoupling : public Coupling {
   PetscInt Points() const { return (PetscInt)ds_.size(); }
   PetscErrorCode SetPoints();
   // The flaps' step (uncommitted) under the forces lambda_, at time t, step h.
-  PetscErrorCode StepFlaps(double t, double h);
+  PetscErrorCode StepFlaps(double t, double h, bool *diverged = nullptr);
   // R = J u - V at every point; returns the largest |R_k| (the same on every rank).
   PetscErrorCode Residual(double *rmax);
   // y = (h J P S - dV/dlambda) x (KSP's operator) and the preconditioner.
@@ -123,6 +125,7 @@ class ConstraintCoupling : public Coupling {
   double buckle_slip_ = 0, slip_max_ = 0, momentum_error_ = 0, momentum_error_max_ = 0;
   double slip_max_run_ = 0;
   PetscInt newton_last_ = 0, ksp_last_ = 0, solves_last_ = 0;
+  long long backtracks_ = 0;                 // Newton steps halved (the flaps' step diverged)
   long long newton_total_ = 0, ksp_total_ = 0, solves_total_ = 0, steps_ = 0;
   PetscInt ksp_max_step_ = 0, newton_max_step_ = 0;
   double t_ = 0;

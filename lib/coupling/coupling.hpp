@@ -92,6 +92,10 @@ class Coupling {
   virtual PetscErrorCode BeforePredictor(double t, double h) = 0;
   virtual PetscErrorCode AfterPredictor(double t, double h) = 0;
 
+  // The first step from rest in sub-steps: h/2^L twice, then h/2^(L-1), ...,
+  // h/2 (Simulation::Advance); 0: one step.
+  virtual PetscInt StartupLevels() const { return 0; }
+
   // The flaps' slip (of the step just taken) and the wall's. WallSlip is
   // measured when asked (collective: it interpolates the flow at the wall's
   // points), only for the rows of timeseries.csv, whose statistics it feeds.

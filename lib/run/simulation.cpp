@@ -299,11 +299,31 @@ PetscErrorCode Simulation::CreateFlaps(std::unique_ptr<FilamentSystem> system, c
 // return (u, v, p) hold the flow at t + h and the bodies are at t + h.
 PetscErrorCode Simulation::Advance(PetscReal h) {
   PetscFunctionBeginUser;
-  PetscCall(coupling->BeforePredictor(t, h));  // the paper's scheme: the flaps' step from u^n
-  PetscCall(fluid->Predict(h));                // the momentum predictor u*
+  // The first step from rest may be taken in sub-steps h/2^L, h/2^L, h/2^(L-1),
+  // ..., h/2 (summing to h; L = the coupling's StartupLevels()): the wall starts
+  // at full speed, and the impulse of the first instants is then resolved.
+  const PetscInt levels = step == 0 ? coupling->StartupLevels() : 0;
+  PetscReal tl = t;
+  for (PetscInt m = levels; m >= 0; --m) {
+    const PetscReal hs = (levels == 0) ? h : h / (PetscReal)(1 << (m == levels ? m : m + 1));
+    PetscCall(StepFlow(tl, hs));
+    tl += hs;
+    if (m == levels && levels > 0) {  // the second sub-step of the smallest size
+      PetscCall(StepFlow(tl, hs));
+      tl += hs;
+    }
+  }
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+// One step of the flow and its bodies from t to t + h, in order.
+PetscErrorCode Simulation::StepFlow(PetscReal t0, PetscReal h) {
+  PetscFunctionBeginUser;
+  PetscCall(coupling->BeforePredictor(t0, h));  // the paper's scheme: the flaps' step from u^n
+  PetscCall(fluid->Predict(h));                 // the momentum predictor u*
   // In the wall's frame the fluid feels -dU_w/dt e_x: its exact impulse over the step.
-  if (wall && wall->InWallFrame()) PetscCall(fluid->AddUniformImpulse(-(wall->Velocity(t + h) - wall->Velocity(t))));
-  PetscCall(coupling->AfterPredictor(t, h));   // the bodies' forces on u*, the projection
+  if (wall && wall->InWallFrame()) PetscCall(fluid->AddUniformImpulse(-(wall->Velocity(t0 + h) - wall->Velocity(t0))));
+  PetscCall(coupling->AfterPredictor(t0, h));   // the bodies' forces on u*, the projection
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 

@@ -75,6 +75,7 @@ class Simulation {
 
  private:
   PetscErrorCode Advance(PetscReal dt);           // a case with a flow
+  PetscErrorCode StepFlow(PetscReal t0, PetscReal dt);  // one step of it (Advance: the start-up's sub-steps)
   PetscErrorCode AdvanceStructure(PetscReal dt);  // a case without one
   PetscErrorCode ChooseTimeStep(PetscReal *dt);
   PetscErrorCode UpdateDiagnostics();

@@ -185,8 +185,10 @@ PetscErrorCode FilamentSystem::Project(double *residual, PetscInt *total,
 
 PetscErrorCode FilamentSystem::Step(MPI_Comm comm, double dt, const std::vector<Eigen::Vector2d> &bases,
                                     const std::vector<std::vector<double>> &f, double kappa,
-                                    const std::vector<std::vector<double>> &U_target, bool commit) {
+                                    const std::vector<std::vector<double>> &U_target, bool commit,
+                                    bool *diverged) {
   PetscFunctionBeginUser;
+  if (diverged) *diverged = false;
   const bool coupled = spring.enabled && flaps.size() == 2;
   for (size_t i = 0; i < flaps.size(); ++i)
     PetscCall(flaps[i].Predict(dt, bases[i], f[i], kappa, U_target.empty() ? std::vector<double>() : U_target[i],
@@ -231,6 +233,10 @@ PetscErrorCode FilamentSystem::Step(MPI_Comm comm, double dt, const std::vector<
   last_iterations = total;
   residual = residual_of();
   if (!(std::isfinite(residual) && residual < 1e3 * tolerance)) {
+    if (diverged) {
+      *diverged = true;
+      PetscFunctionReturn(PETSC_SUCCESS);
+    }
     std::string who;
     for (const Filament &fl : flaps) who += Format(" %s: %g;", fl.name.c_str(), fl.ConstraintResidual());
     SETERRQ(comm, kErrRuntime,

@@ -41,10 +41,13 @@ class FilamentSystem {
   // relaxation of its velocity (Filament::Predict). With commit false the
   // step stops at the iterate Y (state at t^n unchanged, Filament::TrialVelocity
   // gives its velocity), so that it can be taken again with other inputs;
-  // Commit() then accepts the last one.
+  // Commit() then accepts the last one. With diverged given, a projection that
+  // does not converge sets it (the iterate is then of no use) instead of
+  // ending the run with an error.
   PetscErrorCode Step(MPI_Comm comm, double dt, const std::vector<Eigen::Vector2d> &bases,
                       const std::vector<std::vector<double>> &f, double kappa,
-                      const std::vector<std::vector<double>> &U_target, bool commit = true);
+                      const std::vector<std::vector<double>> &U_target, bool commit = true,
+                      bool *diverged = nullptr);
   void Commit(double dt);
   // The linearisation of the last Step() about its iterates Y: the change dV
   // of every flap's velocity X_t^{n+1} (2n values each) for a change da of

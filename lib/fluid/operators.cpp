@@ -190,26 +190,30 @@ PetscErrorCode ComputeFlowNorms(const StaggeredGrid &g, Vec uvec, Vec vvec, Flow
   PetscCall(DMDAVecGetArrayRead(g.da, uvec, &u));
   PetscCall(DMDAVecGetArrayRead(g.da, vvec, &v));
   PetscReal loc[4] = {0, 0, 0, 0};  // energy, then maxima
-  PetscReal ke = 0;
+  PetscReal ke = 0, sums[3] = {0, 0, 0};
   for (PetscInt j = g.ys; j < g.ys + g.ym; ++j) {
     const PetscReal au = g.dx * g.hy[j], av = g.dx * g.hyc[j];
     for (PetscInt i = g.xs; i < g.xs + g.xm; ++i) {
       const PetscReal uu = PetscRealPart(u[j][i]), vv = PetscRealPart(v[j][i]);
       ke += 0.5 * uu * uu * au;
+      sums[1] += uu * au;
+      sums[2] += au;
       if (j > 0) ke += 0.5 * vv * vv * av;
       loc[1] = PetscMax(loc[1], PetscAbsReal(uu));
       loc[2] = PetscMax(loc[2], PetscAbsReal(vv));
       loc[3] = PetscMax(loc[3], PetscAbsReal(uu) / g.dx + PetscAbsReal(vv) / g.hy[j]);
     }
   }
-  loc[0] = ke;
+  sums[0] = ke;
   PetscCall(DMDAVecRestoreArrayRead(g.da, uvec, &u));
   PetscCall(DMDAVecRestoreArrayRead(g.da, vvec, &v));
-  PetscReal sum;
-  PetscCallMPI(MPI_Allreduce(&loc[0], &sum, 1, MPIU_REAL, MPIU_SUM, g.comm));
+  PetscReal sum[3];
+  PetscCallMPI(MPI_Allreduce(sums, sum, 3, MPIU_REAL, MPIU_SUM, g.comm));
   PetscReal mx[3];
   PetscCallMPI(MPI_Allreduce(&loc[1], mx, 3, MPIU_REAL, MPIU_MAX, g.comm));
-  n->kinetic_energy = sum;
+  n->kinetic_energy = sum[0];
+  n->momentum_x = sum[1];
+  n->area = sum[2];
   n->max_u = mx[0];
   n->max_v = mx[1];
   n->cfl_rate = mx[2];

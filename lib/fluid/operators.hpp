@@ -51,6 +51,8 @@ PetscErrorCode CellCentredVelocity(const StaggeredGrid &g, Vec ul, Vec vl, Vec u
 // Global reductions of the velocity field.
 struct FlowNorms {
   PetscReal kinetic_energy = 0;  // 1/2 sum (u^2 + v^2) dA over the faces' control areas
+  PetscReal momentum_x = 0;      // sum u dA over the u-faces' control areas
+  PetscReal area = 0;            // sum dA over the u-faces (the domain's area)
   PetscReal max_u = 0, max_v = 0;
   PetscReal cfl_rate = 0;        // max over faces of |u|/dx + |v|/dy (times dt gives the CFL number)
 };

@@ -383,7 +383,10 @@ PetscErrorCode Simulation::UpdateDiagnostics() {
   PetscCall(PetscLogEventBegin(Events().diagnostics, 0, 0, 0, 0));
   if (fluid) {
     PetscCall(ComputeFlowNorms(*grid, fluid->u, fluid->v, &norms));
-    cfl = dt * norms.cfl_rate;
+    cfl = dt * norms.cfl_rate;  // of the computational frame's velocity (the stability limit)
+    // The kinetic energy in the lab frame, u = u' + U_w e_x.
+    const double du = Frame().du;
+    norms.kinetic_energy += du * norms.momentum_x + 0.5 * du * du * norms.area;
   }
   PetscCall(PetscLogEventEnd(Events().diagnostics, 0, 0, 0, 0));
   PetscFunctionReturn(PETSC_SUCCESS);
@@ -424,8 +427,9 @@ PetscErrorCode Simulation::WriteTimeSeriesRow() {
   }
   if (flaps) {
     double e = 0;
+    const double xshift = Frame().dx;  // tips in the lab frame
     for (const Filament &f : flaps->flaps) {
-      row.push_back(f.Tip()[0]);
+      row.push_back(f.Tip()[0] + xshift);
       row.push_back(f.Tip()[1]);
       e = std::fmax(e, f.LengthError());
     }
@@ -578,7 +582,7 @@ PetscErrorCode Simulation::WriteSummary(const std::string &status) {
     }
     std::vector<double> tips;
     for (const Filament &f : flaps->flaps) {
-      tips.push_back(f.Tip()[0]);
+      tips.push_back(f.Tip()[0] + Frame().dx);
       tips.push_back(f.Tip()[1]);
     }
     fo2.Add("tips_final", tips);

@@ -66,7 +66,10 @@ PetscErrorCode PressureSolver::Create(const StaggeredGrid &g) {
   PetscCall(PCSetType(pc, PCHYPRE));
   // The hypre type (BoomerAMG, hypre's default here) is left to the options: set
   // here, PETSc 3.18 would not read -pressure_pc_hypre_type.
-  PetscCall(KSPSetTolerances(ksp, 1e-8, 1e-12, PETSC_DEFAULT, 200));
+  // No divergence test by default: a warm start after a large change of the
+  // right side (the constraint coupling's start from rest) leaves an initial
+  // residual far above |b|, which the default 1e5 |b| would call divergence.
+  PetscCall(KSPSetTolerances(ksp, 1e-8, 1e-12, 1e30, 200));
   PetscCall(KSPSetInitialGuessNonzero(ksp, PETSC_TRUE));
   PetscCall(KSPSetFromOptions(ksp));
   PetscBool use_fft = PETSC_FALSE;

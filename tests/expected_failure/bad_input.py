@@ -15,7 +15,8 @@ a = rftest.parse_args()
 F = rftest.Failures()
 TG = ["-case", "taylor_green", "-run_monitor_interval", "0"]
 RE = ["-case", "retina", "-dt", "5e-4", "-max_steps", "2", "-run_monitor_interval", "0"]
-ST = ["-case", "stokes_layer", "-dt", "5e-4", "-grid_lx", "6", "-grid_nx", "360", "-run_monitor_interval", "0"]
+ST_B = ["-case", "stokes_layer", "-dt", "5e-4", "-grid_lx", "6", "-grid_nx", "360", "-run_monitor_interval", "0"]
+ST = ST_B + ["-wall_treatment", "immersed"]  # the immersed wall (the paper's scheme)
 
 input_errors = [
     # (name, options, regex the message must match)
@@ -54,12 +55,13 @@ input_errors = [
     ("unknown_kernel", ST + ["-ib_kernel", "gauss"], r"unknown kernel 'gauss' for -ib_kernel; valid kernels: peskin4, roma3"),
     ("wall_too_low", ST + ["-wall_y", "0.04"], r"-wall_y 0.04 is too low"),
     ("unknown_wall_treatment", ST + ["-wall_treatment", "lab"], r"-wall_treatment 'lab' is not known"),
-    ("wall_y_with_boundary", ST + ["-wall_treatment", "boundary", "-wall_y", "0.1"],
+    ("wall_y_with_boundary", ST_B + ["-wall_y", "0.1"],
      r"-wall_y is not used with -wall_treatment boundary: the flat wall is then the bottom of the domain"),
     ("negative_point_min_height", ST + ["-wall_point_min_height", "-1"], r"-wall_point_min_height must be >= 0"),
     ("light_flap", ST + ["-flap_density", "900"], r"-flap_density \(900\.?\) must exceed -fluid_density"),
-    ("wall_treatment_boundary", ST + ["-wall_treatment", "boundary"],
-     r"-wall_treatment boundary is not available yet .*use -wall_treatment immersed"),
+    ("flap_below_wall", RE + ["-flap_angle_deg", "-10"], r"the left flap would start inside the buckle \(its point 1 "),
+    ("uncoupled_flaps_with_boundary", RE + ["-flap_coupling", "false"], r"-flap_coupling false needs -wall_treatment immersed"),
+    ("constraint_tol", RE + ["-constraint_tol", "0"], r"-constraint_tol must lie in \(0, 1\)"),
     # flaps and run length
     ("flap_in_buckle", RE + ["-buckle_height", "0.1666667", "-flap_angle_deg", "5"],
      r"the left flap would start inside the buckle"),
@@ -110,6 +112,9 @@ runtime_errors = [
      r"flow diverged at step \d+: the pressure Poisson problem is not finite"),
     ("flaps_diverge", ["-case", "hanging_chain", "-dt", "0.05", "-run_monitor_interval", "0"],
      r"the flaps diverged: the inextensibility projection did not converge"),
+    ("constraint_not_converged", RE + ["-grid_refine", "0.5", "-constraint_newton_max", "1", "-constraint_tol", "1e-9",
+                                       "-constraint_startup_levels", "0"],
+     r"the constraint solve did not converge at step 1 .*largest slip .* exceeds -constraint_tol 1e-09"),
 ]
 for name, opts, pattern in runtime_errors:
     for ranks in (1, 2):

@@ -20,6 +20,11 @@ The coarse retina set-up (refine 0.75, H = 1/12, alpha = 8 deg), Poisson rtol
      period (and the run's files are left as they were); from the checkpoint
      that ends a period, accepted, and the next period is a whole period of
      the new steps (it ends at t = n T).
+  10. a checkpoint of the paper's scheme restarted with the wall as the
+     boundary (-wall_treatment boundary): refused with a message naming both
+     formulations, the files untouched;
+  11. the default formulation (the constraint coupling) stopped at step 100
+     and restarted: timeseries.csv bitwise identical to its uninterrupted run.
   9. a restart whose options write other columns to timeseries.csv (here
      -flap_coupling false, which leaves out the flaps' slip): refused, naming
      the file and both sets of columns, and the run's files are left as they
@@ -42,12 +47,12 @@ F = rftest.Failures()
 O = rftest.RETINA_COARSE + ["-io_field_interval", "50", "-pressure_ksp_rtol", "1e-10"]
 
 
-def run(name, opts, ranks=2, fresh=True):
-    """Like rftest.run but can continue in an existing directory."""
+def run(name, opts, ranks=2, fresh=True, base=None):
+    """Like rftest.run but can continue in an existing directory (base: the options before opts, O by default)."""
     out = os.path.join(a.workdir, name)
     if fresh:
         subprocess.run(["rm", "-rf", out])
-    cmd = [a.app] + O + opts + ["-output_dir", out, "-run_strict_options"]
+    cmd = [a.app] + (O if base is None else base) + opts + ["-output_dir", out, "-run_strict_options"]
     if ranks > 1:
         cmd = [a.mpiexec, "-n", str(ranks)] + cmd
     p = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, env=rftest.ENV, text=True, timeout=900)
@@ -205,4 +210,20 @@ after = {f: open(os.path.join(d, f), "rb").read() for f in before}
 F.check(status == 1 and "timeseries.csv' has the columns" in out and "flap_slip_rms" in out
         and before == after, "a restart that would write other columns to timeseries.csv is refused, the files "
         "untouched (status %d: %s)" % (status, [l for l in out.splitlines() if "error" in l.lower()][:1]))
+
+# 10. a checkpoint of the other formulation
+status, out, _ = run("same_ranks", ["-max_steps", "300", "-restart", "latest", "-wall_treatment", "boundary"],
+                     fresh=False)
+after = {f: open(os.path.join(d, f), "rb").read() for f in before}
+F.check(status == 1 and re.search(r"written with -wall_treatment immersed; this run has -wall_treatment boundary", out)
+        and before == after, "a checkpoint of the paper's scheme is refused with the wall as the boundary, the files "
+        "untouched (status %d: %s)" % (status, [l for l in out.splitlines() if "error" in l.lower()][:1]))
+
+# 11. the constraint coupling's state (its forces, the flaps) carries over a restart exactly
+C = rftest.RETINA_COARSE_CONSTRAINT + ["-io_field_interval", "0", "-pressure_ksp_rtol", "1e-10"]
+status, _, cref = run("constraint_uninterrupted", ["-max_steps", "200"], base=C)
+run("constraint_restart", ["-max_steps", "100"], base=C)
+status2, out, d = run("constraint_restart", ["-max_steps", "200", "-restart", "latest"], fresh=False, base=C)
+F.check(status == 0 and status2 == 0 and filecmp.cmp(cref + "/timeseries.csv", d + "/timeseries.csv", shallow=False),
+        "constraint coupling: restarted at step 100, timeseries.csv bitwise identical to the uninterrupted run")
 F.exit()

@@ -14,6 +14,7 @@ struct LogEvents {
   PetscLogEvent spread = 0;       // Lagrangian forces -> grid (IB)
   PetscLogEvent wall_forcing = 0; // direct forcing of the wall velocity
   PetscLogEvent flap_forcing = 0; // the flaps' implicit force on the fluid
+  PetscLogEvent constraint = 0;   // the constraint coupling's Lagrangian algebra: its preconditioner, the flaps' response
   PetscLogEvent momentum = 0;     // advection, diffusion, predictor
   PetscLogEvent poisson = 0;      // pressure Poisson solve
   PetscLogEvent projection = 0;   // divergence and velocity correction

@@ -170,7 +170,7 @@ PetscErrorCode ConstraintCoupling::FlapResponse(const double *x, std::vector<dou
 
 PetscErrorCode ConstraintCoupling::AssembleFlapPC() {
   PetscFunctionBeginUser;
-  PetscCall(PetscLogEventBegin(Events().flap_forcing, 0, 0, 0, 0));
+  PetscCall(PetscLogEventBegin(Events().constraint, 0, 0, 0, 0));
   const PetscInt n = Points(), nf = n - nb_, m = 2 * nf;
   Eigen::MatrixXd M = Eigen::MatrixXd::Zero(m, m);
   std::vector<GramEntry> entries;
@@ -190,7 +190,7 @@ PetscErrorCode ConstraintCoupling::AssembleFlapPC() {
   flap_lu_.compute(M);
   flap_pc_age_ = 0;
   flap_pc_spring_ = tg_.flaps->spring.active;
-  PetscCall(PetscLogEventEnd(Events().flap_forcing, 0, 0, 0, 0));
+  PetscCall(PetscLogEventEnd(Events().constraint, 0, 0, 0, 0));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -220,7 +220,9 @@ PetscErrorCode ConstraintCoupling::Mult(const double *x, double *y) {
   for (PetscInt m = 0; m < 2 * n; ++m) y[m] = Jx[m];
   if (tg_.flaps) {
     std::vector<double> dV;
+    PetscCall(PetscLogEventBegin(Events().constraint, 0, 0, 0, 0));
     PetscCall(FlapResponse(x, &dV));
+    PetscCall(PetscLogEventEnd(Events().constraint, 0, 0, 0, 0));
     for (PetscInt m = 2 * nb_; m < 2 * n; ++m) y[m] -= dV[m];
   }
   PetscFunctionReturn(PETSC_SUCCESS);
@@ -231,6 +233,7 @@ PetscErrorCode ConstraintCoupling::ApplyPC(PC pc, Vec x, Vec y) {
   ConstraintCoupling *self;
   PetscCall(PCShellGetContext(pc, &self));
   const PetscInt mb = 2 * self->nb_, m = 2 * self->Points();
+  PetscCall(PetscLogEventBegin(Events().constraint, 0, 0, 0, 0));
   const PetscScalar *xa;
   PetscScalar *ya;
   PetscCall(VecGetArrayRead(x, &xa));
@@ -244,6 +247,7 @@ PetscErrorCode ConstraintCoupling::ApplyPC(PC pc, Vec x, Vec y) {
   }
   PetscCall(VecRestoreArrayRead(x, &xa));
   PetscCall(VecRestoreArray(y, &ya));
+  PetscCall(PetscLogEventEnd(Events().constraint, 0, 0, 0, 0));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 

@@ -2,8 +2,11 @@
 """Benchmark of the retina case on the paper's grid (docs/PERFORMANCE.md).
 
 Runs the H = 1/12, alpha = 8 deg case for a fixed number of steps after a
-warm-up, on 1 and 2 ranks, with each pressure solver, repeated; prints the wall
-time per step (median and spread over the repeats), the share of each phase
+warm-up, on 1 and 2 ranks, with each pressure solver, repeated, and after each
+retina run the flow solver alone on the same grid (the Taylor-Green vortex of
+petsc-options/taylor_green_paper_grid.opts, the same steps, solver and ranks):
+the baseline of the same run on the same machine. Prints the wall
+time per step and its ratio to the baseline (median and spread over the repeats), the share of each phase
 (PETSc log events of the steps after the warm-up), pressure iterations per
 step, peak memory per rank, and the derived cost of one period and of the whole
 H x alpha sweep. It prints figures and asserts nothing.
@@ -37,11 +40,13 @@ def main():
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     p.add_argument("--app", default=os.path.join(ROOT, "build", "app", "retinaflaps"))
     p.add_argument("--steps", type=int, default=1000)
-    p.add_argument("--warmup", type=int, default=300)
+    p.add_argument("--warmup", type=int, default=1000)
     p.add_argument("--repeats", type=int, default=3)
     p.add_argument("--ranks", default="1,2")
     p.add_argument("--solvers", default="boomeramg,fft")
-    p.add_argument("--dt", type=float, default=2.5e-4)
+    p.add_argument("--dt", type=float, default=1.25e-4)
+    p.add_argument("--case", default="petsc-options/retina_H12_a8.opts",
+                   help="the retina case file (petsc-options/retina_H12_a8_paper_scheme.opts: the paper's scheme)")
     p.add_argument("--periods", type=int, default=10, help="periods per case in the sweep estimate")
     p.add_argument("--json", help="also write the raw results here")
     p.add_argument("--extra", default="", help="further options for every run, e.g. a BoomerAMG setting")
@@ -54,7 +59,7 @@ def main():
                 runs = []
                 for rep in range(a.repeats):
                     out = os.path.join(work, "%s_%d_%d" % (solver, ranks, rep))
-                    cmd = ["mpirun", "-n", str(ranks), a.app, "-options_file", "petsc-options/retina_H12_a8.opts",
+                    cmd = ["mpirun", "-n", str(ranks), a.app, "-options_file", a.case,
                            "-dt", str(a.dt), "-periods", "0", "-max_steps", str(a.warmup + a.steps),
                            "-run_timing", "-run_warmup_steps", str(a.warmup), "-io_field_dt", "0",
                            "-io_initial_fields", "0", "-io_final_fields", "0", "-run_monitor_interval", "0",
@@ -64,17 +69,33 @@ def main():
                         print(r.stdout[-2000:])
                         sys.exit("benchmark run failed: " + " ".join(cmd))
                     s = json.load(open(os.path.join(out, "summary.json")))
+                    # The baseline: the flow solver alone on the same grid, right after.
+                    bout = out + "_flow"
+                    bcmd = ["mpirun", "-n", str(ranks), a.app, "-options_file",
+                            "petsc-options/taylor_green_paper_grid.opts", "-max_steps", str(a.warmup + a.steps),
+                            "-run_timing", "-run_warmup_steps", str(a.warmup), "-io_field_dt", "0",
+                            "-io_initial_fields", "0", "-io_final_fields", "0", "-run_monitor_interval", "0",
+                            "-output_dir", bout] + SOLVERS[solver]
+                    r = subprocess.run(bcmd, cwd=ROOT, env=ENV, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                                       text=True)
+                    if r.returncode != 0:
+                        print(r.stdout[-2000:])
+                        sys.exit("baseline run failed: " + " ".join(bcmd))
+                    s["baseline_ms"] = json.load(open(os.path.join(bout, "summary.json")))["timing"]["ms_per_step_mean"]
                     runs.append(s)
-                    print("  %-9s %d rank(s), repeat %d: %.3f ms/step" % (solver, ranks, rep + 1,
-                                                                       s["timing"]["ms_per_step_mean"]), flush=True)
+                    print("  %-9s %d rank(s), repeat %d: %.3f ms/step, flow alone %.3f ms/step (ratio %.2f)"
+                          % (solver, ranks, rep + 1, s["timing"]["ms_per_step_mean"], s["baseline_ms"],
+                             s["timing"]["ms_per_step_mean"] / s["baseline_ms"]), flush=True)
                 results.append((solver, ranks, runs))
     finally:
         shutil.rmtree(work, ignore_errors=True)
 
-    print("\nretina H = 1/12, alpha = 8 deg, paper's grid 360 x 76, dt = %g, %d steps after %d warm-up steps, "
-          "%d repeats%s" % (a.dt, a.steps, a.warmup, a.repeats, (", extra options: " + a.extra) if a.extra else ""))
-    print("%-10s %5s %10s %18s %10s %10s %12s %12s" % ("solver", "ranks", "ms/step", "spread (min-max)",
-                                                   "p-its/step", "RSS/rank", "period (s)", "sweep (h)"))
+    print("\n%s (H = 1/12, alpha = 8 deg, paper's grid 360 x 76), dt = %g, %d steps after %d warm-up steps, "
+          "%d repeats%s" % (a.case, a.dt, a.steps, a.warmup, a.repeats,
+                            (", extra options: " + a.extra) if a.extra else ""))
+    print("%-10s %5s %10s %18s %10s %8s %10s %10s %12s %12s" % ("solver", "ranks", "ms/step", "spread (min-max)",
+                                                            "flow alone", "ratio", "p-its/step", "RSS/rank",
+                                                            "period (s)", "sweep (h)"))
     base = {}
     for solver, ranks, runs in results:
         ms = [r["timing"]["ms_per_step_mean"] for r in runs]
@@ -84,9 +105,17 @@ def main():
         per = PERIOD[8] / a.dt * med / 1e3
         sweep = sum(5 * a.periods * PERIOD[al] / a.dt for al in (8, 12, 15)) * med / 1e3 / 3600
         base.setdefault(solver, {})[ranks] = med
-        print("%-10s %5d %10.3f %8.3f - %-7.3f %10.2f %8.1f MB %12.1f %12.2f" % (solver, ranks, med, min(ms), max(ms),
-                                                                                 its, rss, per, sweep))
-    print("\n(sweep: 15 cases x %d periods, one case after another at the per-step cost above)" % a.periods)
+        base_ms = statistics.median(r["baseline_ms"] for r in runs)
+        ratio = statistics.median(r["timing"]["ms_per_step_mean"] / r["baseline_ms"] for r in runs)
+        print("%-10s %5d %10.3f %8.3f - %-7.3f %10.3f %8.2f %10.2f %8.1f MB %12.1f %12.2f"
+              % (solver, ranks, med, min(ms), max(ms), base_ms, ratio, its, rss, per, sweep))
+        c = runs[0].get("flaps", {}).get("constraint")
+        if c:
+            print("%16s constraint solve (first repeat, whole run): %.2f Poisson solves, %.2f GMRES iterations, "
+                  "%.2f Newton iterations per step" % ("", c["poisson_solves_per_step"], c["gmres_per_step"],
+                                                       c["newton_per_step"]))
+    print("\n(ratio: median over the repeats of the retina step over the flow solver's step measured right after it;")
+    print(" sweep: 15 cases x %d periods, one case after another at the per-step cost above)" % a.periods)
     for solver, by in base.items():
         if 1 in by and 2 in by:
             print("%s: parallel efficiency on 2 ranks %.0f %%" % (solver, 100 * by[1] / (2 * by[2])))

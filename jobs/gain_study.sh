@@ -29,7 +29,7 @@ for pr in "${pairs[@]}"; do
   [[ "$pr" == *:* && -n "$b1" && -n "$b2" ]] || { echo "gain_study: '$pr' is not beta1:beta2" >&2; exit 1; }
   dir="$out/b1_${b1}_b2_${b2}"
   echo "beta1=$b1 beta2=$b2"
-  run_study_case gain_study petsc-options/retina_H12_a8.opts "$dir" 2 -coupling_beta1 "$b1" -coupling_beta2 "$b2" \
+  run_study_case gain_study petsc-options/retina_H12_a8_paper_scheme.opts "$dir" 2 -coupling_beta1 "$b1" -coupling_beta2 "$b2" \
     -periods 2 -run_until_periodic false -pressure_fft -io_field_dt 0 -io_initial_fields 0 -io_final_fields 0 \
     -run_monitor_interval 0 "${extra[@]}"
 done

@@ -24,9 +24,13 @@ ENV = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIR
 RETINA_COARSE = ["-case", "retina", "-alpha_deg", "8", "-buckle_height", "0.08333333333333333",
                  "-grid_refine", "0.75", "-dt", "5e-4", "-run_monitor_interval", "0", "-wall_treatment", "immersed"]
 # The same case with the default formulation (the wall as the boundary, the
-# constraint coupling, 45 points per flap on this grid).
+# constraint coupling, 24 points per flap on this grid) and the pressure
+# solver of the case files (petsc-options/pressure.opts: BoomerAMG with Jacobi
+# smoothing; hypre's default smoother is not symmetric, and conjugate
+# gradients met an indefinite preconditioner after the start from rest).
 RETINA_COARSE_CONSTRAINT = ["-case", "retina", "-alpha_deg", "8", "-buckle_height", "0.08333333333333333",
-                            "-grid_refine", "0.75", "-dt", "5e-4", "-run_monitor_interval", "0"]
+                            "-grid_refine", "0.75", "-dt", "5e-4", "-run_monitor_interval", "0",
+                            "-options_file", "petsc-options/pressure.opts"]
 
 
 def parse_args(extra=None):

@@ -15,6 +15,11 @@ PetscErrorCode RetinaCase::SetFromOptions(MPI_Comm comm) {
   PetscCall(wall_opt_.SetFromOptions(comm, true));
   PetscCall(flap_opt_.SetFromOptions(comm, 0.0, Eigen::Vector2d(0, 0)));
   angle_deg_ = std::acos(5.0 / 6.0) * 180 / kPi;
+  // The tip spring's default with the constraint coupling: 2e6, the smaller of
+  // the two measured (1e6 let the tip distance exceed Delta by 1.16 % in the
+  // production case, 2e6 by at most 0.8 %; docs/VERIFICATION.md); the paper's
+  // scheme keeps 1e6.
+  spring_k_ = wall_opt_.treatment == WallTreatment::Boundary ? 2e6 : 1e6;
   PetscOptionsBegin(comm, nullptr, "Retina case: flaps, tip spring, coupling, periodic state", nullptr);
   PetscCall(PetscOptionsReal("-flap_angle_deg", "Clamping angle theta from the wall (degrees; default acos(5/6))",
                              nullptr, angle_deg_, &angle_deg_, nullptr));

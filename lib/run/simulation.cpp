@@ -13,6 +13,7 @@
 #include <ctime>
 
 #include "core/log_events.hpp"
+#include "coupling/constraint.hpp"
 #include "core/signals.hpp"
 #include "io/checkpoint.hpp"
 
@@ -924,6 +925,8 @@ PetscErrorCode Simulation::PrintAllOptions(MPI_Comm comm) {
     PetscOptionsEnd();
     WallOptions wo;
     PetscCall(wo.SetFromOptions(comm, true));
+    ConstraintOptions co;  // the constraint coupling (its KSP: -constraint_ksp_*)
+    PetscCall(co.SetFromOptions(comm));
   }
   PetscCall(spec.SetFromOptions(comm));
   GridSpec small;

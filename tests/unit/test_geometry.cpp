@@ -55,6 +55,7 @@ static PetscErrorCode TestGeometry() {
   PhysicalParameters phys;
   PetscCall(phys.Derive(PETSC_COMM_WORLD));
   WallOptions wo;
+  wo.treatment = WallTreatment::Immersed;  // the paper's immersed wall (the boundary treatment below)
   wo.buckle_height = 1.0 / 12;
   Wall w;
   PetscCall(w.Create(PETSC_COMM_WORLD, wo, phys, g, 2.0));

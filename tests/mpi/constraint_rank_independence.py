@@ -1,8 +1,8 @@
 """1, 2 and 3 ranks give the same flaps with the constraint coupling.
 
 The coarse retina set-up of regression.retina_constraint (the wall as the
-boundary, 24 points per flap), one period (5264 steps of dt = 5e-4), the exact
-FFT pressure solver: the tip positions and mean heights of both flaps at every
+boundary) on the grid 0.5 times the paper's (16 points per flap), one period
+(5264 steps of dt = 5e-4), the exact FFT pressure solver: the tip positions and mean heights of both flaps at every
 written row and the period's hhat of each flap agree between 1, 2 and 3 ranks
 to 1e-10 (the Lagrangian data are replicated; the ranks differ only in the
 order of the parallel sums).
@@ -11,7 +11,9 @@ import rftest
 
 a = rftest.parse_args()
 F = rftest.Failures()
-opts = rftest.RETINA_COARSE_CONSTRAINT + ["-periods", "1", "-run_until_periodic", "false", "-pressure_fft",
+base = list(rftest.RETINA_COARSE_CONSTRAINT)
+base[base.index("-grid_refine") + 1] = "0.5"
+opts = base + ["-periods", "1", "-run_until_periodic", "false", "-pressure_fft",
                                           "-io_initial_fields", "0", "-io_final_fields", "0", "-io_field_dt", "0",
                                           "-io_timeseries_interval", "50"]
 series, hhat = {}, {}

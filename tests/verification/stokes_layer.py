@@ -28,7 +28,7 @@ model = {("peskin4", 1): (0.25, -0.30, 0.01), ("peskin4", 2): (0.12, -0.14, 0.0)
 res = {}
 for kernel in ("peskin4", "roma3"):
     for r in (1, 2):
-        opts = ["-case", "stokes_layer", "-alpha_deg", "8", "-ib_kernel", kernel, "-grid_refine", str(r),
+        opts = ["-case", "stokes_layer", "-wall_treatment", "immersed", "-alpha_deg", "8", "-ib_kernel", kernel, "-grid_refine", str(r),
                 "-dt", "2.5e-4", "-run_monitor_interval", "0", "-io_timeseries_interval", "20",
                 "-io_initial_fields", "0", "-io_final_fields", "0"]
         _, _, out = rftest.run(a, "%s_r%d" % (kernel, r), opts, ranks=2 if r == 2 else 1)

@@ -84,6 +84,23 @@ def orders(errors, ratio):
     return [math.log(errors[k] / errors[k + 1]) / math.log(ratio) for k in range(len(errors) - 1)]
 
 
+def compare_stored(F, got, ref_path, update):
+    """The end state of a regression run against its stored numbers: 1e-7 absolute on every key but the
+    kinetic energy, 1e-6 relative on it. With update, stores got instead and ends the test."""
+    if update:
+        with open(ref_path, "w") as f:
+            json.dump(got, f, indent=1, sort_keys=True)
+        print("stored", got)
+        raise SystemExit(0)
+    with open(ref_path) as f:
+        ref = json.load(f)
+    for k, v in ref.items():
+        if k == "kinetic_energy":
+            F.check(abs(got[k] / v - 1) <= 1e-6, "%s: %.12g vs stored %.12g (relative 1e-6)" % (k, got[k], v))
+        else:
+            F.check(abs(got[k] - v) <= 1e-7, "%s: %.12g vs stored %.12g (absolute 1e-7)" % (k, got[k], v))
+
+
 def read_csv(path):
     """Returns (header, rows) with rows as lists of floats."""
     with open(path) as f:

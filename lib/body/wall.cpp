@@ -6,6 +6,36 @@
 
 namespace rf {
 
+namespace {
+
+// The bump's profile b(xi) over [a, b] by arc length: a fine table of xi and
+// of the exact curve's arc length s(xi), inverted by linear interpolation.
+class ArcTable {
+ public:
+  ArcTable(const Buckle &buckle, double a, double b) : xi_(kM + 1), s_(kM + 1) {
+    for (int m = 0; m <= kM; ++m) xi_[m] = a + (b - a) * m / kM;
+    s_[0] = 0;
+    for (int m = 1; m <= kM; ++m) {
+      const double dxm = xi_[m] - xi_[m - 1], dym = buckle.Height(xi_[m]) - buckle.Height(xi_[m - 1]);
+      s_[m] = s_[m - 1] + std::sqrt(dxm * dxm + dym * dym);
+    }
+  }
+  double Length() const { return s_[kM]; }
+  // The xi at arc length target from a.
+  double XiAt(double target) const {
+    const int m = (int)(std::upper_bound(s_.begin(), s_.end(), target) - s_.begin());
+    const int m1 = std::min(std::max(m, 1), kM);
+    const double f = (target - s_[m1 - 1]) / (s_[m1] - s_[m1 - 1]);
+    return xi_[m1 - 1] + f * (xi_[m1] - xi_[m1 - 1]);
+  }
+
+ private:
+  static constexpr int kM = 200000;
+  std::vector<double> xi_, s_;
+};
+
+}  // namespace
+
 const char *WallTreatmentName(WallTreatment w) { return w == WallTreatment::Boundary ? "boundary" : "immersed"; }
 
 PetscErrorCode WallOptions::SetFromOptions(MPI_Comm comm, bool read_buckle) {
@@ -97,27 +127,16 @@ PetscErrorCode Wall::Create(MPI_Comm comm, const WallOptions &opt, const Physica
     PetscFunctionReturn(PETSC_SUCCESS);
   }
 
-  // Arc length of the profile over one period, from a fine table of the exact curve.
-  const int M = 200000;
-  std::vector<double> xi(M + 1), s(M + 1);
-  for (int m = 0; m <= M; ++m) xi[m] = -0.5 * lx + lx * m / M;
-  s[0] = 0;
-  for (int m = 1; m <= M; ++m) {
-    const double dxm = xi[m] - xi[m - 1], dym = buckle.Height(xi[m]) - buckle.Height(xi[m - 1]);
-    s[m] = s[m - 1] + std::sqrt(dxm * dxm + dym * dym);
-  }
-  arc_length = s[M];
+  // Points evenly spaced in arc length over one period of the profile.
+  const ArcTable tab(buckle, -0.5 * lx, 0.5 * lx);
+  arc_length = tab.Length();
   const PetscInt n = std::max<PetscInt>(4, (PetscInt)std::lround(arc_length / (opt.spacing * g.dx)));
   const double h = arc_length / n;
   X0.resize(2 * n);
   ds.assign(n, h);
   force.assign(2 * n, 0.0);
   for (PetscInt k = 0; k < n; ++k) {
-    const double target = (k + 0.5) * h;
-    const int m = (int)(std::upper_bound(s.begin(), s.end(), target) - s.begin());
-    const int m1 = std::min(std::max(m, 1), M);
-    const double f = (target - s[m1 - 1]) / (s[m1] - s[m1 - 1]);
-    const double x = xi[m1 - 1] + f * (xi[m1] - xi[m1 - 1]);
+    const double x = tab.XiAt((k + 0.5) * h);
     X0[2 * k] = x_c + x;
     X0[2 * k + 1] = opt.y_wall + buckle.Height(x);
   }
@@ -134,24 +153,12 @@ PetscErrorCode Wall::CreateBucklePoints(const WallOptions &opt, const StaggeredG
   force.clear();
   arc_length = 0;
   if (buckle.H <= 0) PetscFunctionReturn(PETSC_SUCCESS);  // flat: the no-slip bottom is the whole wall
-  const int M = 200000;
-  const double a = -buckle.xi_f, b = buckle.xi_f;
-  std::vector<double> xi(M + 1), s(M + 1);
-  for (int m = 0; m <= M; ++m) xi[m] = a + (b - a) * m / M;
-  s[0] = 0;
-  for (int m = 1; m <= M; ++m) {
-    const double dxm = xi[m] - xi[m - 1], dym = buckle.Height(xi[m]) - buckle.Height(xi[m - 1]);
-    s[m] = s[m - 1] + std::sqrt(dxm * dxm + dym * dym);
-  }
-  arc_length = s[M];
+  const ArcTable tab(buckle, -buckle.xi_f, buckle.xi_f);
+  arc_length = tab.Length();
   const PetscInt n = std::max<PetscInt>(1, (PetscInt)std::lround(arc_length / (opt.spacing * g.dx)));
   const double h = arc_length / n, hmin = opt.point_min_height * g.dy;
   for (PetscInt k = 0; k < n; ++k) {
-    const double target = (k + 0.5) * h;
-    const int m = (int)(std::upper_bound(s.begin(), s.end(), target) - s.begin());
-    const int m1 = std::min(std::max(m, 1), M);
-    const double f = (target - s[m1 - 1]) / (s[m1] - s[m1 - 1]);
-    const double x = xi[m1 - 1] + f * (xi[m1] - xi[m1 - 1]);
+    const double x = tab.XiAt((k + 0.5) * h);
     const double y = buckle.Height(x);
     if (y < hmin) continue;
     X0.push_back(x_c + x);

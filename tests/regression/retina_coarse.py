@@ -14,9 +14,7 @@ flaps hold the fluid's velocity of their own time: the largest
 timeseries.csv reports for the next step (measured at its start, from the same
 u and X) to 1e-12.
 """
-import json
 import os
-import sys
 
 import h5py
 import numpy as np
@@ -39,18 +37,7 @@ header, rows = rftest.read_csv(out + "/timeseries.csv")
 last = dict(zip(header, rows[-1]))
 got = {k: last[k] for k in ("t", "tip_x_left", "tip_y_left", "tip_x_right", "tip_y_right", "hbar_left", "hbar_right",
                             "kinetic_energy")}
-if a.update:
-    with open(ref_path, "w") as f:
-        json.dump(got, f, indent=1, sort_keys=True)
-    print("stored", got)
-    sys.exit(0)
-with open(ref_path) as f:
-    ref = json.load(f)
-for k, v in ref.items():
-    if k == "kinetic_energy":
-        F.check(abs(got[k] / v - 1) <= 1e-6, "%s: %.12g vs stored %.12g (relative 1e-6)" % (k, got[k], v))
-    else:
-        F.check(abs(got[k] - v) <= 1e-7, "%s: %.12g vs stored %.12g (absolute 1e-7)" % (k, got[k], v))
+rftest.compare_stored(F, got, ref_path, a.update)
 slip_of_step = {int(r[header.index("step")]): r[header.index("flap_slip")] for r in rows}
 k = compared = 0
 while os.path.exists(os.path.join(out, "fields_%06d.h5" % k)):

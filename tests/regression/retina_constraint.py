@@ -15,9 +15,7 @@ from rest), Poisson rtol 1e-10, 2 ranks. Checks:
     1e-7 absolute on positions and heights, 1e-6 relative on the kinetic
     energy. Regenerate with --update after a deliberate change, and say why.
 """
-import json
 import os
-import sys
 
 import rftest
 
@@ -55,16 +53,5 @@ F.check(smax <= c["slip_max"] <= 1e-5, "summary's slip_max %.3e (the start-up's 
 last = dict(zip(header, rows[-1]))
 got = {k: last[k] for k in ("t", "tip_x_left", "tip_y_left", "tip_x_right", "tip_y_right", "hbar_left", "hbar_right",
                             "kinetic_energy")}
-if a.update:
-    with open(ref_path, "w") as f:
-        json.dump(got, f, indent=1, sort_keys=True)
-    print("stored", got)
-    sys.exit(0)
-with open(ref_path) as f:
-    ref = json.load(f)
-for k, v in ref.items():
-    if k == "kinetic_energy":
-        F.check(abs(got[k] / v - 1) <= 1e-6, "%s: %.12g vs stored %.12g (relative 1e-6)" % (k, got[k], v))
-    else:
-        F.check(abs(got[k] - v) <= 1e-7, "%s: %.12g vs stored %.12g (absolute 1e-7)" % (k, got[k], v))
+rftest.compare_stored(F, got, ref_path, a.update)
 F.exit()

@@ -59,7 +59,7 @@ input_errors = [
      r"-wall_y is not used with -wall_treatment boundary: the flat wall is then the bottom of the domain"),
     ("negative_point_min_height", ST + ["-wall_point_min_height", "-1"], r"-wall_point_min_height must be >= 0"),
     ("light_flap", ST + ["-flap_density", "900"], r"-flap_density \(900\.?\) must exceed -fluid_density"),
-    ("flap_below_wall", RE + ["-flap_angle_deg", "2"],
+    ("flap_below_wall", RE + ["-buckle_height", "0.08333333333333333", "-flap_angle_deg", "2"],
      r"the left flap would start inside the buckle \(its point \d+ at .* lies below the wall surface"),
     ("uncoupled_flaps_with_boundary", RE + ["-flap_coupling", "false"], r"-flap_coupling false needs -wall_treatment immersed"),
     ("constraint_tol", RE + ["-constraint_tol", "0"], r"-constraint_tol must lie in \(0, 1\)"),

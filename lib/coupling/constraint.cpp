@@ -105,7 +105,6 @@ PetscErrorCode ConstraintCoupling::Setup(const CouplingTargets &targets) {
     PetscCall(KSPSetConvergenceTest(ksp_, ConvergedAll, this, nullptr));
     PetscCall(KSPSetFromOptions(ksp_));
   }
-  PetscCall(AssembleBucklePC());
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -326,8 +325,12 @@ PetscErrorCode ConstraintCoupling::AfterPredictor(double t, double h) {
   const PetscInt n = Points();
   h_ = h;
   t_ = t;
-  const PetscInt solves0 = fluid.pressure.solves;
   PetscCall(SetPoints());  // the flaps at X^n
+  // The buckle's block (one Poisson solve per unknown), at the first step:
+  // a run that only sets up (-max_steps 0) does not pay for it. Its solves are
+  // not counted in the step's.
+  if (nb_ > 0 && buckle_block_.rows() != 2 * nb_) PetscCall(AssembleBucklePC());
+  const PetscInt solves0 = fluid.pressure.solves;
   if (nb_ > 0 && h != buckle_pc_h_) {
     const double shift = 1e-10 * buckle_block_.diagonal().cwiseAbs().maxCoeff();
     buckle_lu_.compute(h * buckle_block_ + shift * Eigen::MatrixXd::Identity(2 * nb_, 2 * nb_));

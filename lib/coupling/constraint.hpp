@@ -25,7 +25,8 @@
 // dV/dlambda from FilamentSystem::LinearResponse. Right preconditioner, block
 // diagonal:
 //     buckle:  h J_b P S_b, exact: constant in the wall's frame, assembled with
-//              one Poisson solve per unknown at set-up and factored once;
+//              one Poisson solve per unknown at the first step and factored
+//              once (again only if h changes);
 //     flaps:   h J_f S_f - dV/dlambda (the Gram matrix, without the projection,
 //              plus the flaps' response), assembled and factored (dense LU)
 //              every -constraint_pc_interval steps and when the tip spring's
@@ -114,7 +115,7 @@ class ConstraintCoupling : public Coupling {
   KSP ksp_ = nullptr;
   Vec kx_ = nullptr, kb_ = nullptr;          // KSP's solution and right side (sequential)
   double h_ = 0;                             // the step being taken
-  Eigen::MatrixXd buckle_block_;             // J_b P S_b (2 nb square), assembled at set-up
+  Eigen::MatrixXd buckle_block_;             // J_b P S_b (2 nb square), assembled at the first step
   Eigen::PartialPivLU<Eigen::MatrixXd> buckle_lu_, flap_lu_;
   void *converged_ctx_ = nullptr;            // KSPConvergedDefault's context
   double buckle_pc_h_ = 0;                   // h of the buckle block's factor (its matrix is h J_b P S_b)

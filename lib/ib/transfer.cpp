@@ -69,52 +69,6 @@ void IBTransfer::AddEntries(const Stencil1D &sx, const Stencil1D &sy, std::vecto
   }
 }
 
-void IBTransfer::SetSmoothing(int passes, const std::vector<PointGroup> &groups) {
-  smoothing_ = passes;
-  prow_.clear();
-  pcol_.clear();
-  if (passes <= 0) return;
-  PetscInt n = 0;
-  for (const PointGroup &gr : groups) n = std::max(n, gr.offset + gr.count);
-  prow_.assign(n, {});
-  pcol_.assign(n, {});
-  for (const PointGroup &gr : groups) {
-    const PetscInt m = gr.count;
-    // Q = P^p over the group, dense (a group is one filament's points).
-    std::vector<double> Q(m * m, 0.0), R(m * m);
-    for (PetscInt k = 0; k < m; ++k) Q[k * m + k] = 1.0;
-    for (int pass = 0; pass < passes; ++pass) {
-      for (PetscInt k = 0; k < m; ++k)
-        for (PetscInt l = 0; l < m; ++l)
-          R[k * m + l] = (k == 0 || k == m - 1)
-                             ? Q[k * m + l]
-                             : 0.25 * Q[(k - 1) * m + l] + 0.5 * Q[k * m + l] + 0.25 * Q[(k + 1) * m + l];
-      Q.swap(R);
-    }
-    for (PetscInt k = 0; k < m; ++k)
-      for (PetscInt l = 0; l < m; ++l)
-        if (Q[k * m + l] != 0.0) {
-          prow_[gr.offset + k].push_back({gr.offset + l, Q[k * m + l]});
-          pcol_[gr.offset + l].push_back({gr.offset + k, Q[k * m + l]});
-        }
-  }
-}
-
-void IBTransfer::Smoothed(const std::vector<Entry> &raw, const std::vector<PetscInt> &first, std::vector<Entry> *out,
-                          std::vector<PetscInt> *out_first) const {
-  out->clear();
-  out_first->assign(npoints_ + 1, 0);
-  for (PetscInt k = 0; k < npoints_; ++k) {
-    if (k < (PetscInt)prow_.size() && !prow_[k].empty()) {
-      for (const Entry &p : prow_[k])
-        for (PetscInt e = first[p.index]; e < first[p.index + 1]; ++e) out->push_back({raw[e].index, p.w * raw[e].w});
-    } else {
-      out->insert(out->end(), raw.begin() + first[k], raw.begin() + first[k + 1]);
-    }
-    (*out_first)[k + 1] = (PetscInt)out->size();
-  }
-}
-
 PetscErrorCode IBTransfer::SetPoints(const std::vector<double> &xy, const std::vector<PointGroup> &groups) {
   PetscFunctionBeginUser;
   const StaggeredGrid &g = *g_;
@@ -169,16 +123,6 @@ PetscErrorCode IBTransfer::SetPoints(const std::vector<double> &xy, const std::v
     first_u_[k + 1] = (PetscInt)entries_u_.size();
     first_v_[k + 1] = (PetscInt)entries_v_.size();
   }
-  if (smoothing_ > 0) {
-    PetscCheck((PetscInt)prow_.size() <= npoints_, g.comm, kErrRuntime,
-               "the smoothing's groups cover %d points, the transfer has %d", (int)prow_.size(), (int)npoints_);
-    raw_u_.swap(entries_u_);
-    raw_v_.swap(entries_v_);
-    raw_first_u_.swap(first_u_);
-    raw_first_v_.swap(first_v_);
-    Smoothed(raw_u_, raw_first_u_, &entries_u_, &first_u_);
-    Smoothed(raw_v_, raw_first_v_, &entries_v_, &first_v_);
-  }
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -195,30 +139,6 @@ static double Overlap(const double *wa, int na, const double *wb, int nb, PetscI
 
 void IBTransfer::AppendGram(const IBTransfer &other, int c, PetscInt row0, PetscInt col0,
                             std::vector<GramEntry> *out) const {
-  if (smoothing_ > 0 || other.smoothing_ > 0) {
-    // P B Q^T from the points' own block B (P, Q: this transfer's and the
-    // other's smoothing; identity where there is none).
-    std::vector<GramEntry> raw;
-    AppendGramUnsmoothed(other, c, 0, 0, &raw);
-    // Column k of a transfer's P: its own, or the identity's in *one.
-    auto column = [](const IBTransfer &t, PetscInt k, std::vector<Entry> *one) -> const std::vector<Entry> & {
-      if (t.smoothing_ > 0 && k < (PetscInt)t.pcol_.size() && !t.pcol_[k].empty()) return t.pcol_[k];
-      (*one)[0] = {k, 1.0};
-      return *one;
-    };
-    std::vector<Entry> one_row(1), one_col(1);
-    for (const GramEntry &e : raw) {
-      const std::vector<Entry> &rows = column(*this, e.row, &one_row), &cols = column(other, e.col, &one_col);
-      for (const Entry &r : rows)
-        for (const Entry &q : cols) out->push_back({row0 + r.index, col0 + q.index, r.w * e.value * q.w});
-    }
-    return;
-  }
-  AppendGramUnsmoothed(other, c, row0, col0, out);
-}
-
-void IBTransfer::AppendGramUnsmoothed(const IBTransfer &other, int c, PetscInt row0, PetscInt col0,
-                                      std::vector<GramEntry> *out) const {
   const StaggeredGrid &g = *g_;
   const std::vector<Stencil1D> &ax = stencils_[2 * c], &ay = stencils_[2 * c + 1];
   const std::vector<Stencil1D> &bx = other.stencils_[2 * c], &by = other.stencils_[2 * c + 1];
@@ -256,15 +176,6 @@ PetscErrorCode IBTransfer::RowSums(PetscInt offset, PetscInt count, const double
 PetscErrorCode IBTransfer::Interpolate(Vec u, Vec v, std::vector<double> *U) const {
   PetscFunctionBeginUser;
   PetscCall(InterpolateRange(u, v, 0, Points(), U));
-  PetscFunctionReturn(PETSC_SUCCESS);
-}
-
-PetscErrorCode IBTransfer::InterpolateUnsmoothed(Vec u, Vec v, std::vector<double> *U) const {
-  PetscFunctionBeginUser;
-  if (smoothing_ > 0)
-    PetscCall(InterpolateWith(raw_u_, raw_first_u_, raw_v_, raw_first_v_, u, v, 0, Points(), U));
-  else
-    PetscCall(InterpolateRange(u, v, 0, Points(), U));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 

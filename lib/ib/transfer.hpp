@@ -96,24 +96,9 @@ class IBTransfer {
   // of w_k w_l / (dx dy), for the velocity component c (0: u, 1: v), for
   // every pair whose supports overlap, appended with rows + row0 and columns
   // + col0. From the 1-D weights (both transfers on the same grid and kernel):
-  // the same on every rank, no communication. The matrix of the joint direct
-  // forcing (ib/joint_forcing.hpp).
+  // the same on every rank, no communication. The flaps' Gram block of the
+  // constraint coupling's preconditioner (coupling/constraint.hpp).
   void AppendGram(const IBTransfer &other, int c, PetscInt row0, PetscInt col0, std::vector<GramEntry> *out) const;
-
-  // Smoothing of the coupling along each group (a filament), for transfers
-  // whose points are closer than the kernel's width: with passes p > 0,
-  // interpolation returns P^p J u and spreading adds S D^-1 (P^p)^T D F (D =
-  // diag(ds)), so that the two stay adjoint, the total force is kept, and
-  // AppendGram returns P^p B (P^p)^T. P averages each point with its two
-  // neighbours by 1/4, 1/2, 1/4 and leaves a group's first and last point
-  // unchanged; a mode alternating from point to point is then neither seen by
-  // the fluid nor given to it. Points outside the groups are not smoothed. Set
-  // before SetPoints(); groups are fixed for the transfer's life.
-  void SetSmoothing(int passes, const std::vector<PointGroup> &groups);
-  int Smoothing() const { return smoothing_; }
-  // U = J (u, v) without the smoothing (the same as Interpolate() when there
-  // is none): the fluid's velocity at the points themselves. Collective.
-  PetscErrorCode InterpolateUnsmoothed(Vec u, Vec v, std::vector<double> *U) const;
 
   PetscInt Points() const { return npoints_; }
   const DeltaKernel &Kernel() const { return kernel_; }
@@ -145,12 +130,6 @@ class IBTransfer {
   PetscErrorCode InterpolateWith(const std::vector<Entry> &eu, const std::vector<PetscInt> &fu,
                                  const std::vector<Entry> &ev, const std::vector<PetscInt> &fv, Vec u, Vec v,
                                  PetscInt offset, PetscInt count, std::vector<double> *U) const;
-  // The entries of the smoothed points, sum_l P_kl (entries of l), from raw.
-  void Smoothed(const std::vector<Entry> &raw, const std::vector<PetscInt> &first, std::vector<Entry> *out,
-                std::vector<PetscInt> *out_first) const;
-  // AppendGram() for the points themselves (without the smoothing).
-  void AppendGramUnsmoothed(const IBTransfer &other, int c, PetscInt row0, PetscInt col0,
-                            std::vector<GramEntry> *out) const;
   // A node index in x reduced to [0, nx) (x is periodic).
   PetscInt WrapX(PetscInt i) const { return (i % g_->nx + g_->nx) % g_->nx; }
 
@@ -160,13 +139,6 @@ class IBTransfer {
   unsigned long generation_ = 0;
   std::vector<Entry> entries_u_, entries_v_;
   std::vector<PetscInt> first_u_, first_v_;
-  // With smoothing: the entries of the points themselves (entries_* then hold
-  // the smoothed ones), and P^p by rows and by columns, (index, weight) pairs
-  // over the points of SetSmoothing()'s groups (P_kk = 1 elsewhere).
-  int smoothing_ = 0;
-  std::vector<Entry> raw_u_, raw_v_;
-  std::vector<PetscInt> raw_first_u_, raw_first_v_;
-  std::vector<std::vector<Entry>> prow_, pcol_;
   // Every point's 1-D weights: [0] u in x, [1] u in y, [2] v in x, [3] v in y.
   std::vector<Stencil1D> stencils_[4];
 };

@@ -10,10 +10,6 @@
 //    iteration run to convergence on points dx/2 apart, leaves the force of
 //    its implicit equation, G = eps [beta1 I + beta2 (J u** - V)] with J u**
 //    interpolated afresh from the u** it returns;
-//  * with smoothing along groups (IBTransfer::SetSmoothing, 1 and 2 passes):
-//    interpolation is P^p of the points' own values, spreading stays its
-//    adjoint and keeps the total force, the Gram blocks (smoothed, mixed with
-//    an unsmoothed set) match spreading and interpolating;
 //  * with the no-slip bottom (GridSpec::no_slip_bottom), for points 0, 0.5, 1,
 //    1.5 and 3 dy from the wall (also at the seam): adjoint to round-off; a
 //    point on the wall interpolates exactly 0 from a random field and spreads
@@ -223,77 +219,6 @@ static PetscErrorCode TestTransfer() {
                             "G against eps [beta1 I + beta2 (J u** - V)] %.2e (values up to %.2e)\n", kernel.Name(),
                             (int)iter.last_iterations, iter.last_residual, e, sG));
       RF_CHECK(iter.last_residual < 1e-13 && sG > 0.1 && e < 1e-10 * sG);
-    }
-
-    // Smoothing along the groups (IBTransfer::SetSmoothing): two flap-like rows
-    // of 40 points dx/2 apart, one across the seam, 1 and 2 passes; a row of
-    // unsmoothed points 1.5 dy below them for the mixed Gram blocks.
-    for (int passes : {1, 2}) {
-      std::vector<double> xf, dsf, Ff, xw, dsw, Fw;
-      for (int k = 0; k < 80; ++k) {
-        const double x0 = k < 40 ? 5.8 : 2.0;
-        const int j = k % 40;
-        xf.insert(xf.end(), {x0 + 0.5 * j * g.dx, 0.4 + 0.3 * j * g.dy});
-        dsf.push_back(j == 0 || j == 39 ? 0.25 * g.dx : 0.5 * g.dx);
-        Ff.insert(Ff.end(), {uf(gen), uf(gen)});
-      }
-      for (int k = 0; k < 30; ++k) {
-        xw.insert(xw.end(), {5.7 + k * g.dx, 0.4 - 1.5 * g.dy});
-        dsw.push_back(g.dx);
-        Fw.insert(Fw.end(), {uf(gen), uf(gen)});
-      }
-      const std::vector<PointGroup> groups = {{"flap a", 0, 40}, {"flap b", 40, 40}};
-      IBTransfer S, W;
-      PetscCall(S.Create(g, kernel));
-      PetscCall(W.Create(g, kernel));
-      S.SetSmoothing(passes, groups);
-      PetscCall(S.SetPoints(xf, groups));
-      PetscCall(W.SetPoints(xw, {{"wall", 0, 30}}));
-      // Interpolation: P^p applied to the points' own values, P written out here.
-      PetscCall(VecSetRandom(u, rnd));
-      PetscCall(VecSetRandom(v, rnd));
-      std::vector<double> Us, U0;
-      PetscCall(S.Interpolate(u, v, &Us));
-      PetscCall(S.InterpolateUnsmoothed(u, v, &U0));
-      for (int pass = 0; pass < passes; ++pass) {
-        std::vector<double> next = U0;
-        for (const PointGroup &gr : groups)
-          for (PetscInt j = 1; j + 1 < gr.count; ++j)
-            for (int c = 0; c < 2; ++c) {
-              const PetscInt k = gr.offset + j;
-              next[2 * k + c] = 0.25 * U0[2 * (k - 1) + c] + 0.5 * U0[2 * k + c] + 0.25 * U0[2 * (k + 1) + c];
-            }
-        U0 = next;
-      }
-      double eP = 0;
-      for (size_t m = 0; m < Us.size(); ++m) eP = std::fmax(eP, std::fabs(Us[m] - U0[m]));
-      // Adjoint and total force: spread F, compare with the smoothed interpolation.
-      PetscCall(VecSet(fx, 0));
-      PetscCall(VecSet(fy, 0));
-      PetscCall(S.Spread(0, 80, Ff.data(), dsf.data(), fx, fy));
-      PetscScalar dot_u, dot_v, sfx;
-      PetscCall(VecDot(fx, u, &dot_u));
-      PetscCall(VecDot(fy, v, &dot_v));
-      PetscCall(VecSum(fx, &sfx));
-      double lag = 0, sF = 0;
-      for (int k = 0; k < 80; ++k) {
-        lag += (Us[2 * k] * Ff[2 * k] + Us[2 * k + 1] * Ff[2 * k + 1]) * dsf[k];
-        sF += Ff[2 * k] * dsf[k];
-      }
-      const double eul = PetscRealPart(dot_u + dot_v) * g.dx * g.dy;
-      // Gram blocks (smoothed, mixed, unsmoothed) against spreading both sets and interpolating.
-      std::vector<double> Fsw = Ff, dssw = dsf;
-      Fsw.insert(Fsw.end(), Fw.begin(), Fw.end());
-      dssw.insert(dssw.end(), dsw.begin(), dsw.end());
-      double eG, sc;
-      PetscCall(GramAgainstTransfers(S, W, Fsw, dssw, fx, fy, &eG, &sc));
-      PetscCall(PetscPrintf(PETSC_COMM_WORLD, "%s: smoothing, %d pass(es): against P^p of the unsmoothed "
-                            "interpolation %.2e; adjoint %.2e (of %.2e); total force %.2e; Gram blocks against "
-                            "spreading and interpolating %.2e (values up to %.2e)\n", kernel.Name(), passes, eP,
-                            std::fabs(lag - eul), std::fabs(lag), std::fabs(PetscRealPart(sfx) * g.dx * g.dy - sF),
-                            eG, sc));
-      RF_CHECK(eP < 1e-14 && std::fabs(lag - eul) < 1e-12 * std::fabs(lag) &&
-               std::fabs(PetscRealPart(sfx) * g.dx * g.dy - sF) < 1e-12 && sc > 0 && eG <= 1e-12 * sc);
     }
   }
   PetscCall(PetscRandomDestroy(&rnd));

@@ -324,7 +324,6 @@ PetscErrorCode ConstraintCoupling::AfterPredictor(double t, double h) {
   FluidSolver &fluid = *tg_.fluid;
   const PetscInt n = Points();
   h_ = h;
-  t_ = t;
   PetscCall(SetPoints());  // the flaps at X^n
   // The buckle's block (one Poisson solve per unknown), at the first step:
   // a run that only sets up (-max_steps 0) does not pay for it. Its solves are

@@ -129,7 +129,6 @@ class ConstraintCoupling : public Coupling {
   long long backtracks_ = 0;                 // Newton steps halved (the flaps' step diverged)
   long long newton_total_ = 0, ksp_total_ = 0, solves_total_ = 0, steps_ = 0;
   PetscInt ksp_max_step_ = 0, newton_max_step_ = 0;
-  double t_ = 0;
 };
 
 }  // namespace rf

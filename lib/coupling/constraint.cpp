@@ -6,6 +6,10 @@
 
 namespace rf {
 
+namespace {
+constexpr double kExtrapolation = 0.5;  // theta of the initial guess (AfterPredictor)
+}  // namespace
+
 PetscErrorCode ConstraintOptions::SetFromOptions(MPI_Comm comm) {
   PetscFunctionBeginUser;
   PetscOptionsBegin(comm, nullptr, "Constraint coupling (-wall_treatment boundary; KSP options: -constraint_ksp_*)",
@@ -40,6 +44,76 @@ ConstraintCoupling::~ConstraintCoupling() {
   (void)VecDestroy(&kb_);
   (void)MatDestroy(&A_);
   (void)KSPDestroy(&ksp_);
+  for (std::vector<Vec> *pool : {&kwu_, &kwv_, &kphi_})
+    for (Vec &x : *pool) (void)VecDestroy(&x);
+}
+
+PetscErrorCode ConstraintCoupling::RecordProduct(const double *z) {
+  PetscFunctionBeginUser;
+  if (kused_ == kwu_.size()) {
+    Vec a, b, c;
+    PetscCall(VecDuplicate(fx_, &a));
+    PetscCall(VecDuplicate(fy_, &b));
+    PetscCall(VecDuplicate(tg_.fluid->FieldPotential(), &c));
+    kwu_.push_back(a);
+    kwv_.push_back(b);
+    kphi_.push_back(c);
+    kz_.emplace_back();
+    kaz_.emplace_back();
+  }
+  PetscCall(VecCopy(fx_, kwu_[kused_]));
+  PetscCall(VecCopy(fy_, kwv_[kused_]));
+  PetscCall(VecCopy(tg_.fluid->FieldPotential(), kphi_[kused_]));
+  kz_[kused_].assign(z, z + 2 * Points());
+  ++kused_;
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+bool ConstraintCoupling::FitLocal(const double *delta, std::vector<double> *c) const {
+  const Eigen::Index m = 2 * (Eigen::Index)Points(), k = (Eigen::Index)kused_;
+  c->assign(kused_, 0.0);
+  if (k == 0) return false;
+  const Eigen::Map<const Eigen::VectorXd> d(delta, m);
+  Eigen::MatrixXd Z(m, k);
+  for (Eigen::Index j = 0; j < k; ++j) Z.col(j) = Eigen::Map<const Eigen::VectorXd>(kz_[j].data(), m);
+  const Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(Z);
+  const Eigen::VectorXd y = qr.solve(d);
+  const double err = (Z * y - d).norm();
+  for (Eigen::Index j = 0; j < k; ++j) (*c)[j] = y[j];
+  return std::isfinite(err) && err <= 1e-10 * d.norm();
+}
+
+PetscErrorCode ConstraintCoupling::FitProducts(const std::vector<double> &delta, std::vector<PetscScalar> *c,
+                                               bool *fitted) {
+  PetscFunctionBeginUser;
+  int ok = FitLocal(delta.data(), c) ? 1 : 0;
+  PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &ok, 1, MPI_INT, MPI_MIN, tg_.comm));
+  *fitted = ok == 1;
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode ConstraintCoupling::LinearSlip(KSP ksp, double *smax) {
+  PetscFunctionBeginUser;
+  *smax = INFINITY;
+  Vec x;
+  PetscCall(KSPBuildSolution(ksp, nullptr, &x));
+  const PetscInt m = 2 * Points();
+  const PetscScalar *xa, *ba;
+  std::vector<double> c;
+  PetscCall(VecGetArrayRead(x, &xa));
+  const bool ok = FitLocal(xa, &c);
+  PetscCall(VecRestoreArrayRead(x, &xa));
+  if (!ok) PetscFunctionReturn(PETSC_SUCCESS);
+  std::vector<double> r(m);
+  PetscCall(VecGetArrayRead(kb_, &ba));
+  for (PetscInt i = 0; i < m; ++i) r[i] = ba[i];
+  PetscCall(VecRestoreArrayRead(kb_, &ba));
+  for (size_t j = 0; j < kused_; ++j)
+    for (PetscInt i = 0; i < m; ++i) r[i] -= c[j] * kaz_[j][i];
+  double s = 0;
+  for (PetscInt k = 0; k < Points(); ++k) s = std::fmax(s, std::hypot(r[2 * k], r[2 * k + 1]));
+  *smax = s;
+  PetscFunctionReturn(PETSC_SUCCESS);
 }
 
 PetscErrorCode ConstraintCoupling::Setup(const CouplingTargets &targets) {
@@ -187,6 +261,7 @@ PetscErrorCode ConstraintCoupling::AssembleFlapPC() {
     for (PetscInt i = 0; i < m; ++i) M(i, j) -= dV[2 * nb_ + i];
   }
   flap_lu_.compute(M);
+  flap_block_ = M;
   flap_pc_age_ = 0;
   flap_pc_spring_ = tg_.flaps->spring.active;
   PetscCall(PetscLogEventEnd(Events().constraint, 0, 0, 0, 0));
@@ -214,6 +289,7 @@ PetscErrorCode ConstraintCoupling::Mult(const double *x, double *y) {
   PetscCall(VecSet(fy_, 0.0));
   PetscCall(transfer_.Spread(0, n, x, ds_.data(), fx_, fy_, h_));
   PetscCall(tg_.fluid->ProjectField(fx_, fy_));
+  PetscCall(RecordProduct(x));
   std::vector<double> Jx;
   PetscCall(transfer_.Interpolate(fx_, fy_, &Jx));
   for (PetscInt m = 0; m < 2 * n; ++m) y[m] = Jx[m];
@@ -224,6 +300,7 @@ PetscErrorCode ConstraintCoupling::Mult(const double *x, double *y) {
     PetscCall(PetscLogEventEnd(Events().constraint, 0, 0, 0, 0));
     for (PetscInt m = 2 * nb_; m < 2 * n; ++m) y[m] -= dV[m];
   }
+  kaz_[kused_ - 1].assign(y, y + 2 * n);
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -255,6 +332,16 @@ PetscErrorCode ConstraintCoupling::ConvergedAll(KSP ksp, PetscInt it, PetscReal 
   PetscFunctionBeginUser;
   ConstraintCoupling *self = static_cast<ConstraintCoupling *>(ctx);
   PetscCall(KSPConvergedDefault(ksp, it, rnorm, reason, self->converged_ctx_));
+  // Before the 2-norm gets there, the largest point's linearised slip may:
+  // the true residual b - sum c_k A z_k of the current iterate, from the
+  // products kept, at no further Poisson solve. It cannot lie below
+  // |r|_2 / sqrt(points).
+  const double target = 0.5 * self->options.tol;
+  if (*reason == KSP_CONVERGED_ITERATING && it > 0 && rnorm <= target * std::sqrt((double)self->Points())) {
+    double smax;
+    PetscCall(self->LinearSlip(ksp, &smax));
+    if (smax <= target) *reason = KSP_CONVERGED_ATOL;
+  }
   // Every rank continues while one does; any divergence stops them all.
   int mine[2] = {(int)*reason, -(int)*reason}, all[2];
   PetscCallMPI(MPI_Allreduce(mine, all, 2, MPI_INT, MPI_MIN, self->tg_.comm));
@@ -335,7 +422,21 @@ PetscErrorCode ConstraintCoupling::AfterPredictor(double t, double h) {
     buckle_lu_.compute(h * buckle_block_ + shift * Eigen::MatrixXd::Identity(2 * nb_, 2 * nb_));
     buckle_pc_h_ = h;
   }
-  // u^{n+1} = P (u* + h S lambda) with the previous step's forces.
+  // The initial guess: lambda^n + theta (h / h_prev) (lambda^n - lambda^{n-1}).
+  // theta = 1 (the linear extrapolation) lets roundoff grow in the modes the
+  // solve leaves below its tolerance: 1 and 2 ranks then differed by 1e-9
+  // after 300 steps (0.9: 5e-9 after 400); 0.5 keeps them within 1e-12 and
+  // saves 14 % of the Poisson solves (docs/NUMERICS.md).
+  {
+    const std::vector<double> current = lambda_;
+    if (lambda_prev_.size() == lambda_.size() && h_prev_ > 0) {
+      const double r = kExtrapolation * h / h_prev_;
+      for (PetscInt m = 0; m < 2 * n; ++m) lambda_[m] += r * (lambda_[m] - lambda_prev_[m]);
+    }
+    lambda_prev_ = current;
+    h_prev_ = h;
+  }
+  // u^{n+1} = P (u* + h S lambda) with the guess.
   PetscCall(transfer_.Spread(0, n, lambda_.data(), ds_.data(), fluid.u_star, fluid.v_star, h));
   PetscCall(fluid.Project(h));
   PetscCall(StepFlaps(t, h));
@@ -357,6 +458,7 @@ PetscErrorCode ConstraintCoupling::AfterPredictor(double t, double h) {
     for (PetscInt m = 0; m < 2 * n; ++m) b[m] = -R_[m];
     PetscCall(VecRestoreArray(kb_, &b));
     PetscCall(VecSet(kx_, 0.0));
+    kused_ = 0;
     PetscCall(KSPSolve(ksp_, kb_, kx_));
     KSPConvergedReason reason;
     PetscInt its;
@@ -371,6 +473,9 @@ PetscErrorCode ConstraintCoupling::AfterPredictor(double t, double h) {
     PetscCall(VecGetArrayRead(kx_, &xa));
     for (PetscInt m = 0; m < 2 * n; ++m) delta[m] = xa[m];
     PetscCall(VecRestoreArrayRead(kx_, &xa));
+    std::vector<PetscScalar> coef;
+    bool fitted;
+    PetscCall(FitProducts(delta, &coef, &fitted));
     // Backtracking: where the linearised flaps' response is far off (large
     // tensions, an impulsive start), a full Newton step can ask the flaps'
     // inextensibility projection for more than it can take; halve it until
@@ -392,8 +497,14 @@ PetscErrorCode ConstraintCoupling::AfterPredictor(double t, double h) {
       ++backtracks_;
     }
     for (PetscInt m = 0; m < 2 * n; ++m) delta[m] *= alpha;
+    for (PetscScalar &x : coef) x *= alpha;
     PetscCall(transfer_.Spread(0, n, delta.data(), ds_.data(), fluid.u_star, fluid.v_star, h));
-    PetscCall(fluid.Reproject(h));
+    if (fitted) {
+      PetscCall(fluid.AddProjected((PetscInt)kused_, coef.data(), kwu_.data(), kwv_.data(), kphi_.data(), h));
+    } else {
+      PetscCall(fluid.Reproject(h));
+      ++reprojects_;
+    }
     PetscCall(Residual(&rmax));
     ++newton;
     double lmax = 0, dmax = 0;
@@ -480,7 +591,7 @@ void ConstraintCoupling::AddSummary(JsonObject *wall, JsonObject *flaps) const {
   o.Add("steps", (long long)steps_);
   o.Add("newton_per_step", newton_total_ / ns).Add("gmres_per_step", ksp_total_ / ns);
   o.Add("poisson_solves_per_step", solves_total_ / ns);
-  o.Add("newton_backtracks", backtracks_);
+  o.Add("newton_backtracks", backtracks_).Add("newton_reprojects", reprojects_);
   o.Add("gmres_max_step", (long long)ksp_max_step_).Add("newton_max_step", (long long)newton_max_step_);
   if (flaps) flaps->Add("constraint", o);
   else if (wall) wall->Add("constraint", o);
@@ -488,9 +599,21 @@ void ConstraintCoupling::AddSummary(JsonObject *wall, JsonObject *flaps) const {
 
 void ConstraintCoupling::SaveState(StateBag *bag) const {
   bag->Put("constraint.lambda", lambda_);
+  if (!lambda_prev_.empty()) {
+    bag->Put("constraint.lambda_prev", lambda_prev_);
+    bag->Put("constraint.h_prev", h_prev_);
+  }
+  if (flap_pc_age_ >= 0) {
+    // The flaps' block as built (its LU is recomputed from it): a restart
+    // continues with the preconditioner of the uninterrupted run, bitwise.
+    bag->Put("constraint.flap_block",
+             std::vector<double>(flap_block_.data(), flap_block_.data() + flap_block_.size()));
+    bag->Put("constraint.flap_block_state",
+             {(double)flap_block_.rows(), (double)flap_pc_age_, flap_pc_spring_ ? 1.0 : 0.0});
+  }
   bag->Put("constraint.stats", {slip_max_run_, momentum_error_max_, (double)newton_total_, (double)ksp_total_,
                                 (double)solves_total_, (double)steps_, (double)ksp_max_step_,
-                                (double)newton_max_step_, (double)backtracks_});
+                                (double)newton_max_step_, (double)backtracks_, (double)reprojects_});
 }
 
 PetscErrorCode ConstraintCoupling::LoadState(MPI_Comm comm, const StateBag &bag) {
@@ -502,6 +625,12 @@ PetscErrorCode ConstraintCoupling::LoadState(MPI_Comm comm, const StateBag &bag)
   PetscCheck(lambda_.size() == 2 * (size_t)Points(), comm, kErrInput,
              "the checkpoint's constraint coupling has %d points; the options give %d", (int)(lambda_.size() / 2),
              (int)Points());
+  lambda_prev_.clear();
+  h_prev_ = 0;
+  if (bag.Has("constraint.lambda_prev")) {
+    PetscCall(bag.Get(comm, "constraint.lambda_prev", &lambda_prev_));
+    PetscCall(bag.Get(comm, "constraint.h_prev", &h_prev_));
+  }
   std::vector<double> s;
   PetscCall(bag.Get(comm, "constraint.stats", &s));
   slip_max_run_ = s[0];
@@ -513,7 +642,21 @@ PetscErrorCode ConstraintCoupling::LoadState(MPI_Comm comm, const StateBag &bag)
   ksp_max_step_ = (PetscInt)s[6];
   newton_max_step_ = (PetscInt)s[7];
   backtracks_ = s.size() > 8 ? (long long)s[8] : 0;
+  reprojects_ = s.size() > 9 ? (long long)s[9] : 0;
   flap_pc_age_ = -1;
+  if (bag.Has("constraint.flap_block")) {
+    std::vector<double> b, st;
+    PetscCall(bag.Get(comm, "constraint.flap_block", &b));
+    PetscCall(bag.Get(comm, "constraint.flap_block_state", &st));
+    const Eigen::Index m = (Eigen::Index)st[0];
+    PetscCheck(m * m == (Eigen::Index)b.size() && m == 2 * (Points() - nb_), comm, kErrInput,
+               "the checkpoint's constraint preconditioner has %d rows; the options give %d", (int)m,
+               (int)(2 * (Points() - nb_)));
+    flap_block_ = Eigen::Map<const Eigen::MatrixXd>(b.data(), m, m);
+    flap_lu_.compute(flap_block_);
+    flap_pc_age_ = (PetscInt)st[1];
+    flap_pc_spring_ = st[2] != 0;
+  }
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 

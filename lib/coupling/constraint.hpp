@@ -18,7 +18,8 @@
 // mass; eps = rho_1 / (rho_f L)). The fluid feels S lambda and the flaps
 // -lambda / eps, the same force: momentum is exchanged exactly.
 //
-// Newton's method from the previous step's lambda. Each iteration solves
+// Newton's method from lambda^n + (h / h_prev) (lambda^n - lambda^{n-1}) / 2
+// (half the linear extrapolation; see AfterPredictor). Each iteration solves
 //     (h J P S - dV/dlambda) delta = -R          (the Schur complement)
 // with GMRES (PETSc KSP, prefix -constraint_), matrix-free: one spreading, one
 // Poisson solve (FluidSolver::ProjectField) and one interpolation per product,
@@ -31,8 +32,13 @@
 //              plus the flaps' response), assembled and factored (dense LU)
 //              every -constraint_pc_interval steps and when the tip spring's
 //              state changes.
-// Then lambda += delta, u^{n+1} = P (u* + h S lambda) (FluidSolver::Reproject)
-// and the flaps' step taken again, until the largest slip |R| over every point
+// Then lambda += delta and u^{n+1} = P (u* + h S lambda), without a further
+// Poisson solve: right preconditioning makes delta a combination sum c_k z_k of
+// the products' arguments, whose fields h P S z_k GMRES has computed and kept,
+// so u^{n+1} += sum c_k h P S z_k (FluidSolver::AddProjected; Reproject only
+// where that fit fails). GMRES stops when the 2-norm of its residual, or the
+// largest point's (computed from the same kept products), is at most half
+// -constraint_tol. The flaps' step is taken again, until the largest slip |R| over every point
 // is at most -constraint_tol (velocity scale U). The flaps' response neglects
 // the turning of their tension forces with the nodes (FilamentSystem::
 // LinearResponse), of relative size dt^2 T / ds^2: where that is not small
@@ -53,7 +59,7 @@ namespace rf {
 struct ConstraintOptions {
   double tol = 1e-5;          // -constraint_tol: on the largest slip over all points
   PetscInt newton_max = 20;   // -constraint_newton_max: Newton iterations per step
-  PetscInt pc_interval = 1;   // -constraint_pc_interval: steps between rebuilds of the flaps' preconditioner block
+  PetscInt pc_interval = 10;  // -constraint_pc_interval: steps between rebuilds of the flaps' preconditioner block
   PetscInt startup_levels = 6;  // -constraint_startup_levels: the first step in sub-steps down to h / 2^L
   PetscErrorCode SetFromOptions(MPI_Comm comm);
 };
@@ -103,6 +109,15 @@ class ConstraintCoupling : public Coupling {
   PetscErrorCode AssembleBucklePC();
   PetscErrorCode AssembleFlapPC();
   PetscErrorCode UpdateSlipReports();
+  // Keeps the product's argument z and its field h P S z (with potential).
+  PetscErrorCode RecordProduct(const double *z);
+  // delta as sum c_k z_k over the recorded products; false where it is not in
+  // their span (to 1e-10 relative), the same answer on every rank.
+  PetscErrorCode FitProducts(const std::vector<double> &delta, std::vector<PetscScalar> *c, bool *fitted);
+  bool FitLocal(const double *delta, std::vector<double> *c) const;  // this rank's fit
+  // The largest point's slip |b - A x| of GMRES's current iterate x, from the
+  // products kept (no Poisson solve); infinity where x does not fit them.
+  PetscErrorCode LinearSlip(KSP ksp, double *smax);
 
   CouplingTargets tg_;
   IBTransfer transfer_;
@@ -110,12 +125,21 @@ class ConstraintCoupling : public Coupling {
   std::vector<PetscInt> flap_offset_;        // point index of each flap's node 1
   std::vector<double> xy_, ds_;              // points (2 per point) and Lagrangian weights
   std::vector<double> lambda_, U_, V_, R_;   // 2 per point
+  std::vector<double> lambda_prev_;          // the previous step's lambda (the initial guess's extrapolation)
+  double h_prev_ = 0;                        // and its step
   Vec fx_ = nullptr, fy_ = nullptr;          // work fields of the products
+  // The current GMRES solve's products: arguments z_k and fields h P S z_k
+  // (u, v and the potential), so that the Newton update moves the flow with
+  // no further Poisson solve (FluidSolver::AddProjected).
+  std::vector<std::vector<double>> kz_, kaz_;  // arguments z_k and products A z_k
+  std::vector<Vec> kwu_, kwv_, kphi_;
+  size_t kused_ = 0;
   Mat A_ = nullptr;
   KSP ksp_ = nullptr;
   Vec kx_ = nullptr, kb_ = nullptr;          // KSP's solution and right side (sequential)
   double h_ = 0;                             // the step being taken
   Eigen::MatrixXd buckle_block_;             // J_b P S_b (2 nb square), assembled at the first step
+  Eigen::MatrixXd flap_block_;               // h J_f S_f - dV/dlambda as last built (checkpointed)
   Eigen::PartialPivLU<Eigen::MatrixXd> buckle_lu_, flap_lu_;
   void *converged_ctx_ = nullptr;            // KSPConvergedDefault's context
   double buckle_pc_h_ = 0;                   // h of the buckle block's factor (its matrix is h J_b P S_b)
@@ -127,6 +151,7 @@ class ConstraintCoupling : public Coupling {
   double slip_max_run_ = 0;
   PetscInt newton_last_ = 0, ksp_last_ = 0, solves_last_ = 0;
   long long backtracks_ = 0;                 // Newton steps halved (the flaps' step diverged)
+  long long reprojects_ = 0;                 // Newton updates that took a Poisson solve (fit failed)
   long long newton_total_ = 0, ksp_total_ = 0, solves_total_ = 0, steps_ = 0;
   PetscInt ksp_max_step_ = 0, newton_max_step_ = 0;
 };

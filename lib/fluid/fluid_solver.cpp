@@ -1,5 +1,7 @@
 #include "fluid/fluid_solver.hpp"
 
+#include <vector>
+
 #include "core/log_events.hpp"
 
 namespace rf {
@@ -144,6 +146,21 @@ PetscErrorCode FluidSolver::ProjectField(Vec du, Vec dv) {
   PetscCall(DMGlobalToLocalBegin(g.da, phi_, INSERT_VALUES, phil_));
   PetscCall(DMGlobalToLocalEnd(g.da, phi_, INSERT_VALUES, phil_));
   PetscCall(SubtractGradient(g, phil_, 1.0, du, dv));
+  PetscCall(PetscLogEventEnd(Events().projection, 0, 0, 0, 0));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode FluidSolver::AddProjected(PetscInt m, const PetscScalar *c, const Vec *wu, const Vec *wv,
+                                         const Vec *phi, PetscReal dt) {
+  PetscFunctionBeginUser;
+  PetscCheck(steps > 0 && !pressure_in_star_, PETSC_COMM_SELF, PETSC_ERR_ORDER, "AddProjected() needs Project() first");
+  if (m == 0) PetscFunctionReturn(PETSC_SUCCESS);
+  PetscCall(PetscLogEventBegin(Events().projection, 0, 0, 0, 0));
+  std::vector<PetscScalar> cp(c, c + m);
+  PetscCall(VecMAXPY(u, m, cp.data(), const_cast<Vec *>(wu)));
+  PetscCall(VecMAXPY(v, m, cp.data(), const_cast<Vec *>(wv)));
+  for (PetscScalar &x : cp) x /= dt;
+  PetscCall(VecMAXPY(p, m, cp.data(), const_cast<Vec *>(phi)));
   PetscCall(PetscLogEventEnd(Events().projection, 0, 0, 0, 0));
   PetscFunctionReturn(PETSC_SUCCESS);
 }

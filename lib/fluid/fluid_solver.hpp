@@ -73,6 +73,17 @@ class FluidSolver {
   // the operator J P S of the constraint coupling (coupling/constraint.hpp):
   // the velocity increment of a Lagrangian force increment.
   PetscErrorCode ProjectField(Vec du, Vec dv);
+  // The potential phi of the last ProjectField() (valid until the next call).
+  Vec FieldPotential() const { return phi_; }
+  // After Project(): the state moved by a combination of projected increments,
+  // as Reproject() would move it for u_star += sum c_k (du_k, dv_k) but with no
+  // Poisson solve: (u, v) += sum c_k (wu_k, wv_k) and p += sum c_k phi_k / dt,
+  // (wu_k, wv_k) = P (du_k, dv_k) and phi_k its potential (ProjectField). The
+  // projection being linear, the result is Reproject()'s to the Poisson
+  // tolerance of the increments' solves. The caller adds the increments to
+  // u_star itself.
+  PetscErrorCode AddProjected(PetscInt m, const PetscScalar *c, const Vec *wu, const Vec *wv, const Vec *phi,
+                              PetscReal dt);
 
   // Largest dt for which explicit diffusion (AB2) is stable.
   PetscReal DiffusionDtLimit() const;

@@ -48,8 +48,10 @@ print("GMRES per step %.2f (largest %d), Newton per step %.2f, Poisson solves pe
          c["newton_backtracks"]))
 F.check(c["poisson_solves_per_step"] >= 1 and min(col["constraint_poisson_solves"]) >= 1,
         "Poisson solves per step reported: %.2f" % c["poisson_solves_per_step"])
-F.check(smax <= c["slip_max"] <= 1e-5, "summary's slip_max %.3e (the start-up's sub-steps included) within [%.3e, 1e-5]"
-        % (c["slip_max"], smax))
+# timeseries.csv prints 12 significant digits: its largest slip may round up
+# past the summary's by 5e-12 relative.
+F.check(smax * (1 - 1e-11) <= c["slip_max"] <= 1e-5,
+        "summary's slip_max %.3e (the start-up's sub-steps included) within [%.3e, 1e-5]" % (c["slip_max"], smax))
 last = dict(zip(header, rows[-1]))
 got = {k: last[k] for k in ("t", "tip_x_left", "tip_y_left", "tip_x_right", "tip_y_right", "hbar_left", "hbar_right",
                             "kinetic_energy")}

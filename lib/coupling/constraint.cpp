@@ -166,8 +166,9 @@ PetscErrorCode ConstraintCoupling::Setup(const CouplingTargets &targets) {
     PetscCall(KSPSetType(ksp_, KSPGMRES));
     PetscCall(KSPSetPCSide(ksp_, PC_RIGHT));
     PetscCall(KSPSetNormType(ksp_, KSP_NORM_UNPRECONDITIONED));
-    // The 2-norm over all points bounds the largest point's slip: half the
-    // tolerance leaves the other half to the flaps' nonlinearity.
+    // The 2-norm over all points bounds the largest point's slip. The
+    // absolute tolerance is set before each solve (AfterPredictor), from
+    // -constraint_tol; -constraint_ksp_max_it and _rtol are the user's.
     PetscCall(KSPSetTolerances(ksp_, 1e-12, 0.5 * options.tol, 1e10, 100));
     PC pc;
     PetscCall(KSPGetPC(ksp_, &pc));
@@ -336,7 +337,7 @@ PetscErrorCode ConstraintCoupling::ConvergedAll(KSP ksp, PetscInt it, PetscReal 
   // the true residual b - sum c_k A z_k of the current iterate, from the
   // products kept, at no further Poisson solve. It cannot lie below
   // |r|_2 / sqrt(points).
-  const double target = 0.5 * self->options.tol;
+  const double target = self->gmres_target_;
   if (*reason == KSP_CONVERGED_ITERATING && it > 0 && rnorm <= target * std::sqrt((double)self->Points())) {
     double smax;
     PetscCall(self->LinearSlip(ksp, &smax));
@@ -459,6 +460,19 @@ PetscErrorCode ConstraintCoupling::AfterPredictor(double t, double h) {
     PetscCall(VecRestoreArray(kb_, &b));
     PetscCall(VecSet(kx_, 0.0));
     kused_ = 0;
+    // GMRES's target: half -constraint_tol, the other half left to the flaps'
+    // nonlinearity (the linearised response's error, factor rho). Where one
+    // Newton iteration does not get there, a fixed target would stall Newton
+    // at 0.5 tol / (1 - rho) > tol when rho > 1/2 (measured: tensions of
+    // thousands on the grid 2.25 times finer, 20 iterations at 1.09e-5):
+    // each further iteration asks GMRES for 5 times less.
+    gmres_target_ = 0.5 * options.tol * std::pow(0.2, (double)std::min<PetscInt>(newton, 6));
+    {
+      PetscReal rtol, atol, dtol;
+      PetscInt maxit;
+      PetscCall(KSPGetTolerances(ksp_, &rtol, &atol, &dtol, &maxit));
+      PetscCall(KSPSetTolerances(ksp_, rtol, gmres_target_, dtol, maxit));
+    }
     PetscCall(KSPSolve(ksp_, kb_, kx_));
     KSPConvergedReason reason;
     PetscInt its;

@@ -38,12 +38,12 @@
 // so u^{n+1} += sum c_k h P S z_k (FluidSolver::AddProjected; Reproject only
 // where that fit fails). GMRES stops when the 2-norm of its residual, or the
 // largest point's (computed from the same kept products), is at most half
-// -constraint_tol. The flaps' step is taken again, until the largest slip |R| over every point
-// is at most -constraint_tol (velocity scale U). The flaps' response neglects
-// the turning of their tension forces with the nodes (FilamentSystem::
-// LinearResponse), of relative size dt^2 T / ds^2: where that is not small
-// (an impulsive start, T of hundreds) Newton's convergence is linear, with
-// that factor, instead of quadratic (measured in tests/unit/test_constraint). No gains: the slip is the
+// -constraint_tol, 5 times less in each further Newton iteration of a step. The flaps' step is taken again, until the largest slip |R| over every point
+// is at most -constraint_tol (velocity scale U). The flaps' response takes
+// the turning of their constraint forces along the prediction's edges, which
+// the flaps' projection follows only in part (FilamentSystem::LinearResponse:
+// 2 % off at tensions of 2000): where the error is not small Newton's
+// convergence is linear, with that factor, instead of quadratic. No gains: the slip is the
 // solver's residual. A solve that does not get there ends the run (status 2).
 #pragma once
 
@@ -138,6 +138,7 @@ class ConstraintCoupling : public Coupling {
   KSP ksp_ = nullptr;
   Vec kx_ = nullptr, kb_ = nullptr;          // KSP's solution and right side (sequential)
   double h_ = 0;                             // the step being taken
+  double gmres_target_ = 0;                  // GMRES's absolute tolerance of the current Newton iteration
   Eigen::MatrixXd buckle_block_;             // J_b P S_b (2 nb square), assembled at the first step
   Eigen::MatrixXd flap_block_;               // h J_f S_f - dV/dlambda as last built (checkpointed)
   Eigen::PartialPivLU<Eigen::MatrixXd> buckle_lu_, flap_lu_;

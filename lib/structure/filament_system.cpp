@@ -108,29 +108,55 @@ PetscErrorCode FilamentSystem::LinearResponse(const std::vector<std::vector<doub
                                               std::vector<std::vector<double>> *dV) {
   PetscFunctionBeginUser;
   const size_t nf = flaps.size();
-  std::vector<std::vector<double>> dY(nf), lo(nf), di(nf), up(nf), rhs(nf), dT;
+  std::vector<std::vector<double>> dY0(nf), dY(nf), x(nf), lo(nf), di(nf), up(nf), rhs(nf), dT;
   for (size_t i = 0; i < nf; ++i) {
-    Filament &fl = flaps[i];
-    fl.PredictResponse(da[i], &dY[i]);
-    fl.ConstraintRows(&lo[i], &di[i], &up[i], &rhs[i]);  // the rows at the step's Y
-    const PetscInt ne = fl.Points() - 1;
-    for (PetscInt e = 0; e < ne; ++e) {
-      const Eigen::Vector2d E = fl.Node(fl.Y, e + 1) - fl.Node(fl.Y, e);
-      rhs[i][e] = -2.0 * E.dot(fl.Node(dY[i], e + 1) - fl.Node(dY[i], e));
-    }
+    flaps[i].PredictResponse(da[i], &dY0[i]);
+    flaps[i].ConstraintRows(&lo[i], &di[i], &up[i], &rhs[i]);  // the rows at the step's Y
   }
   const bool with_spring = spring.enabled && nf == 2 && spring.active;
-  double g = 0, dlambda = 0;
-  if (with_spring) {
-    const Eigen::Vector2d d = flaps[0].Tip(flaps[0].Y) - flaps[1].Tip(flaps[1].Y);
-    g = d.normalized().dot(flaps[0].Tip(dY[0]) - flaps[1].Tip(dY[1]));
-  }
   const double compliance = spring.stiffness > 0 ? 1.0 / spring.stiffness : 0.0;
-  std::vector<Eigen::Vector2d> tip_disp;
-  SolveLinearised(lo, di, up, rhs, with_spring, g, compliance, &dT, &dlambda, &tip_disp);
+  // y = the displacement x made to satisfy the linearised constraints at Y:
+  // x + c D_q(dT) (+ the spring's), dT the constraint forces' increments.
+  auto project = [&](const std::vector<std::vector<double>> &in, std::vector<std::vector<double>> *y) {
+    for (size_t i = 0; i < nf; ++i) {
+      const Filament &fl = flaps[i];
+      for (PetscInt e = 0; e < fl.Points() - 1; ++e) {
+        const Eigen::Vector2d E = fl.Node(fl.Y, e + 1) - fl.Node(fl.Y, e);
+        rhs[i][e] = -2.0 * E.dot(fl.Node(in[i], e + 1) - fl.Node(in[i], e));
+      }
+    }
+    double g = 0, dlambda = 0;
+    if (with_spring) {
+      const Eigen::Vector2d d = flaps[0].Tip(flaps[0].Y) - flaps[1].Tip(flaps[1].Y);
+      g = d.normalized().dot(flaps[0].Tip(in[0]) - flaps[1].Tip(in[1]));
+    }
+    std::vector<Eigen::Vector2d> tip_disp;
+    SolveLinearised(lo, di, up, rhs, with_spring, g, compliance, &dT, &dlambda, &tip_disp);
+    *y = in;
+    for (size_t i = 0; i < nf; ++i) flaps[i].TensionDisplacement(dT[i], tip_disp[i], &(*y)[i]);
+  };
+  // The constraint forces turn with the nodes. Step() applies them in
+  // Gauss-Newton iterations along the iterates' edges, most of the tension
+  // along the prediction's: dY = project(dY0 + c D_dq(T)), dq the edges'
+  // change of dY0 (and the spring's force turning with the tips' distance).
+  // Against central differences of Step() (tests/unit/test_filament) this is
+  // nearer than the final edges' dq (a fixed point) at large tensions.
+  x = dY0;
+  for (size_t i = 0; i < nf; ++i) flaps[i].TurningDisplacement(dY0[i], &x[i]);
+  if (with_spring) {
+    const Eigen::Vector2d d = flaps[0].Tip(flaps[0].Y) - flaps[1].Tip(flaps[1].Y), dh = d / d.norm();
+    const Eigen::Vector2d dd = flaps[0].Tip(dY0[0]) - flaps[1].Tip(dY0[1]);
+    const Eigen::Vector2d dn = (dd - dh * dh.dot(dd)) / d.norm();
+    for (int i = 0; i < 2; ++i) {
+      const PetscInt tip = flaps[i].Points() - 1;
+      const double f = (i == 0 ? -1.0 : 1.0) * 2.0 * flaps[i].StepFactor() / flaps[i].Ds() * spring.lambda;
+      x[i][2 * tip] += f * dn[0];
+      x[i][2 * tip + 1] += f * dn[1];
+    }
+  }
+  project(x, &dY);
   dV->resize(nf);
   for (size_t i = 0; i < nf; ++i) {
-    flaps[i].TensionDisplacement(dT[i], tip_disp[i], &dY[i]);
     const double a = flaps[i].VelocityFactor();
     (*dV)[i].resize(dY[i].size());
     for (size_t k = 0; k < dY[i].size(); ++k) (*dV)[i][k] = a * dY[i][k];

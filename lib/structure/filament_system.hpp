@@ -53,8 +53,10 @@ class FilamentSystem {
   // of every flap's velocity X_t^{n+1} (2n values each) for a change da of
   // its external accelerations, through the bending-implicit prediction and
   // the linearised inextensibility and tip-spring constraints (the spring's
-  // state, stretched or slack, held; the rotation of the constraint forces'
-  // directions, of relative size dt^2 T / ds, neglected). Call before the
+  // state, stretched or slack, held; the constraint forces' turning taken
+  // with the prediction's edges, which Step() follows only in part: 8.5e-7
+  // of the response off with the spring slack, 2 % at tensions of 2000,
+  // tests/unit/test_filament). Call before the
   // next Step(). The flaps' implicit response in the constraint coupling's
   // Schur complement (coupling/constraint.hpp; Goza & Colonius 2017).
   PetscErrorCode LinearResponse(const std::vector<std::vector<double>> &da, std::vector<std::vector<double>> *dV);

@@ -4,7 +4,8 @@
 Runs the H = 1/12, alpha = 8 deg case for a fixed number of steps after a
 warm-up, on 1 and 2 ranks, with each pressure solver, repeated, and after each
 retina run the flow solver alone on the same grid (the Taylor-Green vortex of
-petsc-options/taylor_green_paper_grid.opts, the same steps, solver and ranks):
+petsc-options/taylor_green_paper_grid.opts, the same dt, steps, solver and ranks,
+its exact-solution errors, a verification diagnostic, computed only at the end):
 the baseline of the same run on the same machine. Prints the wall
 time per step and its ratio to the baseline (median and spread over the repeats), the share of each phase
 (PETSc log events of the steps after the warm-up), pressure iterations per
@@ -31,7 +32,9 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(os.path.dirname(HERE))
 ENV = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1",
            OMPI_MCA_rmaps_base_oversubscribe="1", OMP_NUM_THREADS="1")
-SOLVERS = {"boomeramg": [], "fft": ["-pressure_fft"], "gamg": ["-pressure_pc_type", "gamg"]}
+# Each solver named explicitly: the retina case files choose the FFT solver.
+SOLVERS = {"boomeramg": ["-pressure_fft", "false"], "fft": ["-pressure_fft", "true"],
+           "gamg": ["-pressure_fft", "false", "-pressure_pc_type", "gamg"]}
 # Steps per period of the three saccade amplitudes at dt (T = 2 pi A / L).
 PERIOD = {8: 2.6318945069571624, 12: 3.9478417604357434, 15: 4.934802200544679}
 
@@ -72,7 +75,8 @@ def main():
                     # The baseline: the flow solver alone on the same grid, right after.
                     bout = out + "_flow"
                     bcmd = ["mpirun", "-n", str(ranks), a.app, "-options_file",
-                            "petsc-options/taylor_green_paper_grid.opts", "-max_steps", str(a.warmup + a.steps),
+                            "petsc-options/taylor_green_paper_grid.opts", "-dt", str(a.dt),
+                            "-max_steps", str(a.warmup + a.steps), "-io_timeseries_interval", str(a.warmup + a.steps),
                             "-run_timing", "-run_warmup_steps", str(a.warmup), "-io_field_dt", "0",
                             "-io_initial_fields", "0", "-io_final_fields", "0", "-run_monitor_interval", "0",
                             "-output_dir", bout] + SOLVERS[solver]

@@ -120,9 +120,9 @@ static PetscErrorCode TestFilament() {
   }
   // LinearResponse against central differences of Step(), two clamped flaps
   // as in the retina case (60 points, gamma = 0.0516, dt = 1.25e-4), the tip
-  // spring slack and taut. Without the constraints' part (PredictResponse
+  // spring slack, taut, and taut under a pull of 4000. Without the constraints' part (PredictResponse
   // alone) the error is of order one.
-  for (double pull : {0.0, 40.0}) {
+  for (double pull : {0.0, 40.0, 4000.0}) {
     const double ct = 5.0 / 6, st = std::sqrt(1 - ct * ct), gap = 1.0 / 3;
     FilamentSystem sys;
     sys.flaps.resize(2);
@@ -181,10 +181,14 @@ static PetscErrorCode TestFilament() {
                           "constraints %.2e)\n",
                           taut ? "taut" : "slack", err, ref, unconstrained));
     RF_CHECK(taut == (pull > 0));
-    // Measured 1.7e-5 (slack) and 2.5e-4 (taut) of the response, whatever the
-    // difference's step: the neglected turning of the constraint forces with
-    // the nodes, of relative size dt^2 T / ds, grows with the tension.
-    RF_CHECK(err < 1e-3 * ref);
+    // Measured 8.5e-7 (slack), 1.6e-4 (taut, pull 40) and 2.1e-2 (taut, pull
+    // 4000: tensions of about 2000, c T / ds^2 about 0.1) of the response,
+    // whatever the difference's step (1e-1 to 1e-3): the constraint forces'
+    // turning is taken along the prediction's edges, while Step() applies
+    // them along each Gauss-Newton iterate's. Without the turning: 1.7e-5,
+    // 2.5e-4 and 2.3e-2. The constraint coupling's Newton iteration converges
+    // linearly with about that factor.
+    RF_CHECK(err < (pull == 0 ? 1e-5 : (pull < 100 ? 1e-3 : 5e-2)) * ref);
     RF_CHECK(unconstrained > 0.5 * ref);
   }
   {

@@ -492,34 +492,43 @@ PetscErrorCode ConstraintCoupling::AfterPredictor(double t, double h) {
     PetscCall(FitProducts(delta, &coef, &fitted));
     // Backtracking: where the linearised flaps' response is far off (large
     // tensions, an impulsive start), a full Newton step can ask the flaps'
-    // inextensibility projection for more than it can take; halve it until
-    // their step converges.
+    // inextensibility projection for more than it can take, or raise the
+    // slip: halve it until their step converges and (where the flow's update
+    // is the kept products' sum, linear in the fraction and free of Poisson
+    // solves) the largest slip falls. Measured: on the grid 2.25 times finer
+    // at a tip-spring force of 3500 a full step took the slip from 1e-5 to 3.1.
     const std::vector<double> lambda0 = lambda_;
-    double alpha = 1;
+    const double rmax0 = rmax;
+    double alpha = 1, applied = 0;  // the fraction tried, and the one the flow holds
+    std::vector<PetscScalar> dc(coef.size());
     for (int cut = 0;; ++cut) {
       for (PetscInt m = 0; m < 2 * n; ++m) lambda_[m] = lambda0[m] + alpha * delta[m];
       bool diverged = false;
       PetscCall(StepFlaps(t, h, &diverged));
       int bad = diverged ? 1 : 0;
       PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &bad, 1, MPI_INT, MPI_MAX, tg_.comm));
-      if (!bad) break;
+      if (!bad && !fitted) break;  // the flow's update is a Poisson solve: taken once, below
+      if (!bad) {
+        for (size_t k = 0; k < coef.size(); ++k) dc[k] = (alpha - applied) * coef[k];
+        PetscCall(fluid.AddProjected((PetscInt)kused_, dc.data(), kwu_.data(), kwv_.data(), kphi_.data(), h));
+        applied = alpha;
+        PetscCall(Residual(&rmax));
+        if (rmax < rmax0 || cut >= 10) break;  // after 10 halvings: the smallest step, Newton goes on
+      }
       PetscCheck(cut < 10, tg_.comm, kErrRuntime,
                  "the constraint solve did not converge at step %lld (t = %g): the flaps' step diverged for every "
                  "fraction of the Newton step down to 2^-10 (largest slip %g); reduce -dt",
-                 steps_ + 1, t + h, rmax);
+                 steps_ + 1, t + h, rmax0);
       alpha *= 0.5;
       ++backtracks_;
     }
     for (PetscInt m = 0; m < 2 * n; ++m) delta[m] *= alpha;
-    for (PetscScalar &x : coef) x *= alpha;
     PetscCall(transfer_.Spread(0, n, delta.data(), ds_.data(), fluid.u_star, fluid.v_star, h));
-    if (fitted) {
-      PetscCall(fluid.AddProjected((PetscInt)kused_, coef.data(), kwu_.data(), kwv_.data(), kphi_.data(), h));
-    } else {
+    if (!fitted) {
       PetscCall(fluid.Reproject(h));
       ++reprojects_;
+      PetscCall(Residual(&rmax));
     }
-    PetscCall(Residual(&rmax));
     ++newton;
     double lmax = 0, dmax = 0;
     for (PetscInt m = 2 * nb_; m < 2 * n; ++m) {

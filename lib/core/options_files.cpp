@@ -2,6 +2,8 @@
 
 #include <sys/stat.h>
 
+#include <cerrno>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -9,6 +11,7 @@
 #include <iterator>
 #include <sstream>
 #include <string>
+#include <cctype>
 
 namespace rf {
 namespace {
@@ -21,6 +24,13 @@ bool FirstRank() {
   }
   return true;
 }
+
+// A negative number ("-1", "-.5", "-1e3"): a value, not an option's name.
+bool IsNumber(const std::string &w) {
+  return w.size() > 1 && (w[0] == '-' || w[0] == '+') && (std::isdigit((unsigned char)w[1]) || w[1] == '.');
+}
+
+bool IsName(const char *w) { return w[0] == '-' && w[1] != 0 && !IsNumber(w); }
 
 int CheckFile(const std::string &path, const std::string &from, int depth) {
   struct stat st;
@@ -55,12 +65,27 @@ int CheckFile(const std::string &path, const std::string &from, int depth) {
     in.seekg(0);
   }
   std::string line;
-  while (std::getline(in, line)) {
+  for (int number = 1; std::getline(in, line); ++number) {
+    const std::string original = line;
     const size_t hash = line.find('#');
     if (hash != std::string::npos) line.resize(hash);
     std::istringstream words(line);
     std::string key, value;
-    if (words >> key && key == "-options_file" && words >> value) {
+    if (!(words >> key)) continue;  // blank or a comment
+    if (key.size() < 2 || key[0] != '-' || IsNumber(key)) {
+      if (key == "alias") continue;  // PETSc's "alias -new -old"
+      if (FirstRank()) {
+        std::string shown = original;
+        while (!shown.empty() && (shown.back() == '\r' || shown.back() == ' ')) shown.pop_back();
+        if (shown.size() > 60) shown = shown.substr(0, 57) + "...";
+        std::fprintf(stderr,
+                     "retinaflaps: error: the options file '%s', line %d: '%s' is not an option (a line holds "
+                     "-name [value], a comment after #, or nothing)\n",
+                     path.c_str(), number, shown.c_str());
+      }
+      return 1;
+    }
+    if (key == "-options_file" && words >> value) {
       if (CheckFile(value, path, depth + 1)) return 1;
     }
   }
@@ -70,6 +95,18 @@ int CheckFile(const std::string &path, const std::string &from, int depth) {
 }  // namespace
 
 int CheckOptionsFiles(int argc, char **argv) {
+  // Every argument is an option's name or the one value after it: a word
+  // without its dash (max_steps 5) would be ignored by PETSc.
+  for (int k = 1; k < argc; ++k) {
+    if (IsName(argv[k])) continue;
+    if (k > 1 && IsName(argv[k - 1])) continue;  // its value
+    if (FirstRank())
+      std::fprintf(stderr,
+                   "retinaflaps: error: the argument '%s' on the command line is neither an option (-name) nor the "
+                   "value of one%s\n",
+                   argv[k], argv[k][0] ? Format(" (did you mean -%s?)", argv[k]).c_str() : "");
+    return 1;
+  }
   for (int k = 1; k < argc; ++k) {
     if (std::strcmp(argv[k], "-options_file") == 0) {
       if (k + 1 >= argc) {
@@ -80,6 +117,50 @@ int CheckOptionsFiles(int argc, char **argv) {
     }
   }
   return 0;
+}
+
+namespace {
+struct IntegerOption {
+  const char *name;
+  long long lo;  // the type's range, not the option's (each module checks its own)
+};
+// Every integer option of the application, and PETSc's that the case files set.
+const IntegerOption kIntegerOptions[] = {
+    {"-max_steps", -1},           {"-run_monitor_interval", 0},  {"-run_warmup_steps", 0},
+    {"-io_field_interval", 0},    {"-io_timeseries_interval", 1}, {"-io_checkpoint_interval", 0},
+    {"-io_checkpoint_keep", 1},   {"-io_checkpoint_test_abort", 0}, {"-grid_nx", 1},
+    {"-grid_ny_uniform", 1},      {"-flap_points", 0},           {"-constraint_newton_max", 0},
+    {"-constraint_pc_interval", 0}, {"-constraint_startup_levels", 0}, {"-coupling_iterations", 0},
+    {"-wall_forcing_iterations", 0}, {"-run_periodic_cycles", 0}, {"-run_average_periods", 0},
+    {"-pressure_ksp_max_it", 0},  {"-constraint_ksp_max_it", 0}, {"-constraint_ksp_gmres_restart", 0},
+};
+}  // namespace
+
+PetscErrorCode CheckIntegerOptions(MPI_Comm comm) {
+  PetscFunctionBeginUser;
+  for (const IntegerOption &o : kIntegerOptions) {
+    char value[256];
+    PetscBool set = PETSC_FALSE;
+    PetscCall(PetscOptionsGetString(nullptr, nullptr, o.name, value, sizeof value, &set));
+    if (!set || !value[0]) continue;  // a missing value is CheckMissingValues' error
+    errno = 0;
+    char *end = nullptr;
+    const long long v = std::strtoll(value, &end, 10);
+    if (end && *end == 0) {
+      PetscCheck(errno != ERANGE, comm, kErrInput, "%s %s is out of the range of a 64-bit integer", o.name, value);
+      PetscCheck(v <= (long long)PETSC_MAX_INT && v >= o.lo, comm, kErrInput,
+                 "%s %s is out of range: it must lie in [%lld, %lld]", o.name, value, o.lo,
+                 (long long)PETSC_MAX_INT);
+      continue;
+    }
+    // Not a plain integer ("1e6", "2.5", "abc"): a whole number in range, or an error.
+    const double d = std::strtod(value, &end);
+    PetscCheck(end && *end == 0 && std::isfinite(d) && d == std::floor(d), comm, kErrInput,
+               "%s %s is not an integer", o.name, value);
+    PetscCheck(d <= (double)PETSC_MAX_INT && d >= (double)o.lo, comm, kErrInput,
+               "%s %s is out of range: it must lie in [%lld, %lld]", o.name, value, o.lo, (long long)PETSC_MAX_INT);
+  }
+  PetscFunctionReturn(PETSC_SUCCESS);
 }
 
 }  // namespace rf

@@ -4,10 +4,21 @@
 // one clear line instead.
 #pragma once
 
+#include "core/petsc_util.hpp"
+
 namespace rf {
 
-// Returns 0 if every file is readable; otherwise prints one error line (on the
-// first MPI rank only, as MPI is not yet initialised) and returns non-zero.
+// Returns 0 if every file is readable and every line of each is an option
+// (-name [value]), a comment or blank, and every argument on the command line
+// is an option name or the value that follows one; otherwise prints one error
+// line (on the first MPI rank only, as MPI is not yet initialised; files with
+// the line number) and returns non-zero.
 int CheckOptionsFiles(int argc, char **argv);
+
+// The application's integer options (and the PETSc ones it sets): each value
+// must be an integer that fits in PetscInt, checked in 64 bits before PETSc
+// reads it (PETSc would wrap 99999999999 silently). An input error naming
+// the option otherwise. Collective (the same check on every rank).
+PetscErrorCode CheckIntegerOptions(MPI_Comm comm);
 
 }  // namespace rf

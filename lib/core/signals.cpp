@@ -14,7 +14,7 @@ void InstallSignalHandlers() {
   sa.sa_handler = Record;
   sigemptyset(&sa.sa_mask);
   sa.sa_flags = SA_RESTART;
-  for (int s : {SIGTERM, SIGUSR1, SIGUSR2, SIGINT}) sigaction(s, &sa, nullptr);
+  for (int s : {SIGTERM, SIGUSR1, SIGUSR2, SIGINT, SIGHUP}) sigaction(s, &sa, nullptr);
 }
 
 int SignalReceived() { return (int)g_signal; }

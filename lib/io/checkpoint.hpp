@@ -5,14 +5,21 @@
 //   /state/bag      every other number of the state, flattened; the attribute
 //                   /state:index lists "name offset length;" for each entry
 //   /:kind = "retinaflaps checkpoint", /:step, /:time
+//   <dataset>:checksum  on every dataset: a 64-bit checksum of its values in
+//                   the file's order (16 hex digits; ChecksumOf), independent
+//                   of the number of ranks that wrote or read it
 //
-// Files are written to a temporary name and renamed when complete, so a kill
-// during the write leaves the previous checkpoint intact.
+// Files are written to a temporary name, fsynced, and renamed when complete
+// (the directory fsynced after the rename), so a kill or a crash during the
+// write leaves the previous checkpoint intact. Every HDF5 call of the write
+// is agreed on by every rank (io/files.hpp, CollectiveIO): a full disk on one
+// rank is an error on all of them, the temporary file removed.
 #pragma once
 
 #include <petscvec.h>
 #include <petscviewer.h>
 
+#include <cstdint>
 #include <map>
 #include <string>
 #include <vector>
@@ -49,6 +56,14 @@ class StateBag {
 // Writes a checkpoint: grid vectors (name -> Vec) and the bag. Collective.
 PetscErrorCode WriteCheckpoint(MPI_Comm comm, const std::string &path, PetscInt step, double t,
                                const std::vector<std::pair<std::string, Vec>> &vecs, const StateBag &bag);
+// Whether a checkpoint can be continued from: readable, a checkpoint, every
+// dataset finite and matching its checksum. reason: "" if so, else why not
+// (one line). Collective (rank 0 reads the file serially); never an error
+// for a damaged file.
+PetscErrorCode VerifyCheckpoint(MPI_Comm comm, const std::string &path, std::string *reason);
+// The checksum of n values at positions 0..n-1; of a vector, as its dataset holds them.
+std::uint64_t ChecksumOf(const double *values, std::size_t n);
+PetscErrorCode VecChecksum(Vec x, std::uint64_t *sum);
 // Reads one in two parts: the bag first (so that the caller can check that the
 // checkpoint fits the set-up before loading fields of the wrong size), then the
 // named grid vectors (created by the caller on their DM). Clear errors for a

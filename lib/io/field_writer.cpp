@@ -108,9 +108,10 @@ PetscErrorCode FieldWriter::LoadState(MPI_Comm comm, const StateBag &bag, const 
 std::string FieldWriter::LastFile() const { return entries_.empty() ? "" : entries_.back().file; }
 
 // A vector whose entries all live on rank 0, viewed as one HDF5 dataset.
-PetscErrorCode FieldWriter::WriteSerial(PetscViewer viewer, const char *name, const std::vector<double> &data,
-                                        PetscInt bs) {
+PetscErrorCode FieldWriter::WriteSerial(CollectiveIO *io, PetscViewer viewer, const char *name,
+                                        const std::vector<double> &data, PetscInt bs) {
   PetscFunctionBeginUser;
+  if (io->Failed()) PetscFunctionReturn(PETSC_SUCCESS);
   PetscMPIInt rank;
   PetscCallMPI(MPI_Comm_rank(comm_, &rank));
   const PetscInt n = (PetscInt)data.size();
@@ -126,8 +127,19 @@ PetscErrorCode FieldWriter::WriteSerial(PetscViewer viewer, const char *name, co
     for (PetscInt k = 0; k < n; ++k) a[k] = data[k];
     PetscCall(VecRestoreArray(x, &a));
   }
-  PetscCall(VecView(x, viewer));
+  PetscCall(io->Step([&] { return VecView(x, viewer); }));
   PetscCall(VecDestroy(&x));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+// Closes an HDF5 viewer on every rank: a step of io when the writes went well
+// (closing flushes data, so it can fail on a full disk), otherwise a close
+// whose outcome does not matter.
+PetscErrorCode CloseViewer(CollectiveIO *io, PetscViewer *viewer) {
+  PetscFunctionBeginUser;
+  if (!*viewer) PetscFunctionReturn(PETSC_SUCCESS);
+  if (!io->Failed()) PetscCall(io->Step([&] { return PetscViewerDestroy(viewer); }));
+  else PetscCall(io->Always([&] { return PetscViewerDestroy(viewer); }));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -148,8 +160,23 @@ PetscErrorCode FieldWriter::Write(PetscInt step, PetscReal t, FluidSolver *fluid
     for (const LagrangianSet &b : bodies_computational) shifted.push_back(b.Shifted(frame));
   const std::vector<LagrangianSet> &bodies = moving ? shifted : bodies_computational;
 
-  PetscViewer viewer;
-  PetscCall(PetscViewerHDF5Open(comm_, tmp.c_str(), FILE_MODE_WRITE, &viewer));
+  // Every HDF5 call is a step of io: a failure on any rank is seen by every
+  // rank before the next collective call (no rank waits for one that failed).
+  {
+    // The data, and HDF5's metadata, with a margin: no write starts that cannot end.
+    double values = 0;
+    if (fluid && g_) values += 8.0 * (double)g_->nx * (double)g_->ny + 2.0 * (g_->nx + g_->ny + 2);
+    for (const LagrangianSet &b : bodies) {
+      values += (double)b.xy.size();
+      for (const auto &x : b.scalars) values += (double)x.second.size();
+      for (const auto &x : b.vectors) values += (double)x.second.size();
+    }
+    PetscCall(EnsureSpace(comm_, tmp, 1.1 * 8.0 * values + 128e3));
+  }
+  CollectiveIO io(comm_, tmp);
+  PetscViewer viewer = nullptr;
+  PetscCall(io.Step([&] { return PetscViewerHDF5Open(comm_, tmp.c_str(), FILE_MODE_WRITE, &viewer); }));
+  auto view = [&](Vec x) { return io.Step([&] { return VecView(x, viewer); }); };
   if (fluid && g_) {
     const StaggeredGrid &g = *g_;
     PetscCall(FillVelocityGhosts(g, fluid->u, fluid->v, fluid->ul, fluid->vl));
@@ -183,40 +210,51 @@ PetscErrorCode FieldWriter::Write(PetscInt step, PetscReal t, FluidSolver *fluid
     if (frame.du != 0) {
       PetscCall(VecCopy(fluid->u, ulab_));
       PetscCall(VecShift(ulab_, frame.du));
-      PetscCall(VecView(ulab_, viewer));
+      PetscCall(view(ulab_));
     } else {
-      PetscCall(VecView(fluid->u, viewer));
+      PetscCall(view(fluid->u));
     }
-    PetscCall(VecView(fluid->v, viewer));
-    PetscCall(VecView(fluid->p, viewer));
-    PetscCall(VecView(omega_, viewer));
-    PetscCall(VecView(omegac_, viewer));
-    PetscCall(VecView(vel3_, viewer));
-    PetscCall(PetscViewerHDF5PushGroup(viewer, "/coordinates"));
+    PetscCall(view(fluid->v));
+    PetscCall(view(fluid->p));
+    PetscCall(view(omega_));
+    PetscCall(view(omegac_));
+    PetscCall(view(vel3_));
+    if (!io.Failed()) PetscCall(PetscViewerHDF5PushGroup(viewer, "/coordinates"));
     std::vector<double> xf(g.xf.begin(), g.xf.end()), xc(g.xc.begin(), g.xc.end());
     for (double &x : xf) x += frame.dx;
     for (double &x : xc) x += frame.dx;
-    PetscCall(WriteSerial(viewer, "x_face", xf, 1));
-    PetscCall(WriteSerial(viewer, "x_centre", xc, 1));
-    PetscCall(WriteSerial(viewer, "y_face", g.yf, 1));
-    PetscCall(WriteSerial(viewer, "y_centre", g.yc, 1));
-    PetscCall(PetscViewerHDF5PopGroup(viewer));
+    PetscCall(WriteSerial(&io, viewer, "x_face", xf, 1));
+    PetscCall(WriteSerial(&io, viewer, "x_centre", xc, 1));
+    PetscCall(WriteSerial(&io, viewer, "y_face", g.yf, 1));
+    PetscCall(WriteSerial(&io, viewer, "y_centre", g.yc, 1));
+    if (!io.Failed()) PetscCall(PetscViewerHDF5PopGroup(viewer));
   }
   for (const LagrangianSet &b : bodies) {
-    PetscCall(PetscViewerHDF5PushGroup(viewer, ("/bodies/" + b.name).c_str()));
-    PetscCall(WriteSerial(viewer, "X", b.xy, 2));
-    for (const auto &s : b.scalars) PetscCall(WriteSerial(viewer, s.first.c_str(), s.second, 1));
-    for (const auto &s : b.vectors) PetscCall(WriteSerial(viewer, s.first.c_str(), s.second, 2));
-    PetscCall(PetscViewerHDF5PopGroup(viewer));
+    if (!io.Failed()) PetscCall(PetscViewerHDF5PushGroup(viewer, ("/bodies/" + b.name).c_str()));
+    PetscCall(WriteSerial(&io, viewer, "X", b.xy, 2));
+    for (const auto &s : b.scalars) PetscCall(WriteSerial(&io, viewer, s.first.c_str(), s.second, 1));
+    for (const auto &s : b.vectors) PetscCall(WriteSerial(&io, viewer, s.first.c_str(), s.second, 2));
+    if (!io.Failed()) PetscCall(PetscViewerHDF5PopGroup(viewer));
     e.bodies.push_back(BodyMeta::Of(b));
   }
-  PetscCall(PetscViewerHDF5WriteAttribute(viewer, "/", "time", PETSC_REAL, &t));
-  PetscCall(PetscViewerHDF5WriteAttribute(viewer, "/", "step", PETSC_INT, &step));
-  PetscCall(PetscViewerHDF5WriteAttribute(viewer, "/", "index", PETSC_INT, &e.index));
   const PetscReal shift = frame.dx, speed = frame.du;
-  PetscCall(PetscViewerHDF5WriteAttribute(viewer, "/", "frame_shift", PETSC_REAL, &shift));
-  PetscCall(PetscViewerHDF5WriteAttribute(viewer, "/", "frame_velocity", PETSC_REAL, &speed));
-  PetscCall(PetscViewerDestroy(&viewer));
+  PetscCall(io.Step([&]() -> PetscErrorCode {
+    PetscFunctionBeginUser;
+    PetscCall(PetscViewerHDF5WriteAttribute(viewer, "/", "time", PETSC_REAL, &t));
+    PetscCall(PetscViewerHDF5WriteAttribute(viewer, "/", "step", PETSC_INT, &step));
+    PetscCall(PetscViewerHDF5WriteAttribute(viewer, "/", "index", PETSC_INT, &e.index));
+    PetscCall(PetscViewerHDF5WriteAttribute(viewer, "/", "frame_shift", PETSC_REAL, &shift));
+    PetscCall(PetscViewerHDF5WriteAttribute(viewer, "/", "frame_velocity", PETSC_REAL, &speed));
+    PetscFunctionReturn(PETSC_SUCCESS);
+  }));
+  PetscCall(CloseViewer(&io, &viewer));
+  if (io.Failed()) {
+    PetscMPIInt rank;
+    PetscCallMPI(MPI_Comm_rank(comm_, &rank));
+    if (rank == 0) std::remove(tmp.c_str());
+  }
+  PetscCall(io.Finish());
+  PetscCall(SyncFile(comm_, tmp));
   PetscCall(RenameFile(comm_, tmp, path));
   entries_.push_back(e);
   PetscCall(WriteXdmf());

@@ -28,6 +28,7 @@
 #include <vector>
 
 #include "fluid/fluid_solver.hpp"
+#include "io/files.hpp"
 #include "io/frame.hpp"
 
 namespace rf {
@@ -46,6 +47,10 @@ struct LagrangianSet {
   // in the velocities.
   LagrangianSet Shifted(const FrameShift &f) const;
 };
+
+// Closes an HDF5 viewer on every rank within io (io/files.hpp): a step when
+// the writes went well, otherwise a close whose outcome is ignored.
+PetscErrorCode CloseViewer(CollectiveIO *io, PetscViewer *viewer);
 
 class FieldWriter {
  public:
@@ -81,7 +86,8 @@ class FieldWriter {
     std::vector<BodyMeta> bodies;
   };
   PetscErrorCode WriteXdmf();
-  PetscErrorCode WriteSerial(PetscViewer viewer, const char *name, const std::vector<double> &data, PetscInt bs);
+  PetscErrorCode WriteSerial(CollectiveIO *io, PetscViewer viewer, const char *name, const std::vector<double> &data,
+                             PetscInt bs);
 
   MPI_Comm comm_ = MPI_COMM_NULL;
   const StaggeredGrid *g_ = nullptr;

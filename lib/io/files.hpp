@@ -1,6 +1,8 @@
 // File-system helpers. Every function is collective over comm: rank 0 does the
-// work and broadcasts the outcome, so that a failure raises the same error on
-// every rank (no rank is left waiting in a collective call).
+// work (or every rank does its part) and the outcome is shared, so that a
+// failure on any rank raises the same error on every rank (no rank is left
+// waiting in a collective call). A failed write is PETSC_ERR_FILE_WRITE (exit
+// status 2) with the file and the system's reason (strerror) in the message.
 #pragma once
 
 #include <cstdio>
@@ -11,21 +13,93 @@
 
 namespace rf {
 
-// mkdir -p; errors with the path and the system's reason.
+// Every rank's outcome ("" = success) becomes the same on every rank: if any
+// rank failed, every rank gets the message of the lowest-numbered failing rank.
+PetscErrorCode AgreeOnOutcome(MPI_Comm comm, std::string *err);
+
+// A sequence of collective I/O calls (HDF5 through PETSc viewers) run so that
+// a failure on one rank cannot leave the others waiting: each Step runs its
+// call with PETSc's error printing suppressed, then every rank learns whether
+// any failed; after a failure the remaining steps are skipped on every rank.
+// Finish() raises the agreed error (naming the file) on every rank.
+class CollectiveIO {
+ public:
+  CollectiveIO(MPI_Comm comm, std::string file) : comm_(comm), file_(std::move(file)) {}
+  template <class F>
+  PetscErrorCode Step(F &&f) {
+    PetscFunctionBeginUser;
+    if (!err_.empty()) PetscFunctionReturn(PETSC_SUCCESS);
+    std::string err;
+    PetscCall(Begin());
+    const PetscErrorCode e = f();
+    PetscCall(End(e, &err));
+    PetscCall(AgreeOnOutcome(comm_, &err));
+    err_ = err;
+    PetscFunctionReturn(PETSC_SUCCESS);
+  }
+  // Runs f on every rank whatever happened before, ignoring its outcome (to close a file).
+  template <class F>
+  PetscErrorCode Always(F &&f) {
+    PetscFunctionBeginUser;
+    std::string ignored;
+    PetscCall(Begin());
+    const PetscErrorCode e = f();
+    PetscCall(End(e, &ignored));
+    PetscFunctionReturn(PETSC_SUCCESS);
+  }
+  bool Failed() const { return !err_.empty(); }
+  const std::string &Error() const { return err_; }
+  // Raises "writing '<file>' failed: <reason>" (code) on every rank if a step failed.
+  PetscErrorCode Finish(PetscErrorCode code = PETSC_ERR_FILE_WRITE, const char *verb = "writing") const;
+
+ private:
+  PetscErrorCode Begin();
+  PetscErrorCode End(PetscErrorCode e, std::string *err);
+  MPI_Comm comm_;
+  std::string file_, err_;
+};
+
+// The most specific reason HDF5 recorded for its last failure (its error
+// stack), with the system's error when it names one; "" if none.
+std::string Hdf5ErrorReason();
+// Turns off HDF5's printing of its error stack (the errors are reported as one
+// line by the callers). Call once on every rank.
+void QuietHdf5();
+
+// Before a collective write of about `bytes` to path: refuses it on every rank
+// when the file system has less free space (a write that fails inside HDF5 on
+// one rank can leave the others waiting in HDF5's own collective calls). An
+// error "writing '<path>' failed: No space left on device (...)" otherwise.
+PetscErrorCode EnsureSpace(MPI_Comm comm, const std::string &path, double bytes);
+
+// mkdir -p, then a check that files can be created in it; errors with the path
+// and the system's reason, on every rank.
 PetscErrorCode MakeDirectories(MPI_Comm comm, const std::string &path);
 
-// Writes text to path atomically: to path.tmp, then rename (a reader never sees
-// a half-written file).
+// Writes text to path atomically: to path.tmp, fsync, rename, fsync of the
+// directory (a reader never sees a half-written file, a crash leaves the old
+// one or the new one).
 PetscErrorCode WriteTextFileAtomic(MPI_Comm comm, const std::string &path, const std::string &text);
+// Appends text to path (creates it), fsynced.
+PetscErrorCode AppendTextFile(MPI_Comm comm, const std::string &path, const std::string &text);
 
-// Renames from -> to on rank 0 (atomic on POSIX file systems).
+// Renames from -> to on rank 0 (atomic on POSIX file systems), then fsyncs the
+// directory of `to`.
 PetscErrorCode RenameFile(MPI_Comm comm, const std::string &from, const std::string &to);
+// fsync of a file (rank 0); errors with the system's reason.
+PetscErrorCode SyncFile(MPI_Comm comm, const std::string &path);
+// fsync of a directory (rank 0 only; returns errno, 0 on success). Not collective.
+int SyncDirectory(const std::string &dir);
+// The directory part of a path ("." if none).
+std::string DirectoryOf(const std::string &path);
 
 bool FileExists(const std::string &path);
 
 // A CSV file written by rank 0: a header row, then one row of numbers per call.
 // Rows are flushed as they are written, so the file is complete up to the last
-// finished step whatever happens to the process.
+// finished step whatever happens to the process. A failed write (disk full,
+// quota) is an error on every rank naming the file and the reason; the row
+// that failed is cut off again, so the file holds only whole rows.
 class CsvWriter {
  public:
   CsvWriter() = default;
@@ -36,11 +110,13 @@ class CsvWriter {
   PetscErrorCode Open(MPI_Comm comm, const std::string &path, const std::vector<std::string> &columns);
   // Re-opens a file written before, truncated to `bytes` (its length at a
   // checkpoint), to append to it; an input error if its header row is not
-  // `columns`.
+  // `columns`, or if it is shorter than `bytes`.
   PetscErrorCode Reopen(MPI_Comm comm, const std::string &path, const std::vector<std::string> &columns,
                         double bytes);
-  // The file's length now (rank 0's, on every rank). Collective.
+  // The file's length now (rank 0's, on every rank), after an fsync (so that a
+  // checkpoint never records rows that are not on disk). Collective.
   PetscErrorCode Bytes(double *bytes) const;
+  // One row. Collective (the outcome of rank 0's write is shared).
   PetscErrorCode Row(const std::vector<double> &values);
   PetscErrorCode Close();
   size_t Columns() const { return ncol_; }
@@ -50,6 +126,30 @@ class CsvWriter {
   FILE *fp_ = nullptr;
   size_t ncol_ = 0;
   std::string path_;
+};
+
+}  // namespace rf
+
+namespace rf {
+
+// An advisory lock (fcntl) on <dir>/.lock, held by rank 0 for the life of the
+// object: the file records the holder's host and PID. A second run into the
+// same directory is refused naming them; a lock file whose holder has died
+// (the system released its lock) is taken over, with a message.
+class DirectoryLock {
+ public:
+  DirectoryLock() = default;
+  DirectoryLock(const DirectoryLock &) = delete;
+  DirectoryLock &operator=(const DirectoryLock &) = delete;
+  ~DirectoryLock();
+  // Collective; an input error (exit status 1) if the directory is in use or
+  // cannot hold the lock file. Nothing is done if this object holds it already.
+  PetscErrorCode Acquire(MPI_Comm comm, const std::string &dir);
+  bool Held() const { return held_; }
+
+ private:
+  int fd_ = -1;
+  bool held_ = false;
 };
 
 }  // namespace rf

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 namespace rf {
 namespace {
@@ -29,22 +30,34 @@ void Bracket(const std::vector<double> &c, double y, PetscInt *j, double *w) {
 PetscErrorCode Probes::SetFromOptions(MPI_Comm comm, const StaggeredGrid &g) {
   PetscFunctionBeginUser;
   g_ = &g;
-  PetscReal vals[256];
-  PetscInt n = 256;
+  // As many numbers as the value holds (the option's text, counted first).
+  PetscInt n = 0;
+  {
+    std::vector<char> text(1 << 20, 0);
+    PetscBool given = PETSC_FALSE;
+    PetscCall(PetscOptionsGetString(nullptr, nullptr, "-probes", text.data(), text.size(), &given));
+    if (given && text[0]) n = 1 + (PetscInt)std::count(text.begin(), text.begin() + std::strlen(text.data()), ',');
+  }
+  PetscCheck(n <= 2 * kMaxProbes, comm, kErrInput, "-probes: %" PetscInt_FMT " numbers; at most %d points (%d numbers) "
+             "are allowed", n, (int)kMaxProbes, (int)(2 * kMaxProbes));
+  std::vector<PetscReal> vals(std::max<PetscInt>(n, 1));
   PetscBool set = PETSC_FALSE;
   PetscOptionsBegin(comm, nullptr, "Velocity probes", nullptr);
   PetscCall(PetscOptionsRealArray("-probes", "Probe points x1,y1,x2,y2,... (velocity written to probes.csv)", nullptr,
-                                  vals, &n, &set));
+                                  vals.data(), &n, &set));
   PetscOptionsEnd();
   xy_.clear();
   if (!set) PetscFunctionReturn(PETSC_SUCCESS);
   PetscCheck(n > 0 && n % 2 == 0, comm, kErrInput, "-probes needs pairs x,y (got %" PetscInt_FMT " numbers)", n);
   for (PetscInt k = 0; k < n; k += 2) {
-    PetscCheck(vals[k + 1] >= 0 && vals[k + 1] <= g.ly, comm, kErrInput,
-               "-probes: point %d (%g, %g) lies outside the domain height [0, %g]", (int)(k / 2 + 1), (double)vals[k],
-               (double)vals[k + 1], (double)g.ly);
-    xy_.push_back(vals[k]);
-    xy_.push_back(vals[k + 1]);
+    const double x = vals[k], y = vals[k + 1];
+    PetscCheck(std::isfinite(x) && std::isfinite(y), comm, kErrInput, "-probes: point %d (%g, %g) is not finite",
+               (int)(k / 2 + 1), x, y);
+    PetscCheck(x >= 0 && x <= g.lx && y >= 0 && y <= g.ly, comm, kErrInput,
+               "-probes: point %d (%g, %g) lies outside the domain [0, %g] x [0, %g]", (int)(k / 2 + 1), x, y,
+               (double)g.lx, (double)g.ly);
+    xy_.push_back(x);
+    xy_.push_back(y);
   }
   PetscFunctionReturn(PETSC_SUCCESS);
 }

@@ -21,7 +21,9 @@ namespace rf {
 
 class Probes {
  public:
-  // Reads -probes; checks that every point lies in the domain.
+  static constexpr int kMaxProbes = 10000;  // points; more are an input error
+  // Reads -probes; checks that every point is finite and lies in the domain
+  // ([0, lx] x [0, ly]); at most kMaxProbes points.
   PetscErrorCode SetFromOptions(MPI_Comm comm, const StaggeredGrid &g);
   bool Empty() const { return xy_.empty(); }
   PetscInt Count() const { return (PetscInt)(xy_.size() / 2); }

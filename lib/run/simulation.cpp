@@ -4,6 +4,8 @@
 
 #include <dirent.h>
 #include <sys/resource.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cctype>
@@ -13,6 +15,7 @@
 #include <ctime>
 
 #include "core/log_events.hpp"
+#include "core/options_files.hpp"
 #include "coupling/constraint.hpp"
 #include "core/signals.hpp"
 #include "io/checkpoint.hpp"
@@ -32,6 +35,45 @@ bool ReadAtFinalize(const char *name) {
   return false;
 }
 
+// More steps per period than any study needs: a smaller -dt is a typing error
+// (and would overflow the step counter over a few periods).
+constexpr double kMaxStepsPerPeriod = 1e8;
+
+// Bytes per grid cell of a run with a flow: measured peak memory of the retina
+// case on 2 ranks (the flow's vectors, the pressure matrix and BoomerAMG's
+// hierarchy, the snapshot writer's fields), with a margin.
+constexpr double kBytesPerCell = 4096;
+
+std::vector<std::string> CheckpointFiles(const std::string &d) {
+  std::vector<std::string> files;
+  if (DIR *dir = opendir(d.c_str())) {
+    while (dirent *e = readdir(dir)) {
+      const std::string n = e->d_name;
+      if (n.rfind("checkpoint_", 0) == 0 && n.size() > 3 && n.compare(n.size() - 3, 3, ".h5") == 0) files.push_back(n);
+    }
+    closedir(dir);
+  }
+  std::sort(files.begin(), files.end());
+  return files;
+}
+
+// The step in a checkpoint's name (checkpoint_NNNNNNNNN.h5), -1 if none.
+long CheckpointStep(const std::string &name) {
+  const std::string base = name.substr(name.find_last_of('/') + 1);
+  if (base.rfind("checkpoint_", 0) != 0) return -1;
+  char *end = nullptr;
+  const long s = std::strtol(base.c_str() + 11, &end, 10);
+  return (end && std::strcmp(end, ".h5") == 0) ? s : -1;
+}
+
+std::string BroadcastString(MPI_Comm comm, std::string s) {
+  int len = (int)s.size();
+  MPI_Bcast(&len, 1, MPI_INT, 0, comm);
+  s.resize(len);
+  if (len) MPI_Bcast(s.data(), len, MPI_CHAR, 0, comm);
+  return s;
+}
+
 std::string HumanTime(double seconds) {
   if (!std::isfinite(seconds) || seconds < 0) return "?";
   const long s = (long)std::lround(seconds);
@@ -45,7 +87,9 @@ Simulation::~Simulation() = default;
 PetscErrorCode Simulation::Setup() {
   PetscFunctionBeginUser;
   wall_start_ = MPI_Wtime();
+  QuietHdf5();  // HDF5's failures are reported as one line by their callers
   PetscCall(CheckMissingValues());
+  PetscCall(CheckIntegerOptions(comm));
   PetscCall(run.Read(comm, "retina"));
   PetscCall(CreateCase(comm, run.case_name, &problem));
   PetscCall(run.Validate(comm));
@@ -64,6 +108,7 @@ PetscErrorCode Simulation::Setup() {
   }
   if (problem->HasFluid()) {
     PetscCall(grid_spec.SetFromOptions(comm));
+    PetscCall(CheckMemory());
     grid = std::make_unique<StaggeredGrid>();
     PetscCall(grid->Create(comm, grid_spec));
     fluid = std::make_unique<FluidSolver>();
@@ -94,7 +139,11 @@ PetscErrorCode Simulation::Setup() {
                "case '%s' follows the wall's period: give a fixed -dt (it is adjusted to a whole number of steps "
                "per period), not -run_cfl_target",
                run.case_name.c_str());
-    const PetscInt per = (PetscInt)std::ceil(period / run.dt - 1e-9);
+    const double per_real = std::ceil(period / run.dt - 1e-9);
+    PetscCheck(per_real <= kMaxStepsPerPeriod, comm, kErrInput,
+               "-dt %g gives %.4g time steps per period (T = %g); at most %.0e are allowed: give a larger -dt",
+               (double)run.dt, per_real, (double)period, kMaxStepsPerPeriod);
+    const PetscInt per = (PetscInt)per_real;
     const PetscReal adjusted = period / per;
     if (std::fabs(adjusted - run.dt) > 1e-12 * run.dt)
       PetscCall(PetscPrintf(comm, "time step: -dt %g adjusted to %.10g = T / %" PetscInt_FMT " (T = %.10g)\n",
@@ -112,20 +161,32 @@ PetscErrorCode Simulation::Setup() {
   if (t_final_ == 0 && run.max_steps < 0) t_final_ = problem->DefaultFinalTime();
   PetscCheck(t_final_ > 0 || run.max_steps >= 0, comm, kErrInput,
              "no run length: give -t_final, -periods or -max_steps");
+  if (run.dt > 0 && t_final_ > 0 && !(run.max_steps >= 0 && run.max_steps < t_final_ / run.dt)) {
+    // The step counter is a PetscInt: a run longer than it can count would wrap.
+    const double steps = std::ceil(t_final_ / run.dt);
+    PetscCheck(steps < (double)PETSC_MAX_INT, comm, kErrInput,
+               "the run length t_final = %g at -dt %g takes %.4g steps; the step counter holds at most %d: give a "
+               "larger -dt or a shorter run",
+               (double)t_final_, (double)run.dt, steps, (int)PETSC_MAX_INT);
+  }
 
   PetscCall(CheckUnusedOptions());
 
   // Every check has passed: from here on files are written.
   PetscCall(PrepareOutputDirectory());
   {
-    PetscViewer v;
-    PetscCall(PetscViewerCreate(comm, &v));
-    PetscCall(PetscViewerSetType(v, PETSCVIEWERASCII));
-    PetscCall(PetscViewerFileSetMode(v, restarted_ ? FILE_MODE_APPEND : FILE_MODE_WRITE));
-    PetscCall(PetscViewerFileSetName(v, (run.output_dir + "/options_used.txt").c_str()));
-    if (restarted_) PetscCall(PetscViewerASCIIPrintf(v, "\n# ---- restarted from %s\n", run.restart.c_str()));
-    PetscMPIInt size;
+    // The record of the options, composed on rank 0 in memory and written
+    // with the outcome shared (a failed write is an error on every rank).
+    PetscMPIInt rank, size;
+    PetscCallMPI(MPI_Comm_rank(comm, &rank));
     PetscCallMPI(MPI_Comm_size(comm, &size));
+    char *buf = nullptr;
+    size_t len = 0;
+    FILE *mem = rank == 0 ? open_memstream(&buf, &len) : nullptr;
+    PetscCheck(rank != 0 || mem, PETSC_COMM_SELF, PETSC_ERR_MEM, "open_memstream failed");
+    PetscViewer v;
+    PetscCall(PetscViewerASCIIOpenWithFILE(comm, rank == 0 ? mem : PETSC_STDOUT, &v));
+    if (restarted_) PetscCall(PetscViewerASCIIPrintf(v, "\n# ---- restarted from %s\n", run.restart.c_str()));
     const std::time_t now = std::time(nullptr);
     char date[64];
     std::strftime(date, sizeof date, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&now));
@@ -134,6 +195,15 @@ PetscErrorCode Simulation::Setup() {
     PetscCall(PetscViewerASCIIPrintf(v, "# Every option in the database; usable as -options_file.\n"));
     PetscCall(PetscOptionsView(nullptr, v));
     PetscCall(PetscViewerDestroy(&v));
+    std::string text;
+    if (mem) {
+      std::fclose(mem);
+      text.assign(buf, len);
+      std::free(buf);
+    }
+    const std::string path = run.output_dir + "/options_used.txt";
+    if (restarted_) PetscCall(AppendTextFile(comm, path, text));
+    else PetscCall(WriteTextFileAtomic(comm, path, text));
   }
   PetscCall(fields_.Create(comm, grid.get(), run.output_dir));
   std::vector<std::string> cols = {"t", "step", "dt"};
@@ -603,29 +673,15 @@ PetscErrorCode Simulation::PrepareOutputDirectory() {
   if (restarted_) {
     PetscCheck(FileExists(d + "/timeseries.csv"), comm, kErrInput,
                "-restart: -output_dir %s holds no run to continue (no timeseries.csv)", d.c_str());
+    PetscCall(lock_.Acquire(comm, d));  // before anything in it is read or changed
     if (run.restart == "latest") {
-      // The newest complete checkpoint (the names carry the step, zero-padded).
-      std::string best;
-      PetscMPIInt rank;
-      PetscCallMPI(MPI_Comm_rank(comm, &rank));
-      if (rank == 0) {
-        std::vector<std::string> files;
-        if (DIR *dir = opendir(d.c_str())) {
-          while (dirent *e = readdir(dir)) {
-            const std::string n = e->d_name;
-            if (n.rfind("checkpoint_", 0) == 0 && n.size() > 3 && n.compare(n.size() - 3, 3, ".h5") == 0) files.push_back(n);
-          }
-          closedir(dir);
-        }
-        std::sort(files.begin(), files.end());
-        if (!files.empty()) best = d + "/" + files.back();
-      }
-      int len = (int)best.size();
-      PetscCallMPI(MPI_Bcast(&len, 1, MPI_INT, 0, comm));
-      best.resize(len);
-      PetscCallMPI(MPI_Bcast(best.data(), len, MPI_CHAR, 0, comm));
-      PetscCheck(!best.empty(), comm, kErrInput, "-restart latest: no checkpoint in %s", d.c_str());
-      run.restart = best;
+      PetscCall(ChooseLatestCheckpoint());
+    } else {
+      PetscCheck(FileExists(run.restart), comm, kErrInput, "-restart: no checkpoint file '%s'", run.restart.c_str());
+      std::string why;
+      PetscCall(VerifyCheckpoint(comm, run.restart, &why));
+      PetscCheck(why.empty(), comm, kErrInput, "-restart: the checkpoint '%s' cannot be used: %s",
+                 run.restart.c_str(), why.c_str());
     }
     PetscFunctionReturn(PETSC_SUCCESS);
   }
@@ -634,6 +690,7 @@ PetscErrorCode Simulation::PrepareOutputDirectory() {
                "-output_dir %s holds a previous run; continue it with -restart latest, or start afresh with "
                "-output_overwrite",
                d.c_str());
+    PetscCall(lock_.Acquire(comm, d));  // not while another run writes there
     // Start afresh: remove what the previous run wrote (nothing else).
     PetscMPIInt rank;
     PetscCallMPI(MPI_Comm_rank(comm, &rank));
@@ -652,6 +709,88 @@ PetscErrorCode Simulation::PrepareOutputDirectory() {
     PetscCallMPI(MPI_Barrier(comm));
   }
   PetscCall(MakeDirectories(comm, d));
+  PetscCall(lock_.Acquire(comm, d));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode Simulation::ChooseLatestCheckpoint() {
+  PetscFunctionBeginUser;
+  const std::string &d = run.output_dir;
+  PetscMPIInt rank;
+  PetscCallMPI(MPI_Comm_rank(comm, &rank));
+  // The names carry the step, zero-padded: newest last.
+  std::string list;
+  if (rank == 0)
+    for (const std::string &f : CheckpointFiles(d)) list += f + "\n";
+  list = BroadcastString(comm, list);
+  std::vector<std::string> files;
+  {
+    std::istringstream in(list);
+    for (std::string f; std::getline(in, f);) files.push_back(f);
+  }
+  PetscCheck(!files.empty(), comm, kErrInput, "-restart latest: no checkpoint in %s", d.c_str());
+  std::vector<std::string> skipped;
+  for (auto it = files.rbegin(); it != files.rend(); ++it) {
+    const std::string path = d + "/" + *it;
+    std::string why;
+    PetscCall(VerifyCheckpoint(comm, path, &why));
+    if (why.empty()) {
+      run.restart = path;
+      PetscFunctionReturn(PETSC_SUCCESS);
+    }
+    PetscCall(PetscPrintf(comm, "restart: skipping the checkpoint %s: %s\n", path.c_str(), why.c_str()));
+    skipped.push_back(*it + ": " + why);
+  }
+  SETERRQ(comm, kErrInput, "-restart latest: no checkpoint in %s can be used (%s)", d.c_str(),
+          Join(skipped, "; ").c_str());
+}
+
+PetscErrorCode Simulation::SetAsideNewerCheckpoints() {
+  PetscFunctionBeginUser;
+  const std::string &d = run.output_dir;
+  PetscMPIInt rank;
+  PetscCallMPI(MPI_Comm_rank(comm, &rank));
+  std::string err, msg;
+  if (rank == 0) {
+    std::vector<std::string> newer;
+    for (const std::string &f : CheckpointFiles(d))
+      if (CheckpointStep(f) > (long)step) newer.push_back(f);
+    if (!newer.empty()) {
+      std::string aside = d + Format("/abandoned-%d", (int)step);
+      for (int k = 2; FileExists(aside); ++k) aside = d + Format("/abandoned-%d.%d", (int)step, k);
+      if (mkdir(aside.c_str(), 0775) != 0) {
+        err = Format("creating '%s' failed: %s", aside.c_str(), std::strerror(errno));
+      } else {
+        for (const std::string &f : newer)
+          if (err.empty() && std::rename((d + "/" + f).c_str(), (aside + "/" + f).c_str()) != 0)
+            err = Format("moving '%s/%s' into '%s' failed: %s", d.c_str(), f.c_str(), aside.c_str(),
+                         std::strerror(errno));
+        (void)SyncDirectory(d);
+        msg = Format("restart: from step %d, older than the newest checkpoint: the %d newer checkpoint(s) of the "
+                     "abandoned run (%s ... %s) moved to %s/\n",
+                     (int)step, (int)newer.size(), newer.front().c_str(), newer.back().c_str(), aside.c_str());
+      }
+    }
+  }
+  err = BroadcastString(comm, err);
+  PetscCheck(err.empty(), comm, PETSC_ERR_FILE_WRITE, "%s", err.c_str());
+  if (rank == 0 && !msg.empty()) PetscCall(PetscPrintf(PETSC_COMM_SELF, "%s", msg.c_str()));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode Simulation::CheckMemory() {
+  PetscFunctionBeginUser;
+  // The fewest cells the options can give (the stretched band adds more).
+  const double nx = std::round(grid_spec.nx * grid_spec.refine), ny = std::round(grid_spec.ny_uniform * grid_spec.refine);
+  const double bytes = nx * ny * kBytesPerCell;
+  const double pages = (double)sysconf(_SC_PHYS_PAGES), page = (double)sysconf(_SC_PAGESIZE);
+  const double machine = pages > 0 && page > 0 ? pages * page : 0;
+  PetscCheck(machine == 0 || bytes <= machine, comm, kErrInput,
+             "the grid (at least %.0f x %.0f cells from -grid_nx %" PetscInt_FMT ", -grid_ny_uniform %" PetscInt_FMT
+             " and -grid_refine %g) needs an estimated %.3g GB of memory (%.0f bytes per cell); this machine has %.3g "
+             "GB",
+             nx, ny, grid_spec.nx, grid_spec.ny_uniform, (double)grid_spec.refine, bytes / 1e9, kBytesPerCell,
+             machine / 1e9);
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -769,6 +908,7 @@ PetscErrorCode Simulation::RestartFromCheckpoint() {
     PetscCall(probes.Reopen(run.output_dir + "/probes.csv", bytes));
   }
   PetscCall(problem->ReopenOutput(*this, bag));
+  PetscCall(SetAsideNewerCheckpoints());
   PetscCall(UpdateDiagnostics());
   PetscCall(PetscPrintf(comm, "restart: continuing from %s at step %" PetscInt_FMT ", t = %g\n", run.restart.c_str(), step,
                         (double)t));
@@ -823,6 +963,28 @@ PetscErrorCode Simulation::TimingSummary(JsonObject *o) {
 
 PetscErrorCode Simulation::Run() {
   PetscFunctionBeginUser;
+  const PetscErrorCode ierr = RunLoop();
+  if (ierr) {
+    // The error handler has printed the cause; leave a summary that records it
+    // (every error of the loop is raised on every rank, I/O errors included).
+    const char *text = nullptr;
+    char *specific = nullptr;
+    PetscErrorMessage(ierr, &text, &specific);
+    const std::string why = specific ? specific : (text ? text : "error");
+    if (timed_stage_) {
+      (void)PetscLogStagePop();
+      timed_stage_ = false;
+    }
+    (void)PetscPushErrorHandler(PetscReturnErrorHandler, nullptr);  // the first error is the one to report
+    (void)WriteSummary("failed: " + why);
+    (void)PetscPopErrorHandler();
+    return ierr;
+  }
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode Simulation::RunLoop() {
+  PetscFunctionBeginUser;
   if (!restarted_) {
     PetscCall(problem->SetInitialCondition(*this));
     PetscCall(UpdateDiagnostics());
@@ -833,6 +995,9 @@ PetscErrorCode Simulation::Run() {
   InstallSignalHandlers();
   wall_loop_start_ = wall_last_monitor_ = last_checkpoint_wall_ = MPI_Wtime();
   last_monitor_step_ = start_step_ = step;
+  // Until the run ends, summary.json says it has not: a run killed or failed
+  // later never leaves the "completed" of an earlier part.
+  PetscCall(WriteSummary(Format("running: from step %d", (int)step)));
 
   PetscErrorCode ierr = PETSC_SUCCESS;
   while (!Finished()) {
@@ -881,14 +1046,7 @@ PetscErrorCode Simulation::Run() {
     PetscCall(PetscLogStagePop());
     timed_stage_ = false;
   }
-  if (ierr) {
-    // The error handler has printed the cause; leave a summary that records it.
-    const char *text = nullptr;
-    char *specific = nullptr;
-    PetscErrorMessage(ierr, &text, &specific);
-    (void)WriteSummary(std::string("failed: ") + (specific ? specific : (text ? text : "error")));
-    return ierr;
-  }
+  if (ierr) return ierr;  // Run() records it
   if (interrupted_) {
     PetscCall(WriteSummary(Format("interrupted: signal at step %d (t = %g); continue with -restart latest", (int)step,
                                   (double)t)));

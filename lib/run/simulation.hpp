@@ -94,6 +94,9 @@ class Simulation {
   // the step's U_ib stands in (the metadata of a restart only needs shapes).
   std::vector<LagrangianSet> Bodies(const std::vector<double> *fluid_at_points = nullptr) const;
   PetscErrorCode PrintSetup();
+  // Refuses a grid whose memory estimate exceeds the machine's (before allocating it).
+  PetscErrorCode CheckMemory();
+  PetscErrorCode RunLoop();  // Run() without the record of a failure
   bool Finished() const;
   PetscReal EndTime() const;
 
@@ -112,6 +115,13 @@ class Simulation {
   PetscErrorCode PrepareOutputDirectory();
   PetscErrorCode WriteCheckpointNow();
   PetscErrorCode RestartFromCheckpoint();
+  // -restart latest: the newest checkpoint in the output directory that
+  // verifies (io/checkpoint.hpp), the ones skipped named with the reason.
+  PetscErrorCode ChooseLatestCheckpoint();
+  // After a restart from a checkpoint older than the newest: the newer ones
+  // (an abandoned branch of the run) moved into abandoned-<step>/.
+  PetscErrorCode SetAsideNewerCheckpoints();
+  DirectoryLock lock_;  // on the output directory, for the run's life
   PetscErrorCode CheckpointDue(bool *due);
   std::vector<std::pair<std::string, Vec>> CheckpointVecs();
   bool restarted_ = false, interrupted_ = false;

@@ -98,3 +98,36 @@ def wait_for_rows(path, n, limit=60):
                     return True
         time.sleep(0.2)
     return False
+
+
+def descendants(pid):
+    """The PIDs of every process below pid (mpirun's ranks: Open MPI gives them process groups of their own)."""
+    children = {}
+    for d in os.listdir("/proc"):
+        if d.isdigit():
+            try:
+                with open("/proc/%s/stat" % d) as f:
+                    ppid = int(f.read().rsplit(")", 1)[1].split()[1])
+                children.setdefault(ppid, []).append(int(d))
+            except (OSError, IndexError, ValueError):
+                pass
+    out, todo = [], [pid]
+    while todo:
+        p = todo.pop()
+        for c in children.get(p, []):
+            out.append(c)
+            todo.append(c)
+    return out
+
+
+def kill_all(p, sig=signal.SIGKILL):
+    """Sends sig to a launched run's processes: its ranks first, then its process group."""
+    for c in descendants(p.pid):
+        try:
+            os.kill(c, sig)
+        except ProcessLookupError:
+            pass
+    try:
+        os.killpg(p.pid, sig)
+    except ProcessLookupError:
+        pass

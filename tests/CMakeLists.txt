@@ -1,4 +1,4 @@
-# Test tiers (CTest labels): unit, mpi, verification, regression, expected-failure.
+# Test tiers (CTest labels): unit, mpi, verification, regression, expected-failure, faults.
 #   ctest --test-dir build -L unit      # one tier
 #   ctest --test-dir build              # everything (what scripts/run-tests does)
 set(RF_PYTHON /usr/bin/python3 CACHE FILEPATH "Python with numpy and h5py (Debian's)")
@@ -62,3 +62,16 @@ rf_app_test(jobs unit cli/jobs.py)
 rf_app_test(case_files unit cli/case_files.py)
 rf_app_test(postprocess_synthetic unit cli/postprocess_synthetic.py)
 rf_app_test(slip_stats unit cli/slip_stats.py)
+
+# The fault tier (tests/faults/): full disks, unwritable directories, damaged
+# checkpoints, two writers, bad values, signals, on 2 ranks. Each test has a
+# wall-clock limit (none can hang); one that cannot produce its fault (a tmpfs
+# mount not allowed) is skipped (exit 77). ctest --test-dir build -L faults
+function(rf_fault_test name script)
+  rf_app_test(${name} faults faults/${script})
+  set_tests_properties(faults.${name} PROPERTIES TIMEOUT 150 SKIP_RETURN_CODE 77)
+endfunction()
+rf_fault_test(filesystem filesystem.py)
+rf_fault_test(checkpoints checkpoints.py)
+rf_fault_test(two_writers two_writers.py)
+rf_fault_test(bad_values bad_values.py)

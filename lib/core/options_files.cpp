@@ -100,11 +100,15 @@ int CheckOptionsFiles(int argc, char **argv) {
   for (int k = 1; k < argc; ++k) {
     if (IsName(argv[k])) continue;
     if (k > 1 && IsName(argv[k - 1])) continue;  // its value
+    // Two words in a row: the first, taken as the value of a flag before it,
+    // is the more likely option without its dash ("-run_timing max_steps 5").
+    const char *w = (k > 1 && !IsName(argv[k - 1]) && std::isalpha((unsigned char)argv[k - 1][0])) ? argv[k - 1]
+                                                                                                     : argv[k];
     if (FirstRank())
       std::fprintf(stderr,
                    "retinaflaps: error: the argument '%s' on the command line is neither an option (-name) nor the "
                    "value of one%s\n",
-                   argv[k], argv[k][0] ? Format(" (did you mean -%s?)", argv[k]).c_str() : "");
+                   w, std::isalpha((unsigned char)w[0]) ? Format(" (did you mean -%s?)", w).c_str() : "");
     return 1;
   }
   for (int k = 1; k < argc; ++k) {

@@ -39,10 +39,11 @@ bool ReadAtFinalize(const char *name) {
 // (and would overflow the step counter over a few periods).
 constexpr double kMaxStepsPerPeriod = 1e8;
 
-// Bytes per grid cell of a run with a flow: measured peak memory of the retina
-// case on 2 ranks (the flow's vectors, the pressure matrix and BoomerAMG's
-// hierarchy, the snapshot writer's fields), with a margin.
-constexpr double kBytesPerCell = 4096;
+// Bytes per grid cell of a run with a flow: about 4 times the measured growth
+// of the peak memory of the retina case with the grid (520 bytes per cell on 2
+// ranks with the FFT solver, from refine 1 to 2: the flow's vectors, the
+// pressure matrix, the snapshot writer's fields); BoomerAMG's hierarchy needs more.
+constexpr double kBytesPerCell = 2048;
 
 std::vector<std::string> CheckpointFiles(const std::string &d) {
   std::vector<std::string> files;

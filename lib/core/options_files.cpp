@@ -124,45 +124,40 @@ int CheckOptionsFiles(int argc, char **argv) {
 }
 
 namespace {
-struct IntegerOption {
-  const char *name;
-  long long lo;  // the type's range, not the option's (each module checks its own)
-};
-// Every integer option of the application, and PETSc's that the case files set.
-const IntegerOption kIntegerOptions[] = {
-    {"-max_steps", -1},           {"-run_monitor_interval", 0},  {"-run_warmup_steps", 0},
-    {"-io_field_interval", 0},    {"-io_timeseries_interval", 1}, {"-io_checkpoint_interval", 0},
-    {"-io_checkpoint_keep", 1},   {"-io_checkpoint_test_abort", 0}, {"-grid_nx", 1},
-    {"-grid_ny_uniform", 1},      {"-flap_points", 0},           {"-constraint_newton_max", 0},
-    {"-constraint_pc_interval", 0}, {"-constraint_startup_levels", 0}, {"-coupling_iterations", 0},
-    {"-wall_forcing_iterations", 0}, {"-run_periodic_cycles", 0}, {"-run_average_periods", 0},
-    {"-pressure_ksp_max_it", 0},  {"-constraint_ksp_max_it", 0}, {"-constraint_ksp_gmres_restart", 0},
+// Every integer option of the application, and PETSc's that the case files
+// set. Only the type's range is checked here; each module checks its own.
+const char *const kIntegerOptions[] = {
+    "-max_steps", "-run_monitor_interval", "-run_warmup_steps", "-io_field_interval", "-io_timeseries_interval",
+    "-io_checkpoint_interval", "-io_checkpoint_keep", "-io_checkpoint_test_abort", "-grid_nx", "-grid_ny_uniform",
+    "-flap_points", "-constraint_newton_max", "-constraint_pc_interval", "-constraint_startup_levels",
+    "-coupling_iterations", "-wall_forcing_iterations", "-run_periodic_cycles", "-run_average_periods",
+    "-pressure_ksp_max_it", "-constraint_ksp_max_it", "-constraint_ksp_gmres_restart",
 };
 }  // namespace
 
 PetscErrorCode CheckIntegerOptions(MPI_Comm comm) {
   PetscFunctionBeginUser;
-  for (const IntegerOption &o : kIntegerOptions) {
+  const long long lo = -(long long)PETSC_MAX_INT - 1, hi = PETSC_MAX_INT;
+  for (const char *name : kIntegerOptions) {
     char value[256];
     PetscBool set = PETSC_FALSE;
-    PetscCall(PetscOptionsGetString(nullptr, nullptr, o.name, value, sizeof value, &set));
+    PetscCall(PetscOptionsGetString(nullptr, nullptr, name, value, sizeof value, &set));
     if (!set || !value[0]) continue;  // a missing value is CheckMissingValues' error
     errno = 0;
     char *end = nullptr;
     const long long v = std::strtoll(value, &end, 10);
     if (end && *end == 0) {
-      PetscCheck(errno != ERANGE, comm, kErrInput, "%s %s is out of the range of a 64-bit integer", o.name, value);
-      PetscCheck(v <= (long long)PETSC_MAX_INT && v >= o.lo, comm, kErrInput,
-                 "%s %s is out of range: it must lie in [%lld, %lld]", o.name, value, o.lo,
-                 (long long)PETSC_MAX_INT);
+      PetscCheck(errno != ERANGE, comm, kErrInput, "%s %s is out of the range of a 64-bit integer", name, value);
+      PetscCheck(v <= hi && v >= lo, comm, kErrInput, "%s %s is out of range: an integer option holds at most %lld",
+                 name, value, hi);
       continue;
     }
     // Not a plain integer ("1e6", "2.5", "abc"): a whole number in range, or an error.
     const double d = std::strtod(value, &end);
     PetscCheck(end && *end == 0 && std::isfinite(d) && d == std::floor(d), comm, kErrInput,
-               "%s %s is not an integer", o.name, value);
-    PetscCheck(d <= (double)PETSC_MAX_INT && d >= (double)o.lo, comm, kErrInput,
-               "%s %s is out of range: it must lie in [%lld, %lld]", o.name, value, o.lo, (long long)PETSC_MAX_INT);
+               "%s %s is not an integer", name, value);
+    PetscCheck(d <= (double)hi && d >= (double)lo, comm, kErrInput,
+               "%s %s is out of range: an integer option holds at most %lld", name, value, hi);
   }
   PetscFunctionReturn(PETSC_SUCCESS);
 }

@@ -1,5 +1,6 @@
 #include "io/field_writer.hpp"
 
+#include <hdf5.h>
 #include <petscviewerhdf5.h>
 
 #include "core/log_events.hpp"
@@ -140,6 +141,11 @@ PetscErrorCode CloseViewer(CollectiveIO *io, PetscViewer *viewer) {
   if (!*viewer) PetscFunctionReturn(PETSC_SUCCESS);
   if (!io->Failed()) PetscCall(io->Step([&] { return PetscViewerDestroy(viewer); }));
   else PetscCall(io->Always([&] { return PetscViewerDestroy(viewer); }));
+  // PETSc 3.18's HDF5 VecView leaves HDF5 identifiers open (about 3.8 kB per
+  // vector, 19 kB per checkpoint, held until HDF5 closes): closing the library
+  // frees them (it starts again at the next call; the quiet error mode with it).
+  H5close();
+  QuietHdf5();
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 

@@ -36,6 +36,7 @@ add_library(retinaflaps_lib STATIC
   physics/parameters.cpp
   io/probes.cpp
   io/checkpoint.cpp
+  io/h5_serial.cpp
   ${CMAKE_BINARY_DIR}/generated/git_revision.cpp
 )
 set_source_files_properties(${CMAKE_BINARY_DIR}/generated/git_revision.cpp PROPERTIES GENERATED TRUE)

@@ -9,8 +9,8 @@
 #include <cstring>
 #include <sstream>
 
-#include "io/field_writer.hpp"
 #include "io/files.hpp"
+#include "io/h5_serial.hpp"
 
 namespace rf {
 
@@ -60,118 +60,35 @@ std::uint64_t ChecksumOf(const double *values, std::size_t n) {
   return sum;
 }
 
-// The checksum of a vector as its HDF5 dataset holds it (the natural ordering
-// of a DMDA's vector, the global ordering otherwise), from any rank layout.
-PetscErrorCode VecChecksum(Vec x, std::uint64_t *sum) {
-  PetscFunctionBeginUser;
-  DM dm = nullptr;
-  PetscCall(VecGetDM(x, &dm));
-  PetscBool isda = PETSC_FALSE;
-  if (dm) PetscCall(PetscObjectTypeCompare((PetscObject)dm, DMDA, &isda));
-  PetscInt lo, n;
-  PetscCall(VecGetOwnershipRange(x, &lo, nullptr));
-  PetscCall(VecGetLocalSize(x, &n));
-  PetscInt xs = 0, ys = 0, xm = 1, M = 1, dof = 1;
-  if (isda) {
-    PetscCall(DMDAGetCorners(dm, &xs, &ys, nullptr, &xm, nullptr, nullptr));
-    PetscCall(DMDAGetInfo(dm, nullptr, &M, nullptr, nullptr, nullptr, nullptr, nullptr, &dof, nullptr, nullptr, nullptr,
-                          nullptr, nullptr));
-  }
-  const PetscScalar *a;
-  PetscCall(VecGetArrayRead(x, &a));
-  std::uint64_t local = 0;
-  for (PetscInt k = 0; k < n; ++k) {
-    std::uint64_t pos = (std::uint64_t)(lo + k);
-    if (isda) {
-      const PetscInt c = k % dof, p = k / dof, i = xs + p % xm, j = ys + p / xm;
-      pos = ((std::uint64_t)j * (std::uint64_t)M + (std::uint64_t)i) * (std::uint64_t)dof + (std::uint64_t)c;
-    }
-    local += Term(PetscRealPart(a[k]), pos);
-  }
-  PetscCall(VecRestoreArrayRead(x, &a));
-  MPI_Comm comm;
-  PetscCall(PetscObjectGetComm((PetscObject)x, &comm));
-  unsigned long long total = 0, mine = local;
-  PetscCallMPI(MPI_Allreduce(&mine, &total, 1, MPI_UNSIGNED_LONG_LONG, MPI_SUM, comm));
-  *sum = total;
-  PetscFunctionReturn(PETSC_SUCCESS);
-}
-
 PetscErrorCode WriteCheckpoint(MPI_Comm comm, const std::string &path, PetscInt step, double t,
                                const std::vector<std::pair<std::string, Vec>> &vecs, const StateBag &bag) {
   PetscFunctionBeginUser;
   const std::string tmp = path + ".tmp";
-  {
-    double values = 0;
-    for (const auto &e : bag.Data()) values += (double)e.second.size();
-    for (const auto &v : vecs) {
-      PetscInt n;
-      PetscCall(VecGetSize(v.second, &n));
-      values += (double)n;
-    }
-    PetscCall(EnsureSpace(comm, tmp, 1.1 * 8.0 * values + 128e3));
-  }
-  CollectiveIO io(comm, tmp);
-  PetscViewer viewer = nullptr;
-  PetscCall(io.Step([&] { return PetscViewerHDF5Open(comm, tmp.c_str(), FILE_MODE_WRITE, &viewer); }));
+  // Written by rank 0 alone (io/h5_serial.hpp): a failure is one error on every rank.
+  SerialH5File h5(comm, tmp);
+  PetscCall(h5.Create());
   std::vector<std::string> sums;
-  if (!io.Failed()) PetscCall(PetscViewerHDF5PushGroup(viewer, "/fluid"));
   for (const auto &v : vecs) {
-    const char *old;
-    PetscCall(PetscObjectGetName((PetscObject)v.second, &old));
-    const std::string keep = old ? old : "";
-    PetscCall(PetscObjectSetName((PetscObject)v.second, v.first.c_str()));
-    PetscCall(io.Step([&] { return VecView(v.second, viewer); }));
-    PetscCall(PetscObjectSetName((PetscObject)v.second, keep.c_str()));
-    std::uint64_t sum;
-    PetscCall(VecChecksum(v.second, &sum));
+    std::uint64_t sum = 0;
+    PetscCall(h5.WriteGrid("/fluid/" + v.first, v.second, &sum));
     sums.push_back(Hex(sum));
   }
-  if (!io.Failed()) PetscCall(PetscViewerHDF5PopGroup(viewer));
-  // The bag, flattened onto rank 0.
+  // The bag, flattened (identical on every rank).
   std::ostringstream index;
   std::vector<double> flat;
   for (const auto &e : bag.Data()) {
     index << e.first << " " << flat.size() << " " << e.second.size() << ";";
     flat.insert(flat.end(), e.second.begin(), e.second.end());
   }
-  PetscMPIInt rank;
-  PetscCallMPI(MPI_Comm_rank(comm, &rank));
-  Vec x;
-  PetscCall(VecCreate(comm, &x));
-  PetscCall(VecSetSizes(x, rank == 0 ? (PetscInt)flat.size() : 0, (PetscInt)flat.size()));
-  PetscCall(VecSetType(x, VECMPI));
-  PetscCall(PetscObjectSetName((PetscObject)x, "bag"));
-  if (rank == 0) {
-    PetscScalar *a;
-    PetscCall(VecGetArray(x, &a));
-    for (size_t k = 0; k < flat.size(); ++k) a[k] = flat[k];
-    PetscCall(VecRestoreArray(x, &a));
-  }
-  if (!io.Failed()) PetscCall(PetscViewerHDF5PushGroup(viewer, "/state"));
-  PetscCall(io.Step([&] { return VecView(x, viewer); }));
-  if (!io.Failed()) PetscCall(PetscViewerHDF5PopGroup(viewer));
-  PetscCall(VecDestroy(&x));
-  const std::string idx = index.str(), bag_sum = Hex(ChecksumOf(flat.data(), flat.size()));
-  const PetscInt total = (PetscInt)flat.size();
-  PetscCall(io.Step([&]() -> PetscErrorCode {
-    PetscFunctionBeginUser;
-    for (size_t k = 0; k < vecs.size(); ++k)
-      PetscCall(PetscViewerHDF5WriteAttribute(viewer, ("/fluid/" + vecs[k].first).c_str(), "checksum", PETSC_STRING,
-                                              sums[k].c_str()));
-    PetscCall(PetscViewerHDF5WriteAttribute(viewer, "/state/bag", "checksum", PETSC_STRING, bag_sum.c_str()));
-    PetscCall(PetscViewerHDF5WriteAttribute(viewer, "/state", "index", PETSC_STRING, idx.c_str()));
-    PetscCall(PetscViewerHDF5WriteAttribute(viewer, "/state", "length", PETSC_INT, &total));
-    PetscCall(PetscViewerHDF5WriteAttribute(viewer, "/", "kind", PETSC_STRING, "retinaflaps checkpoint"));
-    PetscCall(PetscViewerHDF5WriteAttribute(viewer, "/", "step", PETSC_INT, &step));
-    PetscCall(PetscViewerHDF5WriteAttribute(viewer, "/", "time", PETSC_REAL, &t));
-    PetscFunctionReturn(PETSC_SUCCESS);
-  }));
-  PetscCall(CloseViewer(&io, &viewer));
-  if (io.Failed() && rank == 0) std::remove(tmp.c_str());
-  PetscCall(io.Finish());
-  // On disk before it takes the name: a crash leaves the old checkpoint or the whole new one.
-  PetscCall(SyncFile(comm, tmp));
+  h5.WriteArray("/state/bag", flat, 1);
+  for (size_t k = 0; k < vecs.size(); ++k) h5.Attribute("/fluid/" + vecs[k].first, "checksum", sums[k]);
+  h5.Attribute("/state/bag", "checksum", Hex(ChecksumOf(flat.data(), flat.size())));
+  h5.Attribute("/state", "index", index.str());
+  h5.Attribute("/state", "length", (int)flat.size());
+  h5.Attribute("/", "kind", std::string("retinaflaps checkpoint"));
+  h5.Attribute("/", "step", (int)step);
+  h5.Attribute("/", "time", (double)t);
+  PetscCall(h5.Close());  // fsynced: on disk before it takes the name
   PetscCall(RenameFile(comm, tmp, path));
   PetscFunctionReturn(PETSC_SUCCESS);
 }

@@ -11,9 +11,9 @@
 //
 // Files are written to a temporary name, fsynced, and renamed when complete
 // (the directory fsynced after the rename), so a kill or a crash during the
-// write leaves the previous checkpoint intact. Every HDF5 call of the write
-// is agreed on by every rank (io/files.hpp, CollectiveIO): a full disk on one
-// rank is an error on all of them, the temporary file removed.
+// write leaves the previous checkpoint intact. Rank 0 writes the file alone
+// (io/h5_serial.hpp): a full disk is one error on every rank, the temporary
+// file removed.
 #pragma once
 
 #include <petscvec.h>
@@ -61,9 +61,8 @@ PetscErrorCode WriteCheckpoint(MPI_Comm comm, const std::string &path, PetscInt 
 // (one line). Collective (rank 0 reads the file serially); never an error
 // for a damaged file.
 PetscErrorCode VerifyCheckpoint(MPI_Comm comm, const std::string &path, std::string *reason);
-// The checksum of n values at positions 0..n-1; of a vector, as its dataset holds them.
+// The checksum of n values at positions 0..n-1 (a dataset's, in the file's order).
 std::uint64_t ChecksumOf(const double *values, std::size_t n);
-PetscErrorCode VecChecksum(Vec x, std::uint64_t *sum);
 // Reads one in two parts: the bag first (so that the caller can check that the
 // checkpoint fits the set-up before loading fields of the wrong size), then the
 // named grid vectors (created by the caller on their DM). Clear errors for a

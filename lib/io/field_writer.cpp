@@ -1,10 +1,9 @@
 #include "io/field_writer.hpp"
 
-#include <hdf5.h>
-#include <petscviewerhdf5.h>
 
 #include "core/log_events.hpp"
 #include "io/files.hpp"
+#include "io/h5_serial.hpp"
 
 namespace rf {
 
@@ -108,47 +107,6 @@ PetscErrorCode FieldWriter::LoadState(MPI_Comm comm, const StateBag &bag, const 
 
 std::string FieldWriter::LastFile() const { return entries_.empty() ? "" : entries_.back().file; }
 
-// A vector whose entries all live on rank 0, viewed as one HDF5 dataset.
-PetscErrorCode FieldWriter::WriteSerial(CollectiveIO *io, PetscViewer viewer, const char *name,
-                                        const std::vector<double> &data, PetscInt bs) {
-  PetscFunctionBeginUser;
-  if (io->Failed()) PetscFunctionReturn(PETSC_SUCCESS);
-  PetscMPIInt rank;
-  PetscCallMPI(MPI_Comm_rank(comm_, &rank));
-  const PetscInt n = (PetscInt)data.size();
-  Vec x;
-  PetscCall(VecCreate(comm_, &x));
-  PetscCall(VecSetSizes(x, rank == 0 ? n : 0, n));
-  PetscCall(VecSetBlockSize(x, bs));
-  PetscCall(VecSetType(x, VECMPI));
-  PetscCall(PetscObjectSetName((PetscObject)x, name));
-  if (rank == 0) {
-    PetscScalar *a;
-    PetscCall(VecGetArray(x, &a));
-    for (PetscInt k = 0; k < n; ++k) a[k] = data[k];
-    PetscCall(VecRestoreArray(x, &a));
-  }
-  PetscCall(io->Step([&] { return VecView(x, viewer); }));
-  PetscCall(VecDestroy(&x));
-  PetscFunctionReturn(PETSC_SUCCESS);
-}
-
-// Closes an HDF5 viewer on every rank: a step of io when the writes went well
-// (closing flushes data, so it can fail on a full disk), otherwise a close
-// whose outcome does not matter.
-PetscErrorCode CloseViewer(CollectiveIO *io, PetscViewer *viewer) {
-  PetscFunctionBeginUser;
-  if (!*viewer) PetscFunctionReturn(PETSC_SUCCESS);
-  if (!io->Failed()) PetscCall(io->Step([&] { return PetscViewerDestroy(viewer); }));
-  else PetscCall(io->Always([&] { return PetscViewerDestroy(viewer); }));
-  // PETSc 3.18's HDF5 VecView leaves HDF5 identifiers open (about 3.8 kB per
-  // vector, 19 kB per checkpoint, held until HDF5 closes): closing the library
-  // frees them (it starts again at the next call; the quiet error mode with it).
-  H5close();
-  QuietHdf5();
-  PetscFunctionReturn(PETSC_SUCCESS);
-}
-
 PetscErrorCode FieldWriter::Write(PetscInt step, PetscReal t, FluidSolver *fluid,
                                   const std::vector<LagrangianSet> &bodies_computational, const FrameShift &frame) {
   PetscFunctionBeginUser;
@@ -166,23 +124,9 @@ PetscErrorCode FieldWriter::Write(PetscInt step, PetscReal t, FluidSolver *fluid
     for (const LagrangianSet &b : bodies_computational) shifted.push_back(b.Shifted(frame));
   const std::vector<LagrangianSet> &bodies = moving ? shifted : bodies_computational;
 
-  // Every HDF5 call is a step of io: a failure on any rank is seen by every
-  // rank before the next collective call (no rank waits for one that failed).
-  {
-    // The data, and HDF5's metadata, with a margin: no write starts that cannot end.
-    double values = 0;
-    if (fluid && g_) values += 8.0 * (double)g_->nx * (double)g_->ny + 2.0 * (g_->nx + g_->ny + 2);
-    for (const LagrangianSet &b : bodies) {
-      values += (double)b.xy.size();
-      for (const auto &x : b.scalars) values += (double)x.second.size();
-      for (const auto &x : b.vectors) values += (double)x.second.size();
-    }
-    PetscCall(EnsureSpace(comm_, tmp, 1.1 * 8.0 * values + 128e3));
-  }
-  CollectiveIO io(comm_, tmp);
-  PetscViewer viewer = nullptr;
-  PetscCall(io.Step([&] { return PetscViewerHDF5Open(comm_, tmp.c_str(), FILE_MODE_WRITE, &viewer); }));
-  auto view = [&](Vec x) { return io.Step([&] { return VecView(x, viewer); }); };
+  // Written by rank 0 alone (io/h5_serial.hpp): a failure is one error on every rank.
+  SerialH5File h5(comm_, tmp);
+  PetscCall(h5.Create());
   if (fluid && g_) {
     const StaggeredGrid &g = *g_;
     PetscCall(FillVelocityGhosts(g, fluid->u, fluid->v, fluid->ul, fluid->vl));
@@ -216,51 +160,36 @@ PetscErrorCode FieldWriter::Write(PetscInt step, PetscReal t, FluidSolver *fluid
     if (frame.du != 0) {
       PetscCall(VecCopy(fluid->u, ulab_));
       PetscCall(VecShift(ulab_, frame.du));
-      PetscCall(view(ulab_));
+      PetscCall(h5.WriteGrid("/u", ulab_));
     } else {
-      PetscCall(view(fluid->u));
+      PetscCall(h5.WriteGrid("/u", fluid->u));
     }
-    PetscCall(view(fluid->v));
-    PetscCall(view(fluid->p));
-    PetscCall(view(omega_));
-    PetscCall(view(omegac_));
-    PetscCall(view(vel3_));
-    if (!io.Failed()) PetscCall(PetscViewerHDF5PushGroup(viewer, "/coordinates"));
+    PetscCall(h5.WriteGrid("/v", fluid->v));
+    PetscCall(h5.WriteGrid("/p", fluid->p));
+    PetscCall(h5.WriteGrid("/omega", omega_));
+    PetscCall(h5.WriteGrid("/vorticity", omegac_));
+    PetscCall(h5.WriteGrid("/velocity", vel3_));
     std::vector<double> xf(g.xf.begin(), g.xf.end()), xc(g.xc.begin(), g.xc.end());
     for (double &x : xf) x += frame.dx;
     for (double &x : xc) x += frame.dx;
-    PetscCall(WriteSerial(&io, viewer, "x_face", xf, 1));
-    PetscCall(WriteSerial(&io, viewer, "x_centre", xc, 1));
-    PetscCall(WriteSerial(&io, viewer, "y_face", g.yf, 1));
-    PetscCall(WriteSerial(&io, viewer, "y_centre", g.yc, 1));
-    if (!io.Failed()) PetscCall(PetscViewerHDF5PopGroup(viewer));
+    h5.WriteArray("/coordinates/x_face", xf, 1);
+    h5.WriteArray("/coordinates/x_centre", xc, 1);
+    h5.WriteArray("/coordinates/y_face", std::vector<double>(g.yf.begin(), g.yf.end()), 1);
+    h5.WriteArray("/coordinates/y_centre", std::vector<double>(g.yc.begin(), g.yc.end()), 1);
   }
   for (const LagrangianSet &b : bodies) {
-    if (!io.Failed()) PetscCall(PetscViewerHDF5PushGroup(viewer, ("/bodies/" + b.name).c_str()));
-    PetscCall(WriteSerial(&io, viewer, "X", b.xy, 2));
-    for (const auto &s : b.scalars) PetscCall(WriteSerial(&io, viewer, s.first.c_str(), s.second, 1));
-    for (const auto &s : b.vectors) PetscCall(WriteSerial(&io, viewer, s.first.c_str(), s.second, 2));
-    if (!io.Failed()) PetscCall(PetscViewerHDF5PopGroup(viewer));
+    const std::string grp = "/bodies/" + b.name + "/";
+    h5.WriteArray(grp + "X", b.xy, 2);
+    for (const auto &s : b.scalars) h5.WriteArray(grp + s.first, s.second, 1);
+    for (const auto &s : b.vectors) h5.WriteArray(grp + s.first, s.second, 2);
     e.bodies.push_back(BodyMeta::Of(b));
   }
-  const PetscReal shift = frame.dx, speed = frame.du;
-  PetscCall(io.Step([&]() -> PetscErrorCode {
-    PetscFunctionBeginUser;
-    PetscCall(PetscViewerHDF5WriteAttribute(viewer, "/", "time", PETSC_REAL, &t));
-    PetscCall(PetscViewerHDF5WriteAttribute(viewer, "/", "step", PETSC_INT, &step));
-    PetscCall(PetscViewerHDF5WriteAttribute(viewer, "/", "index", PETSC_INT, &e.index));
-    PetscCall(PetscViewerHDF5WriteAttribute(viewer, "/", "frame_shift", PETSC_REAL, &shift));
-    PetscCall(PetscViewerHDF5WriteAttribute(viewer, "/", "frame_velocity", PETSC_REAL, &speed));
-    PetscFunctionReturn(PETSC_SUCCESS);
-  }));
-  PetscCall(CloseViewer(&io, &viewer));
-  if (io.Failed()) {
-    PetscMPIInt rank;
-    PetscCallMPI(MPI_Comm_rank(comm_, &rank));
-    if (rank == 0) std::remove(tmp.c_str());
-  }
-  PetscCall(io.Finish());
-  PetscCall(SyncFile(comm_, tmp));
+  h5.Attribute("/", "time", (double)t);
+  h5.Attribute("/", "step", (int)step);
+  h5.Attribute("/", "index", (int)e.index);
+  h5.Attribute("/", "frame_shift", (double)frame.dx);
+  h5.Attribute("/", "frame_velocity", (double)frame.du);
+  PetscCall(h5.Close());
   PetscCall(RenameFile(comm_, tmp, path));
   entries_.push_back(e);
   PetscCall(WriteXdmf());

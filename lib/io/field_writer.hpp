@@ -10,8 +10,9 @@
 //   /coordinates/{x_face, x_centre, y_face, y_centre}   the 1-D grid coordinates,
 //   /bodies/<name>/X             Lagrangian points, [N][2], and per-point data,
 // and the attributes time, step, index, frame_shift and frame_velocity on the
-// root group. Each file is written to a temporary name and renamed when
-// complete; fields.xmf is rewritten (also atomically) after every snapshot, so
+// root group. Each file is written by rank 0 alone (io/h5_serial.hpp: a
+// failed write is one error on every rank) to a temporary name, fsynced, and
+// renamed when complete; fields.xmf is rewritten (also atomically) after every snapshot, so
 // it is valid at any time.
 //
 // Everything is written in the lab frame. The writer is given the flow and the
@@ -48,10 +49,6 @@ struct LagrangianSet {
   LagrangianSet Shifted(const FrameShift &f) const;
 };
 
-// Closes an HDF5 viewer on every rank within io (io/files.hpp): a step when
-// the writes went well, otherwise a close whose outcome is ignored.
-PetscErrorCode CloseViewer(CollectiveIO *io, PetscViewer *viewer);
-
 class FieldWriter {
  public:
   FieldWriter() = default;
@@ -86,8 +83,6 @@ class FieldWriter {
     std::vector<BodyMeta> bodies;
   };
   PetscErrorCode WriteXdmf();
-  PetscErrorCode WriteSerial(CollectiveIO *io, PetscViewer viewer, const char *name, const std::vector<double> &data,
-                             PetscInt bs);
 
   MPI_Comm comm_ = MPI_COMM_NULL;
   const StaggeredGrid *g_ = nullptr;

@@ -3,7 +3,6 @@
 #include <fcntl.h>
 #include <hdf5.h>
 #include <sys/stat.h>
-#include <sys/statvfs.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -89,58 +88,6 @@ std::string Hdf5ErrorReason() {
 }
 
 void QuietHdf5() { H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); }
-
-PetscErrorCode CollectiveIO::Begin() {
-  PetscFunctionBeginUser;
-  errno = 0;
-  H5Eclear2(H5E_DEFAULT);
-  PetscCall(PetscPushErrorHandler(PetscReturnErrorHandler, nullptr));
-  PetscFunctionReturn(PETSC_SUCCESS);
-}
-
-PetscErrorCode CollectiveIO::End(PetscErrorCode e, std::string *err) {
-  PetscFunctionBeginUser;
-  const int sys = errno;
-  const std::string h5 = e ? Hdf5ErrorReason() : "";
-  PetscCall(PetscPopErrorHandler());
-  if (!e) PetscFunctionReturn(PETSC_SUCCESS);
-  int rank;
-  PetscCallMPI(MPI_Comm_rank(comm_, &rank));
-  std::string why;
-  if (sys) why = std::strerror(sys);
-  if (!h5.empty() && h5 != why) why += (why.empty() ? "" : "; HDF5: ") + h5;
-  if (why.empty()) {
-    const char *text = nullptr;
-    char *specific = nullptr;
-    PetscErrorMessage(e, &text, &specific);
-    why = specific ? specific : (text ? text : "error");
-  }
-  *err = Format("%s (rank %d)", why.c_str(), rank);
-  PetscFunctionReturn(PETSC_SUCCESS);
-}
-
-PetscErrorCode CollectiveIO::Finish(PetscErrorCode code, const char *verb) const {
-  PetscFunctionBeginUser;
-  PetscCheck(err_.empty(), comm_, code, "%s '%s' failed: %s", verb, file_.c_str(), err_.c_str());
-  PetscFunctionReturn(PETSC_SUCCESS);
-}
-
-PetscErrorCode EnsureSpace(MPI_Comm comm, const std::string &path, double bytes) {
-  PetscFunctionBeginUser;
-  std::string err;
-  if (Rank(comm) == 0) {
-    struct statvfs fs;
-    if (statvfs(DirectoryOf(path).c_str(), &fs) == 0) {
-      const double avail = (double)fs.f_bavail * (double)fs.f_frsize;
-      if (avail < bytes)
-        err = Format("writing '%s' failed: %s (it needs about %.3g MB, the file system has %.3g MB free)", path.c_str(),
-                     std::strerror(ENOSPC), bytes / 1e6, avail / 1e6);
-    }
-  }
-  PetscCall(ShareOutcome(comm, &err));
-  PetscCheck(err.empty(), comm, PETSC_ERR_FILE_WRITE, "%s", err.c_str());
-  PetscFunctionReturn(PETSC_SUCCESS);
-}
 
 bool FileExists(const std::string &path) {
   struct stat st;

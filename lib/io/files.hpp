@@ -17,60 +17,12 @@ namespace rf {
 // rank failed, every rank gets the message of the lowest-numbered failing rank.
 PetscErrorCode AgreeOnOutcome(MPI_Comm comm, std::string *err);
 
-// A sequence of collective I/O calls (HDF5 through PETSc viewers) run so that
-// a failure on one rank cannot leave the others waiting: each Step runs its
-// call with PETSc's error printing suppressed, then every rank learns whether
-// any failed; after a failure the remaining steps are skipped on every rank.
-// Finish() raises the agreed error (naming the file) on every rank.
-class CollectiveIO {
- public:
-  CollectiveIO(MPI_Comm comm, std::string file) : comm_(comm), file_(std::move(file)) {}
-  template <class F>
-  PetscErrorCode Step(F &&f) {
-    PetscFunctionBeginUser;
-    if (!err_.empty()) PetscFunctionReturn(PETSC_SUCCESS);
-    std::string err;
-    PetscCall(Begin());
-    const PetscErrorCode e = f();
-    PetscCall(End(e, &err));
-    PetscCall(AgreeOnOutcome(comm_, &err));
-    err_ = err;
-    PetscFunctionReturn(PETSC_SUCCESS);
-  }
-  // Runs f on every rank whatever happened before, ignoring its outcome (to close a file).
-  template <class F>
-  PetscErrorCode Always(F &&f) {
-    PetscFunctionBeginUser;
-    std::string ignored;
-    PetscCall(Begin());
-    const PetscErrorCode e = f();
-    PetscCall(End(e, &ignored));
-    PetscFunctionReturn(PETSC_SUCCESS);
-  }
-  bool Failed() const { return !err_.empty(); }
-  const std::string &Error() const { return err_; }
-  // Raises "writing '<file>' failed: <reason>" (code) on every rank if a step failed.
-  PetscErrorCode Finish(PetscErrorCode code = PETSC_ERR_FILE_WRITE, const char *verb = "writing") const;
-
- private:
-  PetscErrorCode Begin();
-  PetscErrorCode End(PetscErrorCode e, std::string *err);
-  MPI_Comm comm_;
-  std::string file_, err_;
-};
-
 // The most specific reason HDF5 recorded for its last failure (its error
 // stack), with the system's error when it names one; "" if none.
 std::string Hdf5ErrorReason();
 // Turns off HDF5's printing of its error stack (the errors are reported as one
 // line by the callers). Call once on every rank.
 void QuietHdf5();
-
-// Before a collective write of about `bytes` to path: refuses it on every rank
-// when the file system has less free space (a write that fails inside HDF5 on
-// one rank can leave the others waiting in HDF5's own collective calls). An
-// error "writing '<path>' failed: No space left on device (...)" otherwise.
-PetscErrorCode EnsureSpace(MPI_Comm comm, const std::string &path, double bytes);
 
 // mkdir -p, then a check that files can be created in it; errors with the path
 // and the system's reason, on every rank.

@@ -1,6 +1,7 @@
 """Faults of the file system on 2 ranks: a full disk during an HDF5 snapshot,
-a full disk during the CSV rows, an existing output directory that cannot be
-written (a read-only mount), the same at a restart. Each must end on every
+during the CSV rows, during a checkpoint (then space freed and the run
+continued), an existing output directory that cannot be written (a read-only
+mount), the same at a restart. Each must end on every
 rank at once (no hang) with one error line naming the file and the system's
 reason; a failed run leaves summary.json saying "failed" (or, when even that
 cannot be written, not "completed"), whole rows only, no temporary file.
@@ -52,9 +53,38 @@ if fl.mount_tmpfs(mnt, "64k"):
     finally:
         fl.umount(mnt)
 
+if fl.mount_tmpfs(mnt, "900k"):
+    try:
+        # 3. the disk fills during the third checkpoint (each about 360 kB); space is freed; the run continues
+        out = os.path.join(mnt, "ckpt")
+        CK = ["-io_checkpoint_interval", "10", "-io_checkpoint_keep", "5", "-io_field_interval", "0",
+              "-io_initial_fields", "false", "-io_final_fields", "false"]
+        status, text = fl.run(a, CK + ["-max_steps", "40"], out)
+        err = fl.errors(text)
+        F.check(status == 2 and len(err) == 1 and "checkpoint_000000030.h5.tmp" in err[0]
+                and "No space left on device" in err[0],
+                "full disk at a checkpoint: status %s, one line naming it: %s" % (status, err))
+        files = sorted(os.listdir(out))
+        F.check("checkpoint_000000020.h5" in files and not any(f.endswith(".tmp") for f in files),
+                "the earlier checkpoints intact, no temporary file: %s" % files)
+        F.check(not (fl.status_of(out) or "").startswith("completed"), "summary.json: %s" % fl.status_of(out))
+        r = os.system("mount -o remount,size=4m %s" % mnt)
+        ref = os.path.join(a.workdir, "reference")
+        fl.run(a, CK + ["-max_steps", "40"], ref)
+        if r != 0:
+            print("SKIP  cannot grow the tmpfs at %s" % mnt)
+        else:
+            status, text = fl.run(a, CK + ["-max_steps", "40", "-restart", "latest"], out, fresh=False)
+            same = open(ref + "/timeseries.csv", "rb").read() == open(out + "/timeseries.csv", "rb").read()
+            F.check(status == 0 and "checkpoint_000000020.h5 at step 20" in text and same,
+                    "space freed: -restart latest continues from step 20 to the uninterrupted run's "
+                    "timeseries.csv (status %s, identical %s)" % (status, same))
+    finally:
+        fl.umount(mnt)
+
 if fl.mount_tmpfs(mnt, "1m", readonly=True):
     try:
-        # 3. an existing directory that refuses files
+        # 4. an existing directory that refuses files
         status, text = fl.run(a, ["-max_steps", "4"], mnt, fresh=False)
         err = fl.errors(text)
         F.check(status == 1 and len(err) == 1 and "cannot write into the output directory" in err[0]
@@ -64,7 +94,7 @@ if fl.mount_tmpfs(mnt, "1m", readonly=True):
 
 if fl.mount_tmpfs(mnt, "4m"):
     try:
-        # 4. the same at a restart: the file system became read-only since
+        # 5. the same at a restart: the file system became read-only since
         out = os.path.join(mnt, "ro_restart")
         status, _ = fl.run(a, ["-max_steps", "20"], out)
         F.check(status == 0, "a run to restart (status %s)" % status)

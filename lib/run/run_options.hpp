@@ -32,7 +32,7 @@ struct RunOptions {
   std::string restart;             // -restart <file> | latest ("": a new run)
   PetscBool overwrite = PETSC_FALSE;       // -output_overwrite
   PetscInt checkpoint_interval = 0;        // steps between checkpoints (0: none)
-  PetscReal checkpoint_minutes = 0;        // wall-clock minutes between checkpoints (0: none)
+  PetscReal checkpoint_minutes = 30;       // wall-clock minutes between checkpoints (0: none)
   PetscInt checkpoint_keep = 2;            // checkpoints kept
   PetscBool checkpoint_final = PETSC_TRUE; // one at the end of the run
   PetscInt checkpoint_test_abort = 0;      // test hook: die while writing this run's k-th checkpoint

@@ -95,7 +95,7 @@ PetscErrorCode WriteCheckpoint(MPI_Comm comm, const std::string &path, PetscInt 
 
 namespace {
 
-// One dataset of an open checkpoint: read whole, finite, its checksum attribute matched.
+// One dataset of an open checkpoint: read whole, finite (the fields), its checksum matched.
 std::string VerifyDataset(hid_t file, const std::string &name, bool *had_sum) {
   *had_sum = false;
   const hid_t d = H5Dopen2(file, name.c_str(), H5P_DEFAULT);
@@ -108,7 +108,9 @@ std::string VerifyDataset(hid_t file, const std::string &name, bool *had_sum) {
   if (n < 0) why = "cannot read the shape of " + name;
   else if (n > 0 && H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data()) < 0)
     why = "cannot read " + name + " (" + Hdf5ErrorReason() + ")";
-  if (why.empty())
+  // The flow's fields are finite in every checkpoint (the run stops before one
+  // is written otherwise); the bag may hold NaN or inf as markers.
+  if (why.empty() && name.rfind("/fluid/", 0) == 0)
     for (size_t k = 0; k < data.size(); ++k)
       if (!std::isfinite(data[k])) {
         why = Format("%s holds a value that is not finite (entry %zu)", name.c_str(), k);

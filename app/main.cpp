@@ -5,6 +5,9 @@
 //
 // Everything is configured through the PETSc options database; -help lists
 // every option with its default (docs/OPTIONS.md explains them).
+#include <cstdio>
+#include <cstdlib>
+
 #include "core/errors.hpp"
 #include "core/options_files.hpp"
 #include "run/simulation.hpp"
@@ -30,12 +33,27 @@ static PetscErrorCode RunApplication(MPI_Comm comm, bool *interrupted) {
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
+// The exit status, also written by rank 0 to $RF_EXIT_STATUS_FILE when it is
+// set (jobs/mpirun_stop_safe.sh: mpirun reports 1 for a job it aborted on a
+// signal even when the run wrote its checkpoint and ended with 3).
+static int Exit(int status, int rank) {
+  const char *file = std::getenv("RF_EXIT_STATUS_FILE");
+  if (file && *file && rank == 0)
+    if (FILE *f = std::fopen(file, "w")) {
+      std::fprintf(f, "%d\n", status);
+      std::fclose(f);
+    }
+  return status;
+}
+
 int main(int argc, char **argv) {
   if (rf::CheckOptionsFiles(argc, argv)) return rf::kExitInput;
   PetscCall(PetscInitialize(&argc, &argv, nullptr, help));
   PetscCall(rf::PushErrorHandler());
   bool interrupted = false;
+  int rank = 0;
+  MPI_Comm_rank(PETSC_COMM_WORLD, &rank);
   const PetscErrorCode ierr = RunApplication(PETSC_COMM_WORLD, &interrupted);
   PetscCall(PetscFinalize());
-  return ierr ? rf::ExitStatusFor(ierr) : (interrupted ? rf::kExitInterrupted : rf::kExitOk);
+  return Exit(ierr ? rf::ExitStatusFor(ierr) : (interrupted ? rf::kExitInterrupted : rf::kExitOk), rank);
 }

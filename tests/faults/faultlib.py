@@ -24,17 +24,27 @@ def command(a, opts, out, ranks=2, strict=True):
 
 def launch(a, opts, out, ranks=2, cmd=None):
     """Starts a run in a session of its own (so that a hang can be ended by its process group)."""
-    return subprocess.Popen(cmd or command(a, opts, out, ranks), stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+    return subprocess.Popen(cmd or command(a, opts, out, ranks), stdin=subprocess.DEVNULL, stdout=subprocess.PIPE,
+                            stderr=subprocess.STDOUT,
                             env=rftest.ENV, text=True, start_new_session=True)
 
 
-def finish(p, limit=LIMIT):
-    """(status, output) of a launched run; status None if it did not end within limit (it is then killed)."""
+def finish(p, limit=LIMIT, pids=()):
+    """(status, output) of a launched run; status None if it did not end within limit (it is then killed,
+    with its descendants and pids, processes of it that may have left it, such as mpirun's ranks)."""
     try:
         text, _ = p.communicate(timeout=limit)
         return p.returncode, text
     except subprocess.TimeoutExpired:
-        os.killpg(p.pid, signal.SIGKILL)
+        for q in list(pids) + descendants(p.pid):
+            try:
+                os.kill(q, signal.SIGKILL)
+            except ProcessLookupError:
+                pass
+        try:
+            os.killpg(p.pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
         text, _ = p.communicate()
         return None, text
 

@@ -10,6 +10,7 @@
 
 #include "core/errors.hpp"
 #include "core/options_files.hpp"
+#include "core/signals.hpp"
 #include "run/simulation.hpp"
 
 static const char help[] =
@@ -48,12 +49,19 @@ static int Exit(int status, int rank) {
 
 int main(int argc, char **argv) {
   if (rf::CheckOptionsFiles(argc, argv)) return rf::kExitInput;
+  // MPI before PETSc, so that MPI_Finalize (where a rank waits for the
+  // others) comes after PetscFinalize, with the stop signals ignored.
+  MPI_Init(&argc, &argv);
   PetscCall(PetscInitialize(&argc, &argv, nullptr, help));
   PetscCall(rf::PushErrorHandler());
   bool interrupted = false;
   int rank = 0;
   MPI_Comm_rank(PETSC_COMM_WORLD, &rank);
   const PetscErrorCode ierr = RunApplication(PETSC_COMM_WORLD, &interrupted);
+  rf::IgnoreStopSignals();
   PetscCall(PetscFinalize());
-  return Exit(ierr ? rf::ExitStatusFor(ierr) : (interrupted ? rf::kExitInterrupted : rf::kExitOk), rank);
+  rf::IgnoreStopSignals();
+  const int status = Exit(ierr ? rf::ExitStatusFor(ierr) : (interrupted ? rf::kExitInterrupted : rf::kExitOk), rank);
+  MPI_Finalize();
+  return status;
 }

@@ -19,4 +19,11 @@ void InstallSignalHandlers() {
 
 int SignalReceived() { return (int)g_signal; }
 
+void IgnoreStopSignals() {
+  struct sigaction sa {};
+  sa.sa_handler = SIG_IGN;
+  sigemptyset(&sa.sa_mask);
+  for (int s : {SIGTERM, SIGUSR1, SIGUSR2, SIGINT, SIGHUP}) sigaction(s, &sa, nullptr);
+}
+
 }  // namespace rf

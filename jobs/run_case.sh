@@ -6,7 +6,9 @@
 # - otherwise the case starts afresh (-output_overwrite clears a failed attempt).
 # Exit status: the application's (0 done, 1 bad input, 2 failed run, 3 stopped by
 # a signal after writing a checkpoint: run this script again to continue).
-# MPI launcher: $RF_LAUNCHER if set (e.g. "srun"), else "mpirun -n <ranks>".
+# MPI launcher: $RF_LAUNCHER if set (e.g. "srun"), else jobs/mpirun_stop_safe.sh
+# -n <ranks> (mpirun shielded from signals to this script's group; the first
+# signal makes every rank checkpoint, the status is the application's).
 set -uo pipefail
 cd "$(dirname "$0")/.."
 [ $# -ge 2 ] || { echo "usage: $0 <case.opts> <output_dir> [ranks] [options...]" >&2; exit 1; }
@@ -18,7 +20,7 @@ if [ -f "$out/summary.json" ] && grep -q '"status": "completed"' "$out/summary.j
 fi
 mode=(-output_overwrite)
 if ls "$out"/checkpoint_*.h5 >/dev/null 2>&1; then mode=(-restart latest); fi
-launcher=${RF_LAUNCHER:-mpirun -n $ranks}
+launcher=${RF_LAUNCHER:-jobs/mpirun_stop_safe.sh -n $ranks}
 mkdir -p "$out"
 echo "run_case: $opts -> $out (${mode[*]}) with '$launcher'"
 # Forward the batch system's warning signals to the application's processes.

@@ -152,8 +152,9 @@ PetscErrorCode VerifyCheckpoint(MPI_Comm comm, const std::string &path, std::str
   std::string why;
   if (rank == 0) {
     // Serially on rank 0 with HDF5 itself (no collective call can be left waiting).
-    const htri_t ok = H5Fis_hdf5(path.c_str());
-    const hid_t f = ok > 0 ? H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT) : -1;
+    const hid_t fapl = SerialFileAccess();
+    const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, fapl);
+    H5Pclose(fapl);
     if (!FileExists(path)) why = "no such file";
     else if (f < 0) {
       const std::string h5 = Hdf5ErrorReason();

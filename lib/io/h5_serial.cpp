@@ -12,6 +12,13 @@
 
 namespace rf {
 
+hid_t SerialFileAccess() {
+  const hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
+  H5Pset_fapl_sec2(fapl);
+  H5Pset_file_locking(fapl, 0, 1);
+  return fapl;
+}
+
 SerialH5File::~SerialH5File() {
   if (file_ >= 0) {
     H5Fclose(file_);
@@ -36,7 +43,9 @@ PetscErrorCode SerialH5File::Create() {
   std::string err;
   if (rank_ == 0) {
     errno = 0;
-    file_ = H5Fcreate(path_.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+    const hid_t fapl = SerialFileAccess();
+    file_ = H5Fcreate(path_.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl);
+    H5Pclose(fapl);
     if (file_ < 0) {
       Fail("creating the file");
       err = err_;

@@ -18,6 +18,12 @@
 
 namespace rf {
 
+// File access for rank 0's serial HDF5 files: the POSIX driver without
+// HDF5's own file locks (the output directory has the run's lock; HDF5's
+// flock fails on file systems without locks, such as some NFS and Lustre
+// mounts). Close it with H5Pclose.
+hid_t SerialFileAccess();
+
 class SerialH5File {
  public:
   SerialH5File(MPI_Comm comm, std::string path) : comm_(comm), path_(std::move(path)) {}

@@ -41,14 +41,17 @@ def trial(name, sig, target, times=1, prefix=None, expect=3):
         mpirun = [k for k in kids if open("/proc/%d/cmdline" % k, "rb").read().startswith(b"mpirun")]
         ranks = [k for k in kids if open("/proc/%d/cmdline" % k, "rb").read().startswith(a.app.encode())]
         for k in range(times):
-            if target == "launcher":
-                os.kill(p.pid, sig)
-            elif target == "group":
-                os.killpg(p.pid, sig)
-            elif target == "rank":
-                os.kill(ranks[-1], sig)
-            elif target == "mpirun":
-                os.kill(mpirun[0], sig)
+            try:
+                if target == "launcher":
+                    os.kill(p.pid, sig)
+                elif target == "group":
+                    os.killpg(p.pid, sig)
+                elif target == "rank":
+                    os.kill(ranks[-1], sig)
+                elif target == "mpirun":
+                    os.kill(mpirun[0], sig)
+            except ProcessLookupError:  # the second signal after the run had ended
+                pass
             time.sleep(0.1)
     status, text = fl.finish(p, 60, kids)
     m = re.search(r"checkpoint written at step (\d+)", text)

@@ -19,6 +19,7 @@ const LogEvents &Events() {
     (void)PetscLogEventRegister("RF_Projection", cls, &ev.projection);
     (void)PetscLogEventRegister("RF_Diagnostics", cls, &ev.diagnostics);
     (void)PetscLogEventRegister("RF_Output", cls, &ev.output);
+    (void)PetscLogEventRegister("RF_StepStart", cls, &ev.step_start);
     (void)PetscLogStageRegister("Timed steps", &ev.timed);
     registered = true;
   }
@@ -29,7 +30,7 @@ std::vector<Phase> TopLevelPhases() {
   const LogEvents &e = Events();
   return {{"flap_solve", e.flap_solve},     {"momentum", e.momentum},     {"flap_forcing", e.flap_forcing}, {"constraint", e.constraint},
           {"wall_forcing", e.wall_forcing}, {"poisson", e.poisson},       {"projection", e.projection},
-          {"diagnostics", e.diagnostics},   {"output", e.output}};
+          {"diagnostics", e.diagnostics},   {"output", e.output},         {"step_start", e.step_start}};
 }
 
 }  // namespace rf

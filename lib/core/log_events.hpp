@@ -20,6 +20,7 @@ struct LogEvents {
   PetscLogEvent projection = 0;   // divergence and velocity correction
   PetscLogEvent diagnostics = 0;  // monitors, time series
   PetscLogEvent output = 0;       // HDF5, XDMF, CSV
+  PetscLogEvent step_start = 0;   // the state a retried step starts from, kept (and restored)
   PetscLogStage timed = 0;        // the steps after -run_warmup_steps
 };
 

@@ -440,17 +440,30 @@ PetscErrorCode ConstraintCoupling::AfterPredictor(double t, double h) {
   // u^{n+1} = P (u* + h S lambda) with the guess.
   PetscCall(transfer_.Spread(0, n, lambda_.data(), ds_.data(), fluid.u_star, fluid.v_star, h));
   PetscCall(fluid.Project(h));
-  PetscCall(StepFlaps(t, h));
+  {
+    bool diverged = false;
+    PetscCall(StepFlaps(t, h, &diverged));
+    int bad = diverged ? 1 : 0;
+    PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &bad, 1, MPI_INT, MPI_MAX, tg_.comm));
+    if (bad) {
+      PetscCall(Fail(tg_.comm, Format("the constraint solve failed at step %lld (t = %g, step %g): the flaps' step "
+                                      "diverged under the initial guess; reduce -dt",
+                                      steps_ + 1, t + h, h)));
+      PetscFunctionReturn(PETSC_SUCCESS);
+    }
+  }
   double rmax;
   PetscCall(Residual(&rmax));
   PetscInt newton = 0, ksp_its = 0;
   std::vector<double> delta(2 * n);
   while (rmax > options.tol) {
-    PetscCheck(newton < options.newton_max, tg_.comm, kErrRuntime,
-               "the constraint solve did not converge at step %lld (t = %g): largest slip %g after %d Newton "
-               "iterations (%d GMRES iterations) exceeds -constraint_tol %g; reduce -dt or raise "
-               "-constraint_newton_max",
-               steps_ + 1, t + h, rmax, (int)newton, (int)ksp_its, options.tol);
+    if (newton >= options.newton_max) {
+      PetscCall(Fail(tg_.comm, Format("the constraint solve did not converge at step %lld (t = %g, step %g): largest "
+                                      "slip %g after %d Newton iterations (%d GMRES iterations) exceeds "
+                                      "-constraint_tol %g; reduce -dt or raise -constraint_newton_max",
+                                      steps_ + 1, t + h, h, rmax, (int)newton, (int)ksp_its, options.tol)));
+      PetscFunctionReturn(PETSC_SUCCESS);
+    }
     if (tg_.flaps && (flap_pc_age_ < 0 || flap_pc_age_ >= options.pc_interval ||
                       flap_pc_spring_ != tg_.flaps->spring.active))
       PetscCall(AssembleFlapPC());
@@ -479,10 +492,13 @@ PetscErrorCode ConstraintCoupling::AfterPredictor(double t, double h) {
     PetscCall(KSPGetConvergedReason(ksp_, &reason));
     PetscCall(KSPGetIterationNumber(ksp_, &its));
     ksp_its += its;
-    PetscCheck(reason > 0, tg_.comm, kErrRuntime,
-               "the constraint solve did not converge at step %lld (t = %g): GMRES stopped with %s after %d "
-               "iterations (largest slip %g); raise -constraint_ksp_max_it or reduce -dt",
-               steps_ + 1, t + h, KSPConvergedReasons[reason], (int)its, rmax);
+    if (reason <= 0) {
+      PetscCall(Fail(tg_.comm, Format("the constraint solve did not converge at step %lld (t = %g, step %g): GMRES "
+                                      "stopped with %s after %d iterations (largest slip %g); raise "
+                                      "-constraint_ksp_max_it or reduce -dt",
+                                      steps_ + 1, t + h, h, KSPConvergedReasons[reason], (int)its, rmax)));
+      PetscFunctionReturn(PETSC_SUCCESS);
+    }
     const PetscScalar *xa;
     PetscCall(VecGetArrayRead(kx_, &xa));
     for (PetscInt m = 0; m < 2 * n; ++m) delta[m] = xa[m];
@@ -515,10 +531,13 @@ PetscErrorCode ConstraintCoupling::AfterPredictor(double t, double h) {
         PetscCall(Residual(&rmax));
         if (rmax < rmax0 || cut >= 10) break;  // after 10 halvings: the smallest step, Newton goes on
       }
-      PetscCheck(cut < 10, tg_.comm, kErrRuntime,
-                 "the constraint solve did not converge at step %lld (t = %g): the flaps' step diverged for every "
-                 "fraction of the Newton step down to 2^-10 (largest slip %g); reduce -dt",
-                 steps_ + 1, t + h, rmax0);
+      if (cut >= 10) {
+        PetscCall(Fail(tg_.comm, Format("the constraint solve did not converge at step %lld (t = %g, step %g): the "
+                                        "flaps' step diverged for every fraction of the Newton step down to 2^-10 "
+                                        "(largest slip %g); reduce -dt",
+                                        steps_ + 1, t + h, h, rmax0)));
+        PetscFunctionReturn(PETSC_SUCCESS);
+      }
       alpha *= 0.5;
       ++backtracks_;
     }
@@ -637,6 +656,20 @@ void ConstraintCoupling::SaveState(StateBag *bag) const {
   bag->Put("constraint.stats", {slip_max_run_, momentum_error_max_, (double)newton_total_, (double)ksp_total_,
                                 (double)solves_total_, (double)steps_, (double)ksp_max_step_,
                                 (double)newton_max_step_, (double)backtracks_, (double)reprojects_});
+}
+
+void ConstraintCoupling::SaveStepState(StateBag *bag) const {
+  bag->Put("constraint.lambda", lambda_);
+  bag->Put("constraint.lambda_prev", lambda_prev_);
+  bag->Put("constraint.h_prev", h_prev_);
+}
+
+PetscErrorCode ConstraintCoupling::LoadStepState(MPI_Comm comm, const StateBag &bag) {
+  PetscFunctionBeginUser;
+  PetscCall(bag.Get(comm, "constraint.lambda", &lambda_));
+  PetscCall(bag.Get(comm, "constraint.lambda_prev", &lambda_prev_));
+  PetscCall(bag.Get(comm, "constraint.h_prev", &h_prev_));
+  PetscFunctionReturn(PETSC_SUCCESS);
 }
 
 PetscErrorCode ConstraintCoupling::LoadState(MPI_Comm comm, const StateBag &bag) {

@@ -89,6 +89,11 @@ class ConstraintCoupling : public Coupling {
   void AddSummary(JsonObject *wall, JsonObject *flaps) const override;
   void SaveState(StateBag *bag) const override;
   PetscErrorCode LoadState(MPI_Comm comm, const StateBag &bag) override;
+  // A retried step's start: the multipliers and the guess's history only (the
+  // preconditioner and the counters go on; the counters count what was done).
+  bool Recoverable() const override { return true; }
+  void SaveStepState(StateBag *bag) const override;
+  PetscErrorCode LoadStepState(MPI_Comm comm, const StateBag &bag) override;
 
   ConstraintOptions options;
 

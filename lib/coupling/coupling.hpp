@@ -114,6 +114,33 @@ class Coupling {
   virtual void AddSummary(JsonObject * /*wall*/, JsonObject * /*flaps*/) const {}
   virtual void SaveState(StateBag *) const {}
   virtual PetscErrorCode LoadState(MPI_Comm, const StateBag &) { return PETSC_SUCCESS; }
+  // The state a retried step starts from (Simulation::Advance keeps it in
+  // memory at the start of every step): by default the checkpoint's.
+  virtual void SaveStepState(StateBag *bag) const { SaveState(bag); }
+  virtual PetscErrorCode LoadStepState(MPI_Comm comm, const StateBag &bag) { return LoadState(comm, bag); }
+
+  // A step whose solve fails. With failures allowed (Simulation::Advance, when
+  // -run_step_retries > 0 and the step may still be halved), AfterPredictor
+  // returns success with Failure() naming the cause, and the caller restores
+  // the step's start and takes it in two halves; otherwise the failure is the
+  // error (status 2) with the same message.
+  virtual bool Recoverable() const { return false; }  // whether it ever reports a failure
+  void AllowFailure(bool allow) {
+    allow_failure_ = allow;
+    failure_.clear();
+  }
+  const std::string &Failure() const { return failure_; }
+
+ protected:
+  PetscErrorCode Fail(MPI_Comm comm, const std::string &why) {
+    if (!allow_failure_) SETERRQ(comm, kErrRuntime, "%s", why.c_str());
+    failure_ = why;
+    return PETSC_SUCCESS;
+  }
+
+ private:
+  bool allow_failure_ = false;
+  std::string failure_;
 };
 
 // The coupling of -wall_treatment (WallTreatment): immersed, the paper's

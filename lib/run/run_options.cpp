@@ -34,6 +34,13 @@ PetscErrorCode RunOptions::Read(MPI_Comm comm, const std::string &default_case) 
                              nullptr, strict_options, &strict_options, nullptr));
   PetscCall(PetscOptionsBool("-run_timing", "Time every phase (PETSc logging) and report it in summary.json", nullptr,
                              timing, &timing, nullptr));
+  PetscCall(PetscOptionsInt("-run_step_retries",
+                            "A step whose coupling solve fails is taken again in two halves, recursively, at most "
+                            "this many times (0: the failure ends the run)",
+                            nullptr, step_retries, &step_retries, nullptr));
+  PetscCall(PetscOptionsInt("-run_test_fail_step",
+                            "Test hook: the first attempt of this step fails as a coupling solve would (0: never)",
+                            nullptr, test_fail_step, &test_fail_step, nullptr));
   PetscCall(PetscOptionsInt("-run_warmup_steps", "Steps excluded from the timings of summary.json", nullptr,
                             warmup_steps, &warmup_steps, nullptr));
   PetscCall(PetscOptionsInt("-io_field_interval", "Steps between HDF5 field snapshots (0: none)", nullptr,
@@ -86,6 +93,8 @@ PetscErrorCode RunOptions::Validate(MPI_Comm comm) const {
   PetscCheck(checkpoint_keep >= 1, comm, kErrInput, "-io_checkpoint_keep must be >= 1");
   PetscCheck(!(overwrite && !restart.empty()), comm, kErrInput, "give -restart or -output_overwrite, not both");
   PetscCheck(warmup_steps >= 0, comm, kErrInput, "-run_warmup_steps must be >= 0");
+  PetscCheck(step_retries >= 0 && step_retries <= 20, comm, kErrInput,
+             "-run_step_retries must lie in [0, 20] (got %" PetscInt_FMT ")", step_retries);
   PetscCheck(monitor_interval >= 0, comm, kErrInput, "-run_monitor_interval must be >= 0");
   PetscCheck(field_interval >= 0, comm, kErrInput, "-io_field_interval must be >= 0");
   PetscCheck(field_dt >= 0, comm, kErrInput, "-io_field_dt must be >= 0");

@@ -36,6 +36,8 @@ struct RunOptions {
   PetscInt checkpoint_keep = 2;            // checkpoints kept
   PetscBool checkpoint_final = PETSC_TRUE; // one at the end of the run
   PetscInt checkpoint_test_abort = 0;      // test hook: die while writing this run's k-th checkpoint
+  PetscInt test_fail_step = 0;             // test hook: this step's first attempt fails (a retry in halves)
+  PetscInt step_retries = 3;               // a step whose coupling solve fails is halved up to this often
 
   // Reads -case first (it decides the default output directory), then the rest.
   PetscErrorCode Read(MPI_Comm comm, const std::string &default_case);

@@ -83,7 +83,10 @@ std::string HumanTime(double seconds) {
 
 }  // namespace
 
-Simulation::~Simulation() = default;
+Simulation::~Simulation() {
+  for (StepStart &s : step_starts_)
+    for (Vec &v : s.vecs) (void)VecDestroy(&v);
+}
 
 PetscErrorCode Simulation::Setup() {
   PetscFunctionBeginUser;
@@ -378,13 +381,77 @@ PetscErrorCode Simulation::Advance(PetscReal h) {
   PetscReal tl = t;
   for (PetscInt m = levels; m >= 0; --m) {
     const PetscReal hs = (levels == 0) ? h : h / (PetscReal)(1 << (m == levels ? m : m + 1));
-    PetscCall(StepFlow(tl, hs));
+    PetscCall(StepFlowRetried(tl, hs, 0));
     tl += hs;
     if (m == levels && levels > 0) {  // the second sub-step of the smallest size
-      PetscCall(StepFlow(tl, hs));
+      PetscCall(StepFlowRetried(tl, hs, 0));
       tl += hs;
     }
   }
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode Simulation::StepFlowRetried(PetscReal t0, PetscReal h, PetscInt depth) {
+  PetscFunctionBeginUser;
+  const bool recoverable = coupling && coupling->Recoverable();
+  const bool retry = recoverable && depth < run.step_retries;
+  if (retry) PetscCall(SaveStepStart(depth));
+  if (coupling) coupling->AllowFailure(recoverable);
+  PetscCall(StepFlow(t0, h));
+  std::string why = recoverable ? coupling->Failure() : std::string();
+  // Test hook: the first attempt of step -run_test_fail_step fails after its solve converged.
+  if (why.empty() && depth == 0 && run.test_fail_step == step + 1 && recoverable)
+    why = "test hook: -run_test_fail_step " + std::to_string((long long)run.test_fail_step);
+  if (why.empty()) PetscFunctionReturn(PETSC_SUCCESS);
+  coupling->AllowFailure(false);
+  PetscCheck(retry, comm, kErrRuntime, "%s%s", why.c_str(),
+             depth > 0 ? Format(" (the step already halved %d times: -run_step_retries %d)", (int)depth,
+                                (int)run.step_retries).c_str()
+                       : "");
+  PetscCall(RestoreStepStart(depth));
+  ++step_halvings_;
+  PetscCall(PetscPrintf(comm, "step %" PetscInt_FMT ": %s\n  -> taken again as two steps of %g (halving %d of at most %d)\n",
+                        step + 1, why.c_str(), (double)(h / 2), (int)depth + 1, (int)run.step_retries));
+  PetscCall(StepFlowRetried(t0, h / 2, depth + 1));
+  PetscCall(StepFlowRetried(t0 + h / 2, h / 2, depth + 1));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode Simulation::SaveStepStart(PetscInt depth) {
+  PetscFunctionBeginUser;
+  PetscCall(PetscLogEventBegin(Events().step_start, 0, 0, 0, 0));
+  if ((PetscInt)step_starts_.size() <= depth) step_starts_.resize(depth + 1);
+  StepStart &s = step_starts_[depth];
+  const auto vecs = fluid->CheckpointVecs();
+  if (s.vecs.empty())
+    for (const auto &nv : vecs) {
+      Vec c;
+      PetscCall(VecDuplicate(nv.second, &c));
+      s.vecs.push_back(c);
+    }
+  for (size_t k = 0; k < vecs.size(); ++k) PetscCall(VecCopy(vecs[k].second, s.vecs[k]));
+  s.bag = StateBag();
+  fluid->SaveState(&s.bag);
+  if (flaps) flaps->SaveState(&s.bag);
+  if (wall) wall->SaveState(&s.bag);
+  coupling->SaveStepState(&s.bag);
+  PetscCall(PetscLogEventEnd(Events().step_start, 0, 0, 0, 0));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode Simulation::RestoreStepStart(PetscInt depth) {
+  PetscFunctionBeginUser;
+  StepStart &s = step_starts_[depth];
+  const auto vecs = fluid->CheckpointVecs();
+  for (size_t k = 0; k < vecs.size(); ++k) PetscCall(VecCopy(s.vecs[k], vecs[k].second));
+  // The Poisson solves of the failed attempt stay counted.
+  const PetscInt its = fluid->pressure.total_iterations, solves = fluid->pressure.solves;
+  PetscCall(fluid->LoadState(comm, s.bag));
+  fluid->pressure.total_iterations = its;
+  fluid->pressure.solves = solves;
+  if (flaps) PetscCall(flaps->LoadState(comm, s.bag));
+  if (wall) PetscCall(wall->LoadState(comm, s.bag));
+  PetscCall(coupling->LoadStepState(comm, s.bag));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -592,7 +659,14 @@ PetscErrorCode Simulation::WriteSummary(const std::string &status) {
   PetscCallMPI(MPI_Comm_size(comm, &size));
   const double wall_s = MPI_Wtime() - wall_start_, loop = MPI_Wtime() - wall_loop_start_;
   JsonObject s;
-  s.Add("case", run.case_name).Add("status", status).Add("git_revision", GitRevision()).Add("ranks", (int)size);
+  s.Add("case", run.case_name).Add("status", status);
+  // How the run ended (the runners of a study skip only what reached what was asked).
+  std::string ended = "";
+  if (status == "completed") ended = EndReason();
+  else if (status.rfind("interrupted", 0) == 0) ended = "signal";
+  else if (status.rfind("failed", 0) == 0) ended = "error";
+  s.Add("ended_by", ended);
+  s.Add("git_revision", GitRevision()).Add("ranks", (int)size);
   const PetscInt nsteps = step - start_step_;
   s.Add("wall_time_s", wall_s).Add("loop_time_s", loop).Add("time_per_step_ms", nsteps > 0 ? 1e3 * loop / nsteps : 0.0);
   s.Add("restarted", restarted_).Add("first_step_of_this_run", (long long)start_step_);
@@ -610,6 +684,7 @@ PetscErrorCode Simulation::WriteSummary(const std::string &status) {
   JsonObject ro;
   ro.Add("dt", (double)run.dt).Add("cfl_target", (double)run.cfl_target).Add("t_final", (double)t_final_);
   ro.Add("max_steps", (long long)run.max_steps);
+  ro.Add("step_retries", (long long)run.step_retries).Add("steps_halved", step_halvings_);
   s.Add("run", ro);
   JsonObject fo;
   fo.Add("t", (double)t).Add("step", (long long)step).Add("dt", (double)dt).Add("cfl", (double)cfl);
@@ -822,6 +897,7 @@ PetscErrorCode Simulation::WriteCheckpointNow() {
   if (wall) bag.Put("wall_treatment", (double)(int)wall->options.treatment);
   bag.Put("loop", {(double)t, (double)step, (double)dt, (double)cfl, (double)next_field_time_index_});
   bag.Put("flap_stats", {flap_length_error_max, (double)flap_iterations_max});
+  bag.Put("steps_halved", (double)step_halvings_);
   if (fluid) fluid->SaveState(&bag);
   if (flaps) flaps->SaveState(&bag);
   if (wall) wall->SaveState(&bag);
@@ -892,6 +968,12 @@ PetscErrorCode Simulation::RestartFromCheckpoint() {
   PetscCall(bag.Get(comm, "flap_stats", &fs));
   flap_length_error_max = fs[0];
   flap_iterations_max = (PetscInt)fs[1];
+  step_halvings_ = 0;
+  if (bag.Has("steps_halved")) {
+    double sh;
+    PetscCall(bag.Get(comm, "steps_halved", &sh));
+    step_halvings_ = (long long)sh;
+  }
   if (fluid) PetscCall(fluid->LoadState(comm, bag));
   if (flaps) PetscCall(flaps->LoadState(comm, bag));
   if (wall) PetscCall(wall->LoadState(comm, bag));
@@ -1059,9 +1141,24 @@ PetscErrorCode Simulation::RunLoop() {
   PetscCall(WriteSummary("completed"));
   const double loop = MPI_Wtime() - wall_loop_start_;
   const PetscInt n = step - start_step_;
-  PetscCall(PetscPrintf(comm, "done: %" PetscInt_FMT " steps to t = %g in %.2f s (%.3f ms/step); summary in %s/summary.json\n",
-                        n, (double)t, loop, n ? 1e3 * loop / n : 0.0, run.output_dir.c_str()));
+  PetscCall(PetscPrintf(comm,
+                        "done: %" PetscInt_FMT " steps to t = %g in %.2f s (%.3f ms/step), ended by %s; summary in "
+                        "%s/summary.json\n",
+                        n, (double)t, loop, n ? 1e3 * loop / n : 0.0, EndReason().c_str(), run.output_dir.c_str()));
   PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+// What ended a run that completed: "periodic" (the case's criterion,
+// -run_until_periodic), "periods" (-periods), "t_final", "max_steps", or
+// "case_length" (the case's own default length).
+std::string Simulation::EndReason() const {
+  if (problem->RequestsStop()) return "periodic";
+  if (t_final_ > 0 && t >= t_final_ * (1 - 1e-12)) {
+    if (run.periods > 0) return "periods";
+    return run.t_final > 0 ? "t_final" : "case_length";
+  }
+  if (run.max_steps >= 0 && step >= run.max_steps) return "max_steps";
+  return "unknown";
 }
 
 PetscErrorCode Simulation::PrintAllOptions(MPI_Comm comm) {

@@ -76,6 +76,19 @@ class Simulation {
  private:
   PetscErrorCode Advance(PetscReal dt);           // a case with a flow
   PetscErrorCode StepFlow(PetscReal t0, PetscReal dt);  // one step of it (Advance: the start-up's sub-steps)
+  // StepFlow, retried: a step whose coupling solve fails (Coupling::Failure)
+  // restarts from its start and is taken as two halves, recursively, down to
+  // dt / 2^-run_step_retries; depth: the halvings so far.
+  PetscErrorCode StepFlowRetried(PetscReal t0, PetscReal dt, PetscInt depth);
+  // The state a step starts from, kept in memory for a retry (per depth).
+  struct StepStart {
+    std::vector<Vec> vecs;  // the fluid's checkpoint vectors
+    StateBag bag;           // the fluid's scalars, the bodies', the coupling's step state
+  };
+  std::vector<StepStart> step_starts_;
+  long long step_halvings_ = 0;  // steps taken again as two halves
+  PetscErrorCode SaveStepStart(PetscInt depth);
+  PetscErrorCode RestoreStepStart(PetscInt depth);
   PetscErrorCode AdvanceStructure(PetscReal dt);  // a case without one
   PetscErrorCode ChooseTimeStep(PetscReal *dt);
   PetscErrorCode UpdateDiagnostics();
@@ -98,6 +111,7 @@ class Simulation {
   PetscErrorCode CheckMemory();
   PetscErrorCode RunLoop();  // Run() without the record of a failure
   bool Finished() const;
+  std::string EndReason() const;  // what ended a completed run (summary.json's ended_by)
   PetscReal EndTime() const;
 
   FieldWriter fields_;

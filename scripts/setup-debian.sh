@@ -12,6 +12,10 @@ packages=(
   python3 python3-numpy python3-h5py python3-matplotlib   # tests and post-processing
 )
 
+# --readers: also ParaView's Python and Xvfb, for the XDMF reader test
+# (ctest -L readers) and jobs/render_fields.py.
+if [ "${1:-}" = "--readers" ]; then packages+=(python3-paraview xvfb xauth); fi
+
 missing=()
 for p in "${packages[@]}"; do
   if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then

@@ -64,6 +64,22 @@ rf_app_test(case_files unit cli/case_files.py)
 rf_app_test(postprocess_synthetic unit cli/postprocess_synthetic.py)
 rf_app_test(slip_stats unit cli/slip_stats.py)
 
+# ParaView's XDMF readers on fields.xmf (label readers): under pvpython
+# (Debian's python3-paraview; scripts/setup-debian.sh --readers); skipped
+# (exit 77) where it is not installed.
+find_program(RF_PVPYTHON pvpython)
+if(RF_PVPYTHON)
+  set(RF_READER_PYTHON ${RF_PVPYTHON})
+else()
+  set(RF_READER_PYTHON ${RF_PYTHON})
+endif()
+add_test(NAME readers.xdmf_readers
+         COMMAND ${RF_READER_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/readers/xdmf_readers.py --app ${RF_APP}
+                 --mpiexec ${RF_MPIEXEC} --workdir ${CMAKE_CURRENT_BINARY_DIR}/work/xdmf_readers
+         WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+set_tests_properties(readers.xdmf_readers PROPERTIES LABELS readers SKIP_RETURN_CODE 77 TIMEOUT 300
+                     ENVIRONMENT "${RF_TEST_ENV};PYTHONPATH=${CMAKE_CURRENT_SOURCE_DIR}")
+
 # The fault tier (tests/faults/): full disks, unwritable directories, damaged
 # checkpoints, two writers, bad values, signals, on 2 ranks. Each test has a
 # wall-clock limit (none can hang); one that cannot produce its fault (a tmpfs

@@ -181,7 +181,16 @@ PetscErrorCode FieldWriter::Write(PetscInt step, PetscReal t, FluidSolver *fluid
     const std::string grp = "/bodies/" + b.name + "/";
     h5.WriteArray(grp + "X", b.xy, 2);
     for (const auto &s : b.scalars) h5.WriteArray(grp + s.first, s.second, 1);
-    for (const auto &s : b.vectors) h5.WriteArray(grp + s.first, s.second, 2);
+    for (const auto &s : b.vectors) {
+      h5.WriteArray(grp + s.first, s.second, 2);
+      // A 3-component copy for the XDMF readers (ParaView's vectors have 3).
+      std::vector<double> v3(3 * (s.second.size() / 2), 0.0);
+      for (size_t k = 0; k < s.second.size() / 2; ++k) {
+        v3[3 * k] = s.second[2 * k];
+        v3[3 * k + 1] = s.second[2 * k + 1];
+      }
+      h5.WriteArray("/xdmf/" + b.name + "/" + s.first, v3, 3);
+    }
     e.bodies.push_back(BodyMeta::Of(b));
   }
   h5.Attribute("/", "time", (double)t);
@@ -197,54 +206,69 @@ PetscErrorCode FieldWriter::Write(PetscInt step, PetscReal t, FluidSolver *fluid
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
+// fields.xmf: one temporal collection per set (the fluid, then each body), so
+// that ParaView's three readers (XDMF Reader, Xdmf3 Reader S and T) read it:
+// the fluid on a 3DRectMesh of 1 x ny x nx cell centres (the Xdmf2 reader has
+// no 2-D rectilinear vectors), every vector with 3 components, and names of
+// their own: fluid_velocity, flap_velocity, flap_force, wall_force, ...
 PetscErrorCode FieldWriter::WriteXdmf() {
   PetscFunctionBeginUser;
   std::string x;
   x += "<?xml version=\"1.0\" ?>\n<!DOCTYPE Xdmf SYSTEM \"Xdmf.dtd\" []>\n<Xdmf Version=\"2.0\">\n <Domain>\n";
-  x += "  <Grid Name=\"series\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
   auto item = [](const std::string &dims, const std::string &ref) {
     return "<DataItem Dimensions=\"" + dims + "\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">" + ref +
            "</DataItem>";
   };
-  for (const Entry &e : entries_) {
-    x += "   <Grid Name=\"snapshot_" + std::to_string(e.index) + "\" GridType=\"Collection\" CollectionType=\"Spatial\">\n";
-    x += Format("    <Time Value=\"%.12g\"/>\n", (double)e.t);
-    if (g_) {
-      const std::string dims = Format("%d %d", (int)g_->ny, (int)g_->nx);
-      x += "    <Grid Name=\"fluid\" GridType=\"Uniform\">\n";
-      x += "     <Topology TopologyType=\"2DRectMesh\" Dimensions=\"" + dims + "\"/>\n";
-      x += "     <Geometry GeometryType=\"VXVY\">\n      " +
+  auto attribute = [](const std::string &name, bool vector, const std::string &data) {
+    return "     <Attribute Name=\"" + name + "\" AttributeType=\"" + (vector ? "Vector" : "Scalar") +
+           "\" Center=\"Node\">\n      " + data + "\n     </Attribute>\n";
+  };
+  if (g_ && !entries_.empty()) {
+    const std::string dims = Format("1 %d %d", (int)g_->ny, (int)g_->nx);
+    x += "  <Grid Name=\"fluid\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
+    for (const Entry &e : entries_) {
+      x += "   <Grid Name=\"fluid\" GridType=\"Uniform\">\n";
+      x += Format("    <Time Value=\"%.17g\"/>\n", (double)e.t);
+      x += "    <Topology TopologyType=\"3DRectMesh\" Dimensions=\"" + dims + "\"/>\n";
+      x += "    <Geometry GeometryType=\"VXVYVZ\">\n      " +
            item(std::to_string(g_->nx), e.file + ":/coordinates/x_centre") + "\n      " +
-           item(std::to_string(g_->ny), e.file + ":/coordinates/y_centre") + "\n     </Geometry>\n";
-      x += "     <Attribute Name=\"velocity\" AttributeType=\"Vector\" Center=\"Node\">\n      " +
-           item(dims + " 3", e.file + ":/velocity") + "\n     </Attribute>\n";
-      x += "     <Attribute Name=\"p\" AttributeType=\"Scalar\" Center=\"Node\">\n      " + item(dims, e.file + ":/p") +
-           "\n     </Attribute>\n";
-      x += "     <Attribute Name=\"vorticity\" AttributeType=\"Scalar\" Center=\"Node\">\n      " +
-           item(dims, e.file + ":/vorticity") + "\n     </Attribute>\n";
-      x += "    </Grid>\n";
+           item(std::to_string(g_->ny), e.file + ":/coordinates/y_centre") +
+           "\n      <DataItem Dimensions=\"1\" NumberType=\"Float\" Precision=\"8\" Format=\"XML\">0</DataItem>\n"
+           "    </Geometry>\n";
+      x += attribute("fluid_velocity", true, item(dims + " 3", e.file + ":/velocity"));
+      x += attribute("p", false, item(dims, e.file + ":/p"));
+      x += attribute("vorticity", false, item(dims, e.file + ":/vorticity"));
+      x += "   </Grid>\n";
     }
-    for (const BodyMeta &m : e.bodies) {
-      const std::string &name = m.name;
-      const int n = (int)m.points;
-      const std::string grp = e.file + ":/bodies/" + name + "/";
-      x += "    <Grid Name=\"" + name + "\" GridType=\"Uniform\">\n";
-      x += Format("     <Topology TopologyType=\"Polyline\" NumberOfElements=\"1\" NodesPerElement=\"%d\">\n", n);
-      x += Format("      <DataItem Dimensions=\"1 %d\" NumberType=\"Int\" Format=\"XML\">", n);
-      for (int k = 0; k < n; ++k) x += (k ? " " : "") + std::to_string(k);
-      x += "</DataItem>\n     </Topology>\n";
-      x += "     <Geometry GeometryType=\"XY\">\n      " + item(Format("%d 2", n), grp + "X") + "\n     </Geometry>\n";
-      for (const std::string &s : m.scalars)
-        x += "     <Attribute Name=\"" + s + "\" AttributeType=\"Scalar\" Center=\"Node\">\n      " +
-             item(std::to_string(n), grp + s) + "\n     </Attribute>\n";
-      for (const std::string &s : m.vectors)
-        x += "     <Attribute Name=\"" + s + "\" AttributeType=\"Vector\" Center=\"Node\">\n      " +
-             item(Format("%d 2", n), grp + s) + "\n     </Attribute>\n";
-      x += "    </Grid>\n";
-    }
-    x += "   </Grid>\n";
+    x += "  </Grid>\n";
   }
-  x += "  </Grid>\n </Domain>\n</Xdmf>\n";
+  // The bodies of the first snapshot (a run's bodies do not change).
+  const std::vector<BodyMeta> none;
+  for (const BodyMeta &first : entries_.empty() ? none : entries_.front().bodies) {
+    const std::string &name = first.name;
+    const std::string kind = name.substr(0, name.find('_'));  // flap_left -> flap
+    x += "  <Grid Name=\"" + name + "\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
+    for (const Entry &e : entries_) {
+      const BodyMeta *m = nullptr;
+      for (const BodyMeta &b : e.bodies)
+        if (b.name == name) m = &b;
+      if (!m) continue;
+      const int n = (int)m->points;
+      const std::string grp = e.file + ":/bodies/" + name + "/", grp3 = e.file + ":/xdmf/" + name + "/";
+      x += "   <Grid Name=\"" + name + "\" GridType=\"Uniform\">\n";
+      x += Format("    <Time Value=\"%.17g\"/>\n", (double)e.t);
+      x += Format("    <Topology TopologyType=\"Polyline\" NumberOfElements=\"1\" NodesPerElement=\"%d\">\n", n);
+      x += Format("     <DataItem Dimensions=\"1 %d\" NumberType=\"Int\" Format=\"XML\">", n);
+      for (int k = 0; k < n; ++k) x += (k ? " " : "") + std::to_string(k);
+      x += "</DataItem>\n    </Topology>\n";
+      x += "    <Geometry GeometryType=\"XY\">\n      " + item(Format("%d 2", n), grp + "X") + "\n    </Geometry>\n";
+      for (const std::string &s : m->scalars) x += attribute(kind + "_" + s, false, item(std::to_string(n), grp + s));
+      for (const std::string &s : m->vectors) x += attribute(kind + "_" + s, true, item(Format("%d 3", n), grp3 + s));
+      x += "   </Grid>\n";
+    }
+    x += "  </Grid>\n";
+  }
+  x += " </Domain>\n</Xdmf>\n";
   PetscCall(WriteTextFileAtomic(comm_, dir_ + "/fields.xmf", x));
   PetscFunctionReturn(PETSC_SUCCESS);
 }

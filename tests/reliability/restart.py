@@ -97,7 +97,8 @@ F.check(filecmp.cmp(ref + "/periods.csv", d + "/periods.csv", shallow=False), "s
 n, worst = same_snapshots(ref, d)
 F.check(n == 5 and worst == 0.0, "same ranks: %d snapshots, max difference %.1e (bitwise)" % (n, worst))
 xmf = open(d + "/fields.xmf").read()
-F.check(xmf.count("<Time Value") == 5 and "fields_000004.h5" in xmf, "fields.xmf lists the 5 snapshots")
+F.check(xmf.count('<Grid Name="fluid" GridType="Uniform">') == 5 and "fields_000004.h5" in xmf,
+        "fields.xmf lists the 5 snapshots of the fluid")
 
 # 2. different ranks
 run("other_ranks", ["-max_steps", "100"])

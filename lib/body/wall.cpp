@@ -48,7 +48,7 @@ PetscErrorCode WallOptions::SetFromOptions(MPI_Comm comm, bool read_buckle) {
   PetscCall(PetscOptionsString("-wall_treatment",
                                "The wall as the no-slip boundary of the flow in its own frame (boundary) or as an "
                                "immersed boundary in the lab frame, the paper's scheme (immersed)",
-                               nullptr, name, name, sizeof(name), &set));
+                               "docs/OPTIONS.md", name, name, sizeof(name), &set));
   if (set) {
     std::string v(name);
     PetscCheck(v == "boundary" || v == "immersed", comm, kErrInput,
@@ -56,25 +56,25 @@ PetscErrorCode WallOptions::SetFromOptions(MPI_Comm comm, bool read_buckle) {
     treatment = v == "boundary" ? WallTreatment::Boundary : WallTreatment::Immersed;
   }
   PetscCall(PetscOptionsReal("-wall_y", "Height of the flat wall above the bottom of the domain (immersed wall)",
-                             nullptr, y_wall, &y_wall, &y_set));
-  PetscCall(PetscOptionsReal("-wall_spacing", "Spacing of the wall's Lagrangian points, in units of dx", nullptr,
+                             "docs/OPTIONS.md", y_wall, &y_wall, &y_set));
+  PetscCall(PetscOptionsReal("-wall_spacing", "Spacing of the wall's Lagrangian points, in units of dx", "docs/OPTIONS.md",
                              spacing, &spacing, nullptr));
   PetscCall(PetscOptionsReal("-wall_point_min_height",
                              "Least height above the flat wall of the buckle's Lagrangian points, in units of dy "
                              "(-wall_treatment boundary: lower points are dropped)",
-                             nullptr, point_min_height, &point_min_height, nullptr));
+                             "docs/OPTIONS.md", point_min_height, &point_min_height, nullptr));
   PetscCall(PetscOptionsInt("-wall_forcing_iterations",
-                            "Direct-forcing iterations per step (each one interpolation and one spreading)", nullptr,
+                            "Direct-forcing iterations per step (each one interpolation and one spreading)", "docs/OPTIONS.md",
                             forcing_iterations, &forcing_iterations, nullptr));
   if (read_buckle) {
-    PetscCall(PetscOptionsReal("-buckle_height", "Buckle height H in units of L (0: flat wall)", nullptr,
+    PetscCall(PetscOptionsReal("-buckle_height", "Buckle height H in units of L (0: flat wall)", "docs/OPTIONS.md",
                                buckle_height, &buckle_height, nullptr));
-    PetscCall(PetscOptionsReal("-buckle_radius", "Radius R0 of the buckle's arc (0: Table 1 / chord formula)", nullptr,
+    PetscCall(PetscOptionsReal("-buckle_radius", "Radius R0 of the buckle's arc (0: Table 1 / chord formula)", "docs/OPTIONS.md",
                                buckle_radius, &buckle_radius, nullptr));
-    PetscCall(PetscOptionsReal("-buckle_fillet_ratio", "Fillet radius over R0", nullptr, fillet_ratio,
+    PetscCall(PetscOptionsReal("-buckle_fillet_ratio", "Fillet radius over R0", "docs/OPTIONS.md", fillet_ratio,
                                &fillet_ratio, nullptr));
     PetscCall(PetscOptionsReal("-buckle_center", "x of the buckle's centre at t = 0 (-1: middle of the domain)",
-                               nullptr, buckle_center, &buckle_center, nullptr));
+                               "docs/OPTIONS.md", buckle_center, &buckle_center, nullptr));
   }
   PetscOptionsEnd();
   if (treatment == WallTreatment::Boundary) {

@@ -26,10 +26,10 @@ PetscErrorCode FilamentCase::SetFromOptions(MPI_Comm comm) {
   PetscOptionsBegin(comm, nullptr, chain_ ? "Hanging chain (case hanging_chain)" : "Cantilever (case cantilever)",
                     nullptr);
   if (chain_)
-    PetscCall(PetscOptionsReal("-chain_angle_deg", "Initial angle from the vertical (degrees)", nullptr, angle_deg_,
+    PetscCall(PetscOptionsReal("-chain_angle_deg", "Initial angle from the vertical (degrees)", "docs/OPTIONS.md", angle_deg_,
                                &angle_deg_, nullptr));
   else
-    PetscCall(PetscOptionsReal("-cantilever_deflection", "Initial tip deflection (first mode shape)", nullptr,
+    PetscCall(PetscOptionsReal("-cantilever_deflection", "Initial tip deflection (first mode shape)", "docs/OPTIONS.md",
                                deflection_, &deflection_, nullptr));
   PetscOptionsEnd();
   if (chain_)

@@ -14,20 +14,20 @@ PetscErrorCode FlapOptions::SetFromOptions(MPI_Comm comm, double gamma_default, 
   PetscCall(PetscOptionsInt("-flap_points",
                             "Lagrangian points per flap (retina case with the wall as the boundary: default 30 times "
                             "-grid_refine + 1, ds about 2 dx)",
-                            nullptr, points, &points, &pset));
+                            "docs/OPTIONS.md", points, &points, &pset));
   points_set = pset;
   if (gamma_default > 0)
-    PetscCall(PetscOptionsReal("-flap_gamma", "Bending stiffness gamma in the paper's scaling", nullptr, gamma, &gamma,
+    PetscCall(PetscOptionsReal("-flap_gamma", "Bending stiffness gamma in the paper's scaling", "docs/OPTIONS.md", gamma, &gamma,
                                nullptr));
-  PetscCall(PetscOptionsRealArray("-gravity", "Gravity gx,gy acting on the flaps (verification cases)", nullptr, g, &ng,
+  PetscCall(PetscOptionsRealArray("-gravity", "Gravity gx,gy acting on the flaps (verification cases)", "docs/OPTIONS.md", g, &ng,
                                   &gset));
-  PetscCall(PetscOptionsReal("-flap_damping", "Damping: acceleration -c X_t on the flaps (verification cases)", nullptr,
+  PetscCall(PetscOptionsReal("-flap_damping", "Damping: acceleration -c X_t on the flaps (verification cases)", "docs/OPTIONS.md",
                              damping, &damping, nullptr));
   PetscCall(PetscOptionsReal("-flap_bending_damping",
                              "Kelvin-Voigt damping eta of the bending moment (eta X_sst; paper's scaling, 0: none)",
-                             nullptr, bending_damping, &bending_damping, nullptr));
+                             "docs/OPTIONS.md", bending_damping, &bending_damping, nullptr));
   PetscCall(PetscOptionsReal("-flap_length_error_max", "A larger max |X_s.X_s - 1| stops the run as diverging",
-                             nullptr, length_error_max, &length_error_max, nullptr));
+                             "docs/OPTIONS.md", length_error_max, &length_error_max, nullptr));
   PetscOptionsEnd();
   PetscCheck(!gset || ng == 2, comm, kErrInput, "-gravity needs two numbers gx,gy (got %d)", (int)ng);
   gravity = Eigen::Vector2d(g[0], g[1]);

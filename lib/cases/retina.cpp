@@ -22,27 +22,27 @@ PetscErrorCode RetinaCase::SetFromOptions(MPI_Comm comm) {
   spring_k_ = wall_opt_.treatment == WallTreatment::Boundary ? 2e6 : 1e6;
   PetscOptionsBegin(comm, nullptr, "Retina case: flaps, tip spring, coupling, periodic state", nullptr);
   PetscCall(PetscOptionsReal("-flap_angle_deg", "Clamping angle theta from the wall (degrees; default acos(5/6))",
-                             nullptr, angle_deg_, &angle_deg_, nullptr));
+                             "docs/OPTIONS.md", angle_deg_, &angle_deg_, nullptr));
   PetscCall(PetscOptionsReal("-flap_tip_gap", "Initial distance Delta between the tips (rest length of the spring)",
-                             nullptr, gap_, &gap_, nullptr));
+                             "docs/OPTIONS.md", gap_, &gap_, nullptr));
   PetscCall(PetscOptionsReal("-tip_spring_stiffness", "Stiffness k_sigma of the tip spring (0: inextensible string)",
-                             nullptr, spring_k_, &spring_k_, nullptr));
-  PetscCall(PetscOptionsReal("-coupling_beta1", "Feedback gain on the integrated slip (< 0)", nullptr, beta1_, &beta1_,
+                             "docs/OPTIONS.md", spring_k_, &spring_k_, nullptr));
+  PetscCall(PetscOptionsReal("-coupling_beta1", "Feedback gain on the integrated slip (< 0)", "docs/OPTIONS.md", beta1_, &beta1_,
                              nullptr));
-  PetscCall(PetscOptionsReal("-coupling_beta2", "Feedback gain on the slip (< 0)", nullptr, beta2_, &beta2_, nullptr));
-  PetscCall(PetscOptionsInt("-coupling_iterations", "Iterations of the implicit fluid-side coupling force", nullptr,
+  PetscCall(PetscOptionsReal("-coupling_beta2", "Feedback gain on the slip (< 0)", "docs/OPTIONS.md", beta2_, &beta2_, nullptr));
+  PetscCall(PetscOptionsInt("-coupling_iterations", "Iterations of the implicit fluid-side coupling force", "docs/OPTIONS.md",
                             coupling_iterations_, &coupling_iterations_, nullptr));
   PetscCall(PetscOptionsReal("-coupling_rtol", "Relative tolerance of the implicit fluid-side coupling force",
-                             nullptr, coupling_rtol_, &coupling_rtol_, nullptr));
+                             "docs/OPTIONS.md", coupling_rtol_, &coupling_rtol_, nullptr));
   PetscCall(PetscOptionsBool("-flap_coupling", "Couple the flaps to the flow (false: they follow their bases only)",
-                             nullptr, coupling_, &coupling_, nullptr));
-  PetscCall(PetscOptionsBool("-run_until_periodic", "Stop at the first periodic period (at most -periods)", nullptr,
+                             "docs/OPTIONS.md", coupling_, &coupling_, nullptr));
+  PetscCall(PetscOptionsBool("-run_until_periodic", "Stop at the first periodic period (at most -periods)", "docs/OPTIONS.md",
                              until_periodic_, &until_periodic_, nullptr));
   PetscCall(PetscOptionsReal("-run_periodic_tol", "Relative change of hhat between periods that counts as periodic",
-                             nullptr, periodic_tol_, &periodic_tol_, nullptr));
+                             "docs/OPTIONS.md", periodic_tol_, &periodic_tol_, nullptr));
   PetscCall(PetscOptionsInt("-run_periodic_cycles", "Consecutive periods below -run_periodic_tol for a periodic state",
-                            nullptr, periodic_cycles_, &periodic_cycles_, nullptr));
-  PetscCall(PetscOptionsInt("-run_average_periods", "Periods averaged in summary.json (the first excluded)", nullptr,
+                            "docs/OPTIONS.md", periodic_cycles_, &periodic_cycles_, nullptr));
+  PetscCall(PetscOptionsInt("-run_average_periods", "Periods averaged in summary.json (the first excluded)", "docs/OPTIONS.md",
                             average_periods_, &average_periods_, nullptr));
   PetscOptionsEnd();
   PetscCheck(angle_deg_ > 0 && angle_deg_ < 90, comm, kErrInput, "-flap_angle_deg must lie in (0, 90) (got %g)",

@@ -21,7 +21,7 @@ void TaylorGreenCase::SetGridDefaults(GridSpec *spec) const {
 PetscErrorCode TaylorGreenCase::SetFromOptions(MPI_Comm comm) {
   PetscFunctionBeginUser;
   PetscOptionsBegin(comm, nullptr, "Taylor-Green vortex (case taylor_green)", nullptr);
-  PetscCall(PetscOptionsReal("-reynolds", "Reynolds number", nullptr, re_, &re_, nullptr));
+  PetscCall(PetscOptionsReal("-reynolds", "Reynolds number", "docs/OPTIONS.md", re_, &re_, nullptr));
   PetscOptionsEnd();
   PetscCheck(re_ > 0, comm, kErrInput, "-reynolds must be positive (got %g)", (double)re_);
   PetscFunctionReturn(PETSC_SUCCESS);

@@ -15,17 +15,17 @@ PetscErrorCode ConstraintOptions::SetFromOptions(MPI_Comm comm) {
   PetscOptionsBegin(comm, nullptr, "Constraint coupling (-wall_treatment boundary; KSP options: -constraint_ksp_*)",
                     nullptr);
   PetscCall(PetscOptionsReal("-constraint_tol", "Largest slip |J u - V| over every Lagrangian point (velocity scale U)",
-                             nullptr, tol, &tol, nullptr));
-  PetscCall(PetscOptionsInt("-constraint_newton_max", "Newton iterations of the constraint solve per step", nullptr,
+                             "docs/OPTIONS.md", tol, &tol, nullptr));
+  PetscCall(PetscOptionsInt("-constraint_newton_max", "Newton iterations of the constraint solve per step", "docs/OPTIONS.md",
                             newton_max, &newton_max, nullptr));
   PetscCall(PetscOptionsInt("-constraint_pc_interval",
                             "Steps between rebuilds of the flaps' block of the preconditioner (also rebuilt when the "
                             "tip spring goes taut or slack)",
-                            nullptr, pc_interval, &pc_interval, nullptr));
+                            "docs/OPTIONS.md", pc_interval, &pc_interval, nullptr));
   PetscCall(PetscOptionsInt("-constraint_startup_levels",
                             "The first step from rest in sub-steps h/2^L, h/2^L, h/2^(L-1), ..., h/2 (the wall starts "
                             "at full speed: the impulse of the first instants; 0: one step)",
-                            nullptr, startup_levels, &startup_levels, nullptr));
+                            "docs/OPTIONS.md", startup_levels, &startup_levels, nullptr));
   PetscOptionsEnd();
   PetscCheck(startup_levels >= 0 && startup_levels <= 20, comm, kErrInput,
              "-constraint_startup_levels must lie in [0, 20] (got %" PetscInt_FMT ")", startup_levels);

@@ -76,12 +76,12 @@ PetscErrorCode PressureSolver::Create(const StaggeredGrid &g) {
   PetscOptionsBegin(g.comm, nullptr, "Pressure Poisson solver", nullptr);
   PetscCall(PetscOptionsBool("-pressure_fft",
                              "Precondition with the exact FFT (x) + tridiagonal (y) solver instead of -pressure_pc_type",
-                             nullptr, use_fft, &use_fft, nullptr));
-  PetscCall(PetscOptionsBool("-pressure_extrapolate", "Start the solve from 2 p^n - p^{n-1} (else from p^n)", nullptr,
+                             "docs/OPTIONS.md", use_fft, &use_fft, nullptr));
+  PetscCall(PetscOptionsBool("-pressure_extrapolate", "Start the solve from 2 p^n - p^{n-1} (else from p^n)", "docs/OPTIONS.md",
                              extrapolate, &extrapolate, nullptr));
   PetscCall(PetscOptionsBool("-pressure_in_predictor",
                              "Include the last pressure gradient in u* while the immersed-boundary forces are computed",
-                             nullptr, in_predictor, &in_predictor, nullptr));
+                             "docs/OPTIONS.md", in_predictor, &in_predictor, nullptr));
   PetscOptionsEnd();
   fft = use_fft;
   if (fft) {

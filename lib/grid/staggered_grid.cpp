@@ -8,18 +8,18 @@ namespace rf {
 PetscErrorCode GridSpec::SetFromOptions(MPI_Comm comm) {
   PetscFunctionBeginUser;
   PetscOptionsBegin(comm, nullptr, "Grid (staggered MAC grid, stretched in y)", nullptr);
-  PetscCall(PetscOptionsReal("-grid_lx", "Domain length in x (periodic)", nullptr, lx, &lx, nullptr));
-  PetscCall(PetscOptionsReal("-grid_ly", "Domain height in y", nullptr, ly, &ly, nullptr));
-  PetscCall(PetscOptionsInt("-grid_nx", "Cells in x before refinement", nullptr, nx, &nx, nullptr));
-  PetscCall(PetscOptionsReal("-grid_y_uniform", "Top of the uniform band in y", nullptr, y_uniform,
+  PetscCall(PetscOptionsReal("-grid_lx", "Domain length in x (periodic)", "docs/OPTIONS.md", lx, &lx, nullptr));
+  PetscCall(PetscOptionsReal("-grid_ly", "Domain height in y", "docs/OPTIONS.md", ly, &ly, nullptr));
+  PetscCall(PetscOptionsInt("-grid_nx", "Cells in x before refinement", "docs/OPTIONS.md", nx, &nx, nullptr));
+  PetscCall(PetscOptionsReal("-grid_y_uniform", "Top of the uniform band in y", "docs/OPTIONS.md", y_uniform,
                              &y_uniform, nullptr));
   PetscCall(PetscOptionsInt("-grid_ny_uniform", "Cells in the uniform band before refinement",
-                            nullptr, ny_uniform, &ny_uniform, nullptr));
+                            "docs/OPTIONS.md", ny_uniform, &ny_uniform, nullptr));
   PetscCall(PetscOptionsReal("-grid_stretch_ratio", "Geometric ratio of cell heights above the band",
-                             nullptr, stretch_ratio, &stretch_ratio, nullptr));
+                             "docs/OPTIONS.md", stretch_ratio, &stretch_ratio, nullptr));
   PetscCall(PetscOptionsReal("-grid_refine",
                              "Refinement factor: multiplies every cell count (ratio -> ratio^(1/r))",
-                             nullptr, refine, &refine, nullptr));
+                             "docs/OPTIONS.md", refine, &refine, nullptr));
   PetscOptionsEnd();
   PetscCall(Validate(comm));
   PetscFunctionReturn(PETSC_SUCCESS);

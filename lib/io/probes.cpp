@@ -43,7 +43,7 @@ PetscErrorCode Probes::SetFromOptions(MPI_Comm comm, const StaggeredGrid &g) {
   std::vector<PetscReal> vals(std::max<PetscInt>(n, 1));
   PetscBool set = PETSC_FALSE;
   PetscOptionsBegin(comm, nullptr, "Velocity probes", nullptr);
-  PetscCall(PetscOptionsRealArray("-probes", "Probe points x1,y1,x2,y2,... (velocity written to probes.csv)", nullptr,
+  PetscCall(PetscOptionsRealArray("-probes", "Probe points x1,y1,x2,y2,... (velocity written to probes.csv)", "docs/OPTIONS.md",
                                   vals.data(), &n, &set));
   PetscOptionsEnd();
   xy_.clear();

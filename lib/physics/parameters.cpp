@@ -10,30 +10,30 @@ constexpr PetscReal kPi = 3.14159265358979323846;
 PetscErrorCode PhysicalParameters::SetFromOptions(MPI_Comm comm, bool read_gamma) {
   PetscFunctionBeginUser;
   PetscOptionsBegin(comm, nullptr, "Physical parameters (SI units, Table 1 of the paper)", nullptr);
-  PetscCall(PetscOptionsReal("-alpha_deg", "Saccade amplitude alpha (degrees)", nullptr, alpha_deg, &alpha_deg, nullptr));
+  PetscCall(PetscOptionsReal("-alpha_deg", "Saccade amplitude alpha (degrees)", "docs/OPTIONS.md", alpha_deg, &alpha_deg, nullptr));
   PetscCall(PetscOptionsReal("-saccade_duration", "Saccade duration d in s (0: main-sequence law d0 + d1 alpha)",
-                             nullptr, saccade_duration, &saccade_duration, nullptr));
-  PetscCall(PetscOptionsReal("-saccade_law_intercept", "Main-sequence law: d0 in s", nullptr, law_intercept,
+                             "docs/OPTIONS.md", saccade_duration, &saccade_duration, nullptr));
+  PetscCall(PetscOptionsReal("-saccade_law_intercept", "Main-sequence law: d0 in s", "docs/OPTIONS.md", law_intercept,
                              &law_intercept, nullptr));
-  PetscCall(PetscOptionsReal("-saccade_law_slope", "Main-sequence law: d1 in s per degree", nullptr, law_slope,
+  PetscCall(PetscOptionsReal("-saccade_law_slope", "Main-sequence law: d1 in s per degree", "docs/OPTIONS.md", law_slope,
                              &law_slope, nullptr));
-  PetscCall(PetscOptionsReal("-eye_radius", "Eye radius R in m", nullptr, eye_radius, &eye_radius, nullptr));
-  PetscCall(PetscOptionsReal("-fluid_density", "Vitreous density rho_f in kg/m^3", nullptr, fluid_density,
+  PetscCall(PetscOptionsReal("-eye_radius", "Eye radius R in m", "docs/OPTIONS.md", eye_radius, &eye_radius, nullptr));
+  PetscCall(PetscOptionsReal("-fluid_density", "Vitreous density rho_f in kg/m^3", "docs/OPTIONS.md", fluid_density,
                              &fluid_density, nullptr));
-  PetscCall(PetscOptionsReal("-fluid_viscosity", "Vitreous viscosity mu in Pa s", nullptr, fluid_viscosity,
+  PetscCall(PetscOptionsReal("-fluid_viscosity", "Vitreous viscosity mu in Pa s", "docs/OPTIONS.md", fluid_viscosity,
                              &fluid_viscosity, nullptr));
-  PetscCall(PetscOptionsReal("-flap_length", "Flap length L in m (the length scale)", nullptr, flap_length,
+  PetscCall(PetscOptionsReal("-flap_length", "Flap length L in m (the length scale)", "docs/OPTIONS.md", flap_length,
                              &flap_length, nullptr));
-  PetscCall(PetscOptionsReal("-flap_thickness", "Flap thickness a in m", nullptr, flap_thickness, &flap_thickness,
+  PetscCall(PetscOptionsReal("-flap_thickness", "Flap thickness a in m", "docs/OPTIONS.md", flap_thickness, &flap_thickness,
                              nullptr));
-  PetscCall(PetscOptionsReal("-flap_density", "Flap density rho_s in kg/m^3", nullptr, flap_density, &flap_density,
+  PetscCall(PetscOptionsReal("-flap_density", "Flap density rho_s in kg/m^3", "docs/OPTIONS.md", flap_density, &flap_density,
                              nullptr));
-  PetscCall(PetscOptionsReal("-flap_youngs_modulus", "Flap Young's modulus E in Pa", nullptr, flap_youngs_modulus,
+  PetscCall(PetscOptionsReal("-flap_youngs_modulus", "Flap Young's modulus E in Pa", "docs/OPTIONS.md", flap_youngs_modulus,
                              &flap_youngs_modulus, nullptr));
-  PetscCall(PetscOptionsReal("-reynolds", "Reynolds number (0: derived from the physical parameters)", nullptr,
+  PetscCall(PetscOptionsReal("-reynolds", "Reynolds number (0: derived from the physical parameters)", "docs/OPTIONS.md",
                              reynolds_override, &reynolds_override, nullptr));
   if (read_gamma)
-    PetscCall(PetscOptionsReal("-flap_gamma", "Bending stiffness gamma in the paper's scaling (0: derived)", nullptr,
+    PetscCall(PetscOptionsReal("-flap_gamma", "Bending stiffness gamma in the paper's scaling (0: derived)", "docs/OPTIONS.md",
                                gamma_override, &gamma_override, nullptr));
   PetscOptionsEnd();
   PetscCall(Derive(comm));

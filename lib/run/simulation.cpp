@@ -105,7 +105,7 @@ PetscErrorCode Simulation::Setup() {
   if (problem->HasImmersedBoundary()) {
     char name[64] = "peskin4";
     PetscOptionsBegin(comm, nullptr, "Immersed boundary", nullptr);
-    PetscCall(PetscOptionsString("-ib_kernel", "Regularised delta function: peskin4 or roma3", nullptr, name, name,
+    PetscCall(PetscOptionsString("-ib_kernel", "Regularised delta function: peskin4 or roma3", "docs/OPTIONS.md", name, name,
                                  sizeof name, nullptr));
     PetscOptionsEnd();
     PetscCall(DeltaKernel::FromName(comm, name, "-ib_kernel", &kernel));
@@ -1176,7 +1176,7 @@ PetscErrorCode Simulation::PrintAllOptions(MPI_Comm comm) {
   {
     char name[64] = "peskin4";
     PetscOptionsBegin(comm, nullptr, "Immersed boundary", nullptr);
-    PetscCall(PetscOptionsString("-ib_kernel", "Regularised delta function: peskin4 or roma3", nullptr, name, name,
+    PetscCall(PetscOptionsString("-ib_kernel", "Regularised delta function: peskin4 or roma3", "docs/OPTIONS.md", name, name,
                                  sizeof name, nullptr));
     PetscOptionsEnd();
     WallOptions wo;

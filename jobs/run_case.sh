@@ -1,7 +1,12 @@
 #!/usr/bin/env bash
 # Runs one case into one output directory, continuing it if it was interrupted:
 #   jobs/run_case.sh <case.opts> <output_dir> [ranks] [extra options...]
-# - a directory whose summary.json says "completed" is left alone (exit 0);
+# - the case file and the options are recorded in <output_dir>/run_case.args
+#   (one per line); a directory that holds a run of other settings is refused
+#   (exit 1, the differences shown): it belongs to another study or a test;
+# - a directory whose run completed with these settings is left alone (exit 0),
+#   with what ended it (summary.json's ended_by: its periodic criterion, its
+#   period count, -t_final or -max_steps as asked);
 # - a directory holding a checkpoint is continued with -restart latest;
 # - otherwise the case starts afresh (-output_overwrite clears a failed attempt).
 # Exit status: the application's (0 done, 1 bad input, 2 failed run, 3 stopped by
@@ -15,13 +20,27 @@ cd "$(dirname "$0")/.."
 opts=$1; out=$2; ranks=${3:-2}; shift $(( $# >= 3 ? 3 : 2 ))
 source scripts/env.sh
 app=${RF_APP:-build/app/retinaflaps}
+args=$(printf '%s\n' "$opts" "$@")
+if [ -f "$out/run_case.args" ]; then
+  if [ "$(cat "$out/run_case.args")" != "$args" ]; then
+    echo "run_case: error: $out holds a run of other settings (another study, or a test run into this directory):" >&2
+    diff <(cat "$out/run_case.args") <(printf '%s\n' "$args") | sed 's/^</  there:/; s/^>/  asked:/' | grep -v '^[0-9]' >&2
+    echo "run_case: remove $out or choose another output directory" >&2
+    exit 1
+  fi
+elif [ -f "$out/summary.json" ]; then
+  echo "run_case: error: $out holds a run that was not started by run_case.sh (no run_case.args): remove it or choose another output directory" >&2
+  exit 1
+fi
 if [ -f "$out/summary.json" ] && grep -q '"status": "completed"' "$out/summary.json"; then
-  echo "run_case: $out is complete"; exit 0
+  ended=$(sed -n 's/.*"ended_by": "\([^"]*\)".*/\1/p' "$out/summary.json")
+  echo "run_case: $out is complete with these settings (ended by ${ended:-?}): skipped"; exit 0
 fi
 mode=(-output_overwrite)
 if ls "$out"/checkpoint_*.h5 >/dev/null 2>&1; then mode=(-restart latest); fi
 launcher=${RF_LAUNCHER:-jobs/mpirun_stop_safe.sh -n $ranks}
 mkdir -p "$out"
+printf '%s\n' "$args" > "$out/run_case.args"
 echo "run_case: $opts -> $out (${mode[*]}) with '$launcher'"
 # Forward the batch system's warning signals to the application's processes.
 $launcher "$app" -options_file "$opts" -output_dir "$out" "${mode[@]}" "$@" >> "$out.log" 2>&1 &

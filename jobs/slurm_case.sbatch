@@ -10,10 +10,13 @@
 #SBATCH --signal=B:USR1@300
 #SBATCH --requeue
 #SBATCH --output=retinaflaps-%j.out
+#SBATCH --open-mode=append
 set -uo pipefail
 cd "${SLURM_SUBMIT_DIR:-.}"
-export RF_LAUNCHER="${RF_LAUNCHER:-srun}"
-jobs/run_case.sh "$1" "$2" "${SLURM_NTASKS:-2}" &
+# srun's MPI plugin: RF_SRUN_MPI (default pmix; "srun --mpi=list" shows a cluster's).
+export RF_LAUNCHER="${RF_LAUNCHER:-srun --mpi=${RF_SRUN_MPI:-pmix}}"
+echo "attempt ${SLURM_RESTART_COUNT:-0} of job ${SLURM_JOB_ID:-?}, $(date)"
+jobs/run_case.sh "$1" "$2" "${SLURM_NTASKS:-2}" "${@:3}" &
 pid=$!
 trap 'kill -USR1 $pid' USR1
 wait $pid; status=$?

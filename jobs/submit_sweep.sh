@@ -1,28 +1,50 @@
 #!/usr/bin/env bash
 # Submits the sweep to SLURM: the array job (jobs/sweep_slurm.sbatch), then a
 # dependent job that collects results.csv, results.md and the figures.
-#   jobs/submit_sweep.sh [--dry-run] [output_dir] [extra options for every case]
-# --dry-run prints the commands instead of running them.
+#   jobs/submit_sweep.sh [--dry-run] [output_dir] [extra options for every case...]
+# The extra options are written one per line to <output_dir>/sweep_extra.args,
+# which the array tasks read (so commas, spaces and quotes arrive intact; they
+# are not passed through sbatch --export). Each task's log is appended, attempt
+# after attempt (requeues), to <output_dir>/logs/sweep-<job>_<task>.out.
+# srun's MPI plugin: $RF_SRUN_MPI (default pmix, which Debian's Open MPI and
+# SLURM share; "srun --mpi=list" shows a cluster's), or the whole launcher in
+# $RF_LAUNCHER.
+# --dry-run prints what would be submitted and run, quoted, and writes nothing.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 dry=0
 if [ "${1:-}" = "--dry-run" ]; then dry=1; shift; fi
 out=${1:-output/sweep}; shift $(( $# > 0 ? 1 : 0 ))
-extra="$*"
+extra=("$@")
 n=$(grep -v '^#' petsc-options/sweep/cases.txt | grep -cv '^$')
-submit=(sbatch --parsable --array=0-$((n - 1)) --export=ALL,RF_SWEEP_OUT="$out",RF_SWEEP_EXTRA="$extra"
+export RF_SWEEP_OUT="$out" RF_SWEEP_EXTRA_FILE="$out/sweep_extra.args" RF_SRUN_MPI="${RF_SRUN_MPI:-pmix}"
+# RF_SWEEP_TASKS: a subset of the array's indices (e.g. "0-2" or "3,7"), default all.
+submit=(sbatch --parsable --array="${RF_SWEEP_TASKS:-0-$((n - 1))}" --open-mode=append --output="$out/logs/sweep-%A_%a.out"
         jobs/sweep_slurm.sbatch)
 collect=(sbatch --dependency=afterany:JOBID --ntasks=1 --time=00:20:00 --job-name=retinaflaps-collect
-         --wrap="/usr/bin/python3 jobs/postprocess.py $out")
+         --open-mode=append --output="$out/logs/collect-%j.out" --wrap="/usr/bin/python3 jobs/postprocess.py $(printf '%q' "$out")")
 if [ $dry -eq 1 ]; then
   echo "would build:  scripts/build.sh"
-  echo "would submit: ${submit[*]}"
-  echo "would submit: ${collect[*]}   (JOBID: the array job's id)"
-  echo "cases ($n):"; grep -v '^#' petsc-options/sweep/cases.txt | grep -v '^$' | sed 's/^/  /'
+  echo "would write:  $out/sweep_extra.args, one option per line:"
+  for x in "${extra[@]}"; do printf '  %q\n' "$x"; done
+  echo "would submit: $(printf '%q ' "${submit[@]}")"
+  echo "  with RF_SWEEP_OUT=$(printf '%q' "$out") RF_SWEEP_EXTRA_FILE=$(printf '%q' "$RF_SWEEP_EXTRA_FILE") RF_SRUN_MPI=$RF_SRUN_MPI"
+  echo "would submit: $(printf '%q ' "${collect[@]}")  (JOBID: the array job's id)"
+  echo "cases ($n), each task running:"
+  source jobs/study_settings.sh
+  while read -r c; do
+    alpha=$(sed -n 's/^-alpha_deg //p' "petsc-options/sweep/$c")
+    mapfile -t opts < <(study_options "$alpha")
+    printf '  %s: %s\n' "$c" "$(printf '%q ' jobs/run_case.sh "petsc-options/sweep/$c" "$out/${c%.opts}" 2 \
+      "${opts[@]}" -io_checkpoint_minutes 20 -run_monitor_interval 5000 "${extra[@]}")"
+  done < <(grep -v '^#' petsc-options/sweep/cases.txt | grep -v '^$')
   exit 0
 fi
 scripts/build.sh
+mkdir -p "$out/logs"
+printf '%s\n' "${extra[@]}" > "$RF_SWEEP_EXTRA_FILE"
+[ ${#extra[@]} -gt 0 ] || : > "$RF_SWEEP_EXTRA_FILE"
 jobid=$("${submit[@]}")
-echo "array job $jobid ($n cases) -> $out"
+echo "array job $jobid ($n cases) -> $out (logs in $out/logs)"
 collect[1]="--dependency=afterany:$jobid"
 "${collect[@]}"

@@ -31,6 +31,7 @@ else
   ranks=2; slots=1
 fi
 start=$(date +%s); done_now=0; total=${#cases[@]}; stopped=0
+# (for the estimate of the time left only; run_case.sh decides what is finished)
 is_done() { [ -f "$out/$1/summary.json" ] && grep -q '"status": "completed"' "$out/$1/summary.json"; }
 run_one() {  # k: runs case k and reports its status and the time left
   local k=$1 c=${cases[$1]} name=${cases[$1]%.opts} opts t0 status
@@ -60,8 +61,9 @@ reap() {  # waits for one running case; notes a stop by a signal
   echo "    about $(( left * ( $(date +%s) - start ) / done_now / 60 )) min left for $left case(s) not yet started"
 }
 for k in "${!cases[@]}"; do
-  name=${cases[$k]%.opts}
-  if is_done "$name"; then echo "[$((k + 1))/$total] $name: done already"; continue; fi
+  # Every case goes through jobs/run_case.sh, which skips one finished with
+  # these settings (saying what ended it) and refuses a directory of other
+  # settings (a smoke test's 50 steps are not a finished case).
   while [ "$(jobs -rp | wc -l)" -ge "$slots" ]; do reap; done
   [ "$stopped" = 1 ] && break
   run_one "$k" &

@@ -13,10 +13,13 @@
 #SBATCH --signal=B:USR1@300
 #SBATCH --requeue
 #SBATCH --output=sweep-%A_%a.out
+#SBATCH --open-mode=append
 set -uo pipefail
 cd "${SLURM_SUBMIT_DIR:-.}"
 OUT=${RF_SWEEP_OUT:-output/sweep}
-EXTRA=${RF_SWEEP_EXTRA:-}
+# The options for every case, one per line (jobs/submit_sweep.sh writes them).
+EXTRA=()
+if [ -n "${RF_SWEEP_EXTRA_FILE:-}" ]; then mapfile -t EXTRA < "$RF_SWEEP_EXTRA_FILE"; fi
 mapfile -t cases < <(grep -v '^#' petsc-options/sweep/cases.txt | grep -v '^$')
 idx=${SLURM_ARRAY_TASK_ID:?run as an array job}
 c=${cases[$idx]:?no case $idx}
@@ -24,10 +27,10 @@ name=${c%.opts}
 alpha=$(sed -n 's/^-alpha_deg //p' "petsc-options/sweep/$c")
 source jobs/study_settings.sh
 mapfile -t opts < <(study_options "$alpha")
-export RF_LAUNCHER=${RF_LAUNCHER:-srun}
-# shellcheck disable=SC2086
+export RF_LAUNCHER=${RF_LAUNCHER:-srun --mpi=${RF_SRUN_MPI:-pmix}}
+echo "task $idx ($c), attempt ${SLURM_RESTART_COUNT:-0}, $(date)"
 jobs/run_case.sh "petsc-options/sweep/$c" "$OUT/$name" "${SLURM_NTASKS:-2}" "${opts[@]}" -io_checkpoint_minutes 20 \
-  -run_monitor_interval 5000 $EXTRA &
+  -run_monitor_interval 5000 "${EXTRA[@]}" &
 pid=$!
 trap 'kill -USR1 $pid' USR1
 wait $pid; status=$?

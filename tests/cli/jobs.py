@@ -1,6 +1,17 @@
 """The job scripts: every script in jobs/ parses (bash -n), the sweep's dry run
 prints the array submission for the 15 cases, every case file it names exists
-and sets the case's alpha and H, and the convergence runner's case files exist."""
+and sets the case's alpha and H, and the convergence runner's case files exist.
+
+Options with commas, spaces and quotes given to jobs/submit_sweep.sh arrive
+intact: in its dry run, and through jobs/sweep_slurm.sbatch run as SLURM would
+run an array task (SLURM_ARRAY_TASK_ID set, the options file the submission
+writes; the application replaced by a stub that records its arguments).
+
+jobs/run_case.sh and the smoke-test trap: a 5-step run (-max_steps 5) into a
+directory is recorded with its settings; run again with the same settings it is
+skipped, saying what ended it (max_steps); run with the study's settings (no
+-max_steps) into the same directory it is refused (status 1), naming the
+difference, and the directory is left as it was."""
 import glob
 import os
 import re
@@ -37,4 +48,60 @@ names = re.search(r"for name in ([^;]+);", text).group(1).split()
 F.check(len(names) == 4, "grid_convergence.sh runs 4 cases: %s" % names)
 for n in names:
     F.check(os.path.exists("petsc-options/%s.opts" % n), "petsc-options/%s.opts exists" % n)
+
+# Options with commas and spaces through the dry run and the array task.
+import shlex
+import shutil
+import tempfile
+
+tmp = tempfile.mkdtemp(prefix="rf_jobs_")
+extra = ["-probes", "3.0,0.5", "-max_steps", "5", "-io_note", "a b 'c'"]
+p = subprocess.run(["jobs/submit_sweep.sh", "--dry-run", tmp + "/sweep"] + extra, stdout=subprocess.PIPE,
+                   stderr=subprocess.STDOUT, text=True)
+line = [l for l in p.stdout.splitlines() if l.startswith("  retina_a8_H0.opts: ")]
+F.check(len(line) == 1, "the dry run prints the command of each case")
+if line:
+    words = shlex.split(line[0].split(": ", 1)[1])
+    F.check(words[-len(extra):] == extra, "the dry run's command, as the shell reads it, ends with the options intact: %s"
+            % words[-len(extra):])
+F.check(not os.path.exists(tmp + "/sweep"), "the dry run writes nothing")
+# The array task as SLURM runs it, with the options file submit_sweep.sh writes.
+os.makedirs(tmp + "/sweep")
+with open(tmp + "/sweep/sweep_extra.args", "w") as f:
+    f.write("".join(x + "\n" for x in extra))
+stub = tmp + "/app"
+with open(stub, "w") as f:
+    f.write("#!/bin/bash\nprintf '%s\\n' \"$@\" > " + tmp + "/args.txt\n")
+os.chmod(stub, 0o755)
+env = dict(rftest.ENV, SLURM_ARRAY_TASK_ID="0", RF_SWEEP_OUT=tmp + "/sweep", RF_SWEEP_EXTRA_FILE=tmp + "/sweep/sweep_extra.args",
+           RF_APP=stub, RF_LAUNCHER="env", SLURM_NTASKS="2")
+p = subprocess.run(["bash", "jobs/sweep_slurm.sbatch"], stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                   env=env, timeout=120)
+got = open(tmp + "/args.txt").read().splitlines() if os.path.exists(tmp + "/args.txt") else []
+F.check(got[-len(extra):] == extra and "-options_file" in got,
+        "the array task passes the options intact to the application (status %d): %s" % (p.returncode, got[-len(extra):]))
+
+# run_case.sh: settings recorded, a finished run skipped with what ended it, other settings refused.
+d = tmp + "/case"
+small = ["-grid_refine", "0.5", "-dt", "1e-3", "-run_monitor_interval", "0", "-io_field_dt", "0",
+         "-io_initial_fields", "0", "-io_final_fields", "0"]
+env = dict(rftest.ENV, RF_APP=os.path.abspath(a.app))
+p = subprocess.run(["jobs/run_case.sh", "petsc-options/retina_H12_a8.opts", d, "1"] + small + ["-max_steps", "5"],
+                   stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=env, timeout=600)
+s = rftest.summary(d) if os.path.exists(d + "/summary.json") else {}
+F.check(p.returncode == 0 and s.get("status") == "completed" and s.get("ended_by") == "max_steps",
+        "a 5-step run completes, summary.json ended_by = %s" % s.get("ended_by"))
+F.check(os.path.exists(d + "/run_case.args"), "run_case.sh records the run's settings in run_case.args")
+p = subprocess.run(["jobs/run_case.sh", "petsc-options/retina_H12_a8.opts", d, "1"] + small + ["-max_steps", "5"],
+                   stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=env, timeout=600)
+F.check(p.returncode == 0 and "skipped" in p.stdout and "ended by max_steps" in p.stdout,
+        "the same settings again: skipped, saying it ended by max_steps (%s)" % p.stdout.strip()[-90:])
+before = open(d + "/timeseries.csv").read()
+p = subprocess.run(["jobs/run_case.sh", "petsc-options/retina_H12_a8.opts", d, "1"] + small,
+                   stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=env, timeout=600)
+F.check(p.returncode == 1 and "other settings" in p.stdout and "-max_steps" in p.stdout
+        and open(d + "/timeseries.csv").read() == before,
+        "the study's settings into the smoke test's directory: refused (status %d), -max_steps named, files untouched"
+        % p.returncode)
+shutil.rmtree(tmp)
 F.exit()

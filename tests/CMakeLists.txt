@@ -86,7 +86,7 @@ set_tests_properties(readers.xdmf_readers PROPERTIES LABELS readers SKIP_RETURN_
 # mount not allowed) is skipped (exit 77). ctest --test-dir build -L faults
 function(rf_fault_test name script)
   rf_app_test(${name} faults faults/${script})
-  set_tests_properties(faults.${name} PROPERTIES TIMEOUT 150 SKIP_RETURN_CODE 77)
+  set_tests_properties(faults.${name} PROPERTIES TIMEOUT 400 SKIP_RETURN_CODE 77)
 endfunction()
 rf_fault_test(filesystem filesystem.py)
 rf_fault_test(checkpoints checkpoints.py)

@@ -446,9 +446,9 @@ PetscErrorCode ConstraintCoupling::AfterPredictor(double t, double h) {
     int bad = diverged ? 1 : 0;
     PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &bad, 1, MPI_INT, MPI_MAX, tg_.comm));
     if (bad) {
-      PetscCall(Fail(tg_.comm, Format("the constraint solve failed at step %lld (t = %g, step %g): the flaps' step "
+      PetscCall(Fail(tg_.comm, Format("the constraint solve failed at t = %g (step size %g): the flaps' step "
                                       "diverged under the initial guess; reduce -dt",
-                                      steps_ + 1, t + h, h)));
+                                      t + h, h)));
       PetscFunctionReturn(PETSC_SUCCESS);
     }
   }
@@ -458,10 +458,10 @@ PetscErrorCode ConstraintCoupling::AfterPredictor(double t, double h) {
   std::vector<double> delta(2 * n);
   while (rmax > options.tol) {
     if (newton >= options.newton_max) {
-      PetscCall(Fail(tg_.comm, Format("the constraint solve did not converge at step %lld (t = %g, step %g): largest "
+      PetscCall(Fail(tg_.comm, Format("the constraint solve did not converge at t = %g (step size %g): largest "
                                       "slip %g after %d Newton iterations (%d GMRES iterations) exceeds "
                                       "-constraint_tol %g; reduce -dt or raise -constraint_newton_max",
-                                      steps_ + 1, t + h, h, rmax, (int)newton, (int)ksp_its, options.tol)));
+                                      t + h, h, rmax, (int)newton, (int)ksp_its, options.tol)));
       PetscFunctionReturn(PETSC_SUCCESS);
     }
     if (tg_.flaps && (flap_pc_age_ < 0 || flap_pc_age_ >= options.pc_interval ||
@@ -493,10 +493,10 @@ PetscErrorCode ConstraintCoupling::AfterPredictor(double t, double h) {
     PetscCall(KSPGetIterationNumber(ksp_, &its));
     ksp_its += its;
     if (reason <= 0) {
-      PetscCall(Fail(tg_.comm, Format("the constraint solve did not converge at step %lld (t = %g, step %g): GMRES "
+      PetscCall(Fail(tg_.comm, Format("the constraint solve did not converge at t = %g (step size %g): GMRES "
                                       "stopped with %s after %d iterations (largest slip %g); raise "
                                       "-constraint_ksp_max_it or reduce -dt",
-                                      steps_ + 1, t + h, h, KSPConvergedReasons[reason], (int)its, rmax)));
+                                      t + h, h, KSPConvergedReasons[reason], (int)its, rmax)));
       PetscFunctionReturn(PETSC_SUCCESS);
     }
     const PetscScalar *xa;
@@ -532,10 +532,10 @@ PetscErrorCode ConstraintCoupling::AfterPredictor(double t, double h) {
         if (rmax < rmax0 || cut >= 10) break;  // after 10 halvings: the smallest step, Newton goes on
       }
       if (cut >= 10) {
-        PetscCall(Fail(tg_.comm, Format("the constraint solve did not converge at step %lld (t = %g, step %g): the "
+        PetscCall(Fail(tg_.comm, Format("the constraint solve did not converge at t = %g (step size %g): the "
                                         "flaps' step diverged for every fraction of the Newton step down to 2^-10 "
                                         "(largest slip %g); reduce -dt",
-                                        steps_ + 1, t + h, h, rmax0)));
+                                        t + h, h, rmax0)));
         PetscFunctionReturn(PETSC_SUCCESS);
       }
       alpha *= 0.5;

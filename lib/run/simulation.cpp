@@ -404,7 +404,7 @@ PetscErrorCode Simulation::StepFlowRetried(PetscReal t0, PetscReal h, PetscInt d
     why = "test hook: -run_test_fail_step " + std::to_string((long long)run.test_fail_step);
   if (why.empty()) PetscFunctionReturn(PETSC_SUCCESS);
   coupling->AllowFailure(false);
-  PetscCheck(retry, comm, kErrRuntime, "%s%s", why.c_str(),
+  PetscCheck(retry, comm, kErrRuntime, "step %d: %s%s", (int)(step + 1), why.c_str(),
              depth > 0 ? Format(" (the step already halved %d times: -run_step_retries %d)", (int)depth,
                                 (int)run.step_retries).c_str()
                        : "");

@@ -119,7 +119,8 @@ runtime_errors = [
      r"the flaps diverged: the inextensibility projection did not converge"),
     ("constraint_not_converged", RE + ["-grid_refine", "0.5", "-constraint_newton_max", "1", "-constraint_tol", "1e-9",
                                        "-constraint_startup_levels", "0"],
-     r"the constraint solve did not converge at step 1 .*largest slip .* exceeds -constraint_tol 1e-09"),
+     r"step 1: the constraint solve did not converge at t = .*largest slip .* exceeds -constraint_tol 1e-09.*"
+     r"the step already halved 3 times"),
 ]
 for name, opts, pattern in runtime_errors:
     for ranks in (1, 2):

@@ -45,6 +45,6 @@ F.check(ke <= 1e-5, "kinetic energy within 1e-5 relative (%.2e)" % ke)
 status, out, d = rftest.run(a, "no_retry", O + ["-run_test_fail_step", "30", "-run_step_retries", "0"], ranks=2,
                             expect_ok=False)
 s = rftest.summary(d)
-F.check(status == 2 and "error: test hook: -run_test_fail_step 30" in out and s["status"].startswith("failed"),
+F.check(status == 2 and "error: step 30: test hook: -run_test_fail_step 30" in out and s["status"].startswith("failed"),
         "without retries: status %d (2), the cause named, summary '%s'" % (status, s["status"][:60]))
 F.exit()

@@ -45,6 +45,6 @@ mkdir -p "$out/logs"
 printf '%s\n' "${extra[@]}" > "$RF_SWEEP_EXTRA_FILE"
 [ ${#extra[@]} -gt 0 ] || : > "$RF_SWEEP_EXTRA_FILE"
 jobid=$("${submit[@]}")
-echo "array job $jobid ($n cases) -> $out (logs in $out/logs)"
+echo "array job $jobid (tasks ${RF_SWEEP_TASKS:-0-$((n - 1))} of the $n cases) -> $out (logs in $out/logs)"
 collect[1]="--dependency=afterany:$jobid"
 "${collect[@]}"

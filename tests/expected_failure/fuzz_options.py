@@ -23,40 +23,64 @@ base = {"retina": ["-case", "retina", "-dt", "5e-4", "-max_steps", "0"],
         "hanging_chain": ["-case", "hanging_chain", "-dt", "0.01", "-max_steps", "0"]}
 string_options = {"-ib_kernel", "-probes"}
 work = os.path.join(a.workdir, "fuzz")
-count = 0
 
 
 FIXED = [("-run_monitor_interval", "0"), ("-io_initial_fields", "0"), ("-io_final_fields", "0"),
          ("-io_checkpoint_final", "0")]
 
 
-def attempt(label, args, expect_named=None):
-    global count
-    count += 1
-    out = os.path.join(work, "run")
-    fixed = [x for k, v in FIXED if k not in args for x in (k, v)]  # a later duplicate would win
+def launch(k, args):
+    """Runs one attempt in a directory of its own; returns (status, output) or None if it hung."""
+    out = os.path.join(work, "run_%d" % (k % 2))
+    fixed = [x for key, v in FIXED if key not in args for x in (key, v)]  # a later duplicate would win
     cmd = [a.app] + args + ["-output_dir", out, "-output_overwrite", "-run_strict_options"] + fixed
     try:
         p = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, env=rftest.ENV, timeout=60)
     except subprocess.TimeoutExpired:
+        return None
+    return p.returncode, p.stdout.decode("utf-8", "replace")
+
+
+def judge(label, result, expect_named):
+    if result is None:
         F.check(False, "%s: hung (60 s)" % label)
         return
-    text = p.stdout.decode("utf-8", "replace")
+    status, text = result
     errors = [l for l in text.splitlines() if l.startswith("retinaflaps: error:")]
-    clean = p.returncode in (0, 1, 2) and "PETSC ERROR" not in text and (p.returncode == 0 or len(errors) == 1)
+    clean = status in (0, 1, 2) and "PETSC ERROR" not in text and (status == 0 or len(errors) == 1)
     if not clean or expect_named:
-        ok = clean and (not expect_named or (p.returncode == 1 and expect_named in (errors[0] if errors else "")))
-        F.check(ok, "%s: status %d, %s" % (label, p.returncode, errors[:1] or text[-200:].replace("\n", " ")))
+        ok = clean and (not expect_named or (status == 1 and expect_named in (errors[0] if errors else "")))
+        F.check(ok, "%s: status %d, %s" % (label, status, errors[:1] or text[-200:].replace("\n", " ")))
 
 
 names = [r[0] for r in rows if r[0] not in skip]
 F.check(len(names) > 60, "%d options from docs/OPTIONS.md" % len(names))
+attempts = []
 for name in names:
     b = base[case_of(name)]
     for value in ("abc", "-1e300", "1e300", "nan"):
         named = name if value == "abc" and name not in string_options else None
-        attempt("%s %s" % (name, value), b + [name, value], named)
-    attempt("%s (no value)" % name, b + [name])
+        attempts.append(("%s %s" % (name, value), b + [name, value], named))
+    attempts.append(("%s (no value)" % name, b + [name], None))
+# Two at a time (1-rank runs, one per core), judged in order; attempts k and
+# k + 1 write into different directories (launch: run_<k mod 2>), and each
+# worker takes the next attempt only after its previous one ended.
+import concurrent.futures
+import threading
+
+slots = [threading.Lock(), threading.Lock()]
+
+
+def guarded(k, args):
+    with slots[k % 2]:
+        return launch(k, args)
+
+
+with concurrent.futures.ThreadPoolExecutor(max_workers=2) as pool:
+    results = list(pool.map(lambda ka: guarded(ka[0], ka[1][1]), enumerate(attempts)))
+for (label, _, named), result in zip(attempts, results):
+    judge(label, result, named)
+count = len(attempts)
 print("%d option runs" % count)
 
 # Malformed options files.

@@ -43,7 +43,13 @@ pid=$!
 [ $stopping -eq 1 ] && kill -USR1 "$pid" 2>/dev/null  # a signal before mpirun started
 wait "$pid"; status=$?
 while kill -0 "$pid" 2>/dev/null; do wait "$pid"; status=$?; done  # wait again after a trapped signal
-app=$(cat "$status_file" 2>/dev/null)
+# The run has ended: a further signal (to this script's process group, as
+# timeout and SLURM send them) must not kill what follows, and the status is
+# read by the shell itself (a command substitution's subshell in this group
+# was killed by a second SIGTERM, and the script then returned mpirun's 0).
+for s in TERM INT HUP USR1 USR2; do trap '' "$s"; done
+app=
+[ -s "$status_file" ] && read -r app < "$status_file"
 rm -f "$status_file"
 # The application's own status when it wrote one (mpirun reports 0 or 1 for a
 # job stopped by a signal); mpirun's otherwise (a rank killed, a launch error).

@@ -378,6 +378,11 @@ PetscErrorCode ConstraintCoupling::StepFlaps(double t, double h, bool *diverged)
     bases.push_back(f.Node(f.X, 0));  // the clamp, at rest in the wall's frame
   }
   PetscCall(fs.Step(tg_.comm, h, bases, accel, drive.damping, {}, false, diverged));
+  if (diverged) {  // every rank's verdict the same (the flaps are replicated; this makes sure)
+    int bad = *diverged ? 1 : 0;
+    PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &bad, 1, MPI_INT, MPI_MAX, tg_.comm));
+    *diverged = bad != 0;
+  }
   if (diverged && *diverged) {
     PetscCall(PetscLogEventEnd(Events().flap_solve, 0, 0, 0, 0));
     PetscFunctionReturn(PETSC_SUCCESS);
@@ -443,9 +448,7 @@ PetscErrorCode ConstraintCoupling::AfterPredictor(double t, double h) {
   {
     bool diverged = false;
     PetscCall(StepFlaps(t, h, &diverged));
-    int bad = diverged ? 1 : 0;
-    PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &bad, 1, MPI_INT, MPI_MAX, tg_.comm));
-    if (bad) {
+    if (diverged) {
       PetscCall(Fail(tg_.comm, Format("the constraint solve failed at t = %g (step size %g): the flaps' step "
                                       "diverged under the initial guess; reduce -dt",
                                       t + h, h)));
@@ -521,8 +524,7 @@ PetscErrorCode ConstraintCoupling::AfterPredictor(double t, double h) {
       for (PetscInt m = 0; m < 2 * n; ++m) lambda_[m] = lambda0[m] + alpha * delta[m];
       bool diverged = false;
       PetscCall(StepFlaps(t, h, &diverged));
-      int bad = diverged ? 1 : 0;
-      PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &bad, 1, MPI_INT, MPI_MAX, tg_.comm));
+      const bool bad = diverged;
       if (!bad && !fitted) break;  // the flow's update is a Poisson solve: taken once, below
       if (!bad) {
         for (size_t k = 0; k < coef.size(); ++k) dc[k] = (alpha - applied) * coef[k];

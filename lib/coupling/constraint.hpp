@@ -101,7 +101,8 @@ class ConstraintCoupling : public Coupling {
   // The points: the buckle's nb_ first, then every flap's nodes 1 .. n-1.
   PetscInt Points() const { return (PetscInt)ds_.size(); }
   PetscErrorCode SetPoints();
-  // The flaps' step (uncommitted) under the forces lambda_, at time t, step h.
+  // The flaps' step (uncommitted) under the forces lambda_, at time t, step h;
+  // diverged (if asked for): whether it diverged, the same on every rank.
   PetscErrorCode StepFlaps(double t, double h, bool *diverged = nullptr);
   // R = J u - V at every point; returns the largest |R_k| (the same on every rank).
   PetscErrorCode Residual(double *rmax);

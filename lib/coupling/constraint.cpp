@@ -125,6 +125,7 @@ PetscErrorCode ConstraintCoupling::Setup(const CouplingTargets &targets) {
              "-flap_coupling false needs -wall_treatment immersed (with the wall as the boundary the flaps are "
              "always coupled)");
   PetscCall(options.SetFromOptions(tg_.comm));
+  PetscCall(tg_.fluid->SeparateForcePressure());
   PetscCall(transfer_.Create(*tg_.grid, tg_.kernel));
   nb_ = tg_.wall ? tg_.wall->Points() : 0;
   ds_.clear();
@@ -422,7 +423,7 @@ PetscErrorCode ConstraintCoupling::AfterPredictor(double t, double h) {
   // a run that only sets up (-max_steps 0) does not pay for it. Its solves are
   // not counted in the step's.
   if (nb_ > 0 && buckle_block_.rows() != 2 * nb_) PetscCall(AssembleBucklePC());
-  const PetscInt solves0 = fluid.pressure.solves;
+  const PetscInt solves0 = fluid.pressure.solves + fluid.pressure.exact_solves;
   if (nb_ > 0 && h != buckle_pc_h_) {
     const double shift = 1e-10 * buckle_block_.diagonal().cwiseAbs().maxCoeff();
     buckle_lu_.compute(h * buckle_block_ + shift * Eigen::MatrixXd::Identity(2 * nb_, 2 * nb_));
@@ -442,9 +443,25 @@ PetscErrorCode ConstraintCoupling::AfterPredictor(double t, double h) {
     lambda_prev_ = current;
     h_prev_ = h;
   }
-  // u^{n+1} = P (u* + h S lambda) with the guess.
-  PetscCall(transfer_.Spread(0, n, lambda_.data(), ds_.data(), fluid.u_star, fluid.v_star, h));
-  PetscCall(fluid.Project(h));
+  // u^{n+1} = P (u* + h S lambda) with the guess. Where the pressure KSP is
+  // iterative, P u* + P (h S lambda): the flow's part by the KSP (warm-started
+  // from its own history), the forces' by an exact solve
+  // (FluidSolver::SeparateForcePressure); u* takes the forces as well, for a
+  // Reproject().
+  if (fluid.SeparatesForcePressure()) {
+    PetscCall(fluid.Project(h));
+    PetscCall(VecSet(fx_, 0.0));
+    PetscCall(VecSet(fy_, 0.0));
+    PetscCall(transfer_.Spread(0, n, lambda_.data(), ds_.data(), fx_, fy_, h));
+    PetscCall(fluid.AddBodyForce(1.0, fx_, fy_));
+    PetscCall(fluid.ProjectField(fx_, fy_));
+    const PetscScalar one = 1.0;
+    const Vec phi = fluid.FieldPotential();
+    PetscCall(fluid.AddProjected(1, &one, &fx_, &fy_, &phi, h));
+  } else {
+    PetscCall(transfer_.Spread(0, n, lambda_.data(), ds_.data(), fluid.u_star, fluid.v_star, h));
+    PetscCall(fluid.Project(h));
+  }
   {
     bool diverged = false;
     PetscCall(StepFlaps(t, h, &diverged));
@@ -569,7 +586,7 @@ PetscErrorCode ConstraintCoupling::AfterPredictor(double t, double h) {
   slip_max_run_ = std::fmax(slip_max_run_, rmax);
   newton_last_ = newton;
   ksp_last_ = ksp_its;
-  solves_last_ = fluid.pressure.solves - solves0;
+  solves_last_ = fluid.pressure.solves + fluid.pressure.exact_solves - solves0;
   newton_total_ += newton;
   ksp_total_ += ksp_its;
   solves_total_ += solves_last_;

@@ -7,7 +7,8 @@
 namespace rf {
 
 FluidSolver::~FluidSolver() {
-  Vec *vecs[] = {&u, &v, &p, &u_star, &v_star, &ul, &vl, &ru_, &rv_, &ru_old_, &rv_old_, &rhs_, &pl_, &p_old_, &phi_, &phil_};
+  Vec *vecs[] = {&u,   &v,   &p,   &u_star, &v_star, &ul,   &vl,    &ru_,    &rv_,
+                 &ru_old_, &rv_old_, &rhs_, &pl_, &p_old_, &p_flow_, &phi_, &phil_};
   for (Vec *x : vecs) (void)VecDestroy(x);
 }
 
@@ -88,14 +89,16 @@ PetscErrorCode FluidSolver::Project(PetscReal dt) {
   PetscCall(PetscLogEventEnd(Events().projection, 0, 0, 0, 0));
 
   PetscCall(PetscLogEventBegin(Events().poisson, 0, 0, 0, 0));
+  Vec x = p_flow_ ? p_flow_ : p;  // the KSP's unknown: the flow's part, or the whole pressure
   if (pressure.extrapolate && steps >= 2) {
-    // p <- 2 p^n - p^{n-1} as the initial guess; p_old <- p^n
-    PetscCall(VecAXPBY(p_old_, 2.0, -1.0, p));  // p_old = 2 p - p_old
-    PetscCall(VecSwap(p, p_old_));               // p = guess, p_old = p^n
+    // x <- 2 x^n - x^{n-1} as the initial guess; p_old <- x^n
+    PetscCall(VecAXPBY(p_old_, 2.0, -1.0, x));  // p_old = 2 x - p_old
+    PetscCall(VecSwap(x, p_old_));               // x = guess, p_old = x^n
   } else {
-    PetscCall(VecCopy(p, p_old_));
+    PetscCall(VecCopy(x, p_old_));
   }
-  PetscCall(pressure.Solve(rhs_, p, steps + 1));
+  PetscCall(pressure.Solve(rhs_, x, steps + 1));
+  if (p_flow_) PetscCall(VecCopy(p_flow_, p));  // the forces' part follows (AddProjected)
   PetscCall(PetscLogEventEnd(Events().poisson, 0, 0, 0, 0));
 
   PetscCall(PetscLogEventBegin(Events().projection, 0, 0, 0, 0));
@@ -120,6 +123,22 @@ PetscErrorCode FluidSolver::Reproject(PetscReal dt) {
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
+PetscErrorCode FluidSolver::SeparateForcePressure() {
+  PetscFunctionBeginUser;
+  if (pressure.fft) PetscFunctionReturn(PETSC_SUCCESS);
+  if (!p_flow_) PetscCall(VecDuplicate(p, &p_flow_));
+  PetscCall(ResetFlowPressure());
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode FluidSolver::ResetFlowPressure() {
+  PetscFunctionBeginUser;
+  PetscCheck(p_flow_, PETSC_COMM_SELF, PETSC_ERR_ORDER, "ResetFlowPressure() needs SeparateForcePressure() first");
+  PetscCall(VecCopy(p, p_flow_));
+  PetscCall(VecCopy(p, p_old_));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
 PetscErrorCode FluidSolver::ProjectField(Vec du, Vec dv) {
   PetscFunctionBeginUser;
   const StaggeredGrid &g = *grid;
@@ -139,8 +158,7 @@ PetscErrorCode FluidSolver::ProjectField(Vec du, Vec dv) {
   PetscCall(DMDAVecRestoreArray(g.da, rhs_, &r));
   PetscCall(PetscLogEventEnd(Events().projection, 0, 0, 0, 0));
   PetscCall(PetscLogEventBegin(Events().poisson, 0, 0, 0, 0));
-  PetscCall(VecSet(phi_, 0.0));
-  PetscCall(pressure.Solve(rhs_, phi_, steps));
+  PetscCall(pressure.SolveExact(rhs_, phi_));
   PetscCall(PetscLogEventEnd(Events().poisson, 0, 0, 0, 0));
   PetscCall(PetscLogEventBegin(Events().projection, 0, 0, 0, 0));
   PetscCall(DMGlobalToLocalBegin(g.da, phi_, INSERT_VALUES, phil_));
@@ -193,7 +211,10 @@ PetscErrorCode FluidSolver::Correct(PetscReal dt) {
 }
 
 std::vector<std::pair<std::string, Vec>> FluidSolver::CheckpointVecs() {
-  return {{"u", u}, {"v", v}, {"p", p}, {"p_old", p_old_}, {"rhs_u_old", ru_old_}, {"rhs_v_old", rv_old_}};
+  std::vector<std::pair<std::string, Vec>> vecs = {{"u", u},       {"v", v},         {"p", p},
+                                                   {"p_old", p_old_}, {"rhs_u_old", ru_old_}, {"rhs_v_old", rv_old_}};
+  if (p_flow_) vecs.emplace_back("p_flow", p_flow_);
+  return vecs;
 }
 
 void FluidSolver::SaveState(StateBag *bag) const {

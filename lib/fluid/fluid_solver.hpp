@@ -26,6 +26,15 @@
 // The Poisson solve starts from the linear extrapolation 2 p^n - p^{n-1} of the
 // last two pressures (-pressure_extrapolate; saves about one iteration of the
 // iterative solvers), or from p^n.
+//
+// With SeparateForcePressure() (the constraint coupling) the pressure is the
+// sum p = p_flow + p_force: Project() solves with the pressure KSP for the
+// flow's part alone (u* without the Lagrangian forces), warm-started from
+// p_flow's own extrapolation, and the forces' part is added by AddProjected()
+// from exact solves (ProjectField). The flow's part changes smoothly in time
+// and the warm start holds; the forces' part changes from step to step with
+// the flaps and would cost the iterative solver several iterations per step
+// (docs/PERFORMANCE.md).
 #pragma once
 
 #include <string>
@@ -67,9 +76,21 @@ class FluidSolver {
   // counter and the previous pressure (extrapolation) are unchanged.
   PetscErrorCode Reproject(PetscReal dt);
 
+  // Project() solves for the flow's part of the pressure only (see above);
+  // called once, before the first step. Not with -pressure_fft: the exact
+  // solver needs no warm start, and the separation would cost it one more
+  // solve per step. SeparatesForcePressure() tells which.
+  PetscErrorCode SeparateForcePressure();
+  bool SeparatesForcePressure() const { return p_flow_ != nullptr; }
+  // After a restart from a checkpoint without the flow's part (written before
+  // it was kept): start it from the whole pressure (a worse initial guess for
+  // the next solves, the same answer to the solver's tolerance).
+  PetscErrorCode ResetFlowPressure();
+
   // The discrete projection P of a velocity field (du, dv), in place:
-  // (du, dv) -= G phi with -V D G phi = -V D (du, dv), from phi = 0. The
-  // state (u, v, p) and the step counter are untouched; phi is scratch. For
+  // (du, dv) -= G phi with -V D G phi = -V D (du, dv), phi by the exact
+  // FFT-tridiagonal solver (PressureSolver::SolveExact, whatever the pressure
+  // KSP). The state (u, v, p) and the step counter are untouched; phi is scratch. For
   // the operator J P S of the constraint coupling (coupling/constraint.hpp):
   // the velocity increment of a Lagrangian force increment.
   PetscErrorCode ProjectField(Vec du, Vec dv);
@@ -80,7 +101,7 @@ class FluidSolver {
   // Poisson solve: (u, v) += sum c_k (wu_k, wv_k) and p += sum c_k phi_k / dt,
   // (wu_k, wv_k) = P (du_k, dv_k) and phi_k its potential (ProjectField). The
   // projection being linear, the result is Reproject()'s to the Poisson
-  // tolerance of the increments' solves. The caller adds the increments to
+  // solve's tolerance and the increments' round-off (the increments' solves are exact). The caller adds the increments to
   // u_star itself.
   PetscErrorCode AddProjected(PetscInt m, const PetscScalar *c, const Vec *wu, const Vec *wv, const Vec *phi,
                               PetscReal dt);
@@ -91,7 +112,8 @@ class FluidSolver {
   PetscErrorCode MaxDivergence(PetscReal *maxdiv);
 
   // Checkpoint: the grid vectors of the state (velocity, pressure, the previous
-  // pressure and the AB2 history) and the scalars.
+  // pressure, the flow's part of the pressure where it is kept, and the AB2
+  // history) and the scalars.
   std::vector<std::pair<std::string, Vec>> CheckpointVecs();
   void SaveState(StateBag *bag) const;
   PetscErrorCode LoadState(MPI_Comm comm, const StateBag &bag);
@@ -108,7 +130,8 @@ class FluidSolver {
   Vec ru_ = nullptr, rv_ = nullptr, ru_old_ = nullptr, rv_old_ = nullptr;
   Vec rhs_ = nullptr, pl_ = nullptr;
   Vec phi_ = nullptr, phil_ = nullptr;  // ProjectField's potential (global, local)
-  Vec p_old_ = nullptr;          // the pressure of the previous step (extrapolated initial guess)
+  Vec p_old_ = nullptr;  // the previous step's pressure, or its flow's part (extrapolated initial guess)
+  Vec p_flow_ = nullptr;  // SeparateForcePressure(): the flow's part of p (the pressure KSP's unknown)
   PetscReal dt_old_ = 0;
   bool have_old_ = false;
   bool pressure_in_star_ = false;  // u* holds -dt G p^n (Predict) until Project

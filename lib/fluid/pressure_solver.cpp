@@ -84,12 +84,14 @@ PetscErrorCode PressureSolver::Create(const StaggeredGrid &g) {
                              "docs/OPTIONS.md", in_predictor, &in_predictor, nullptr));
   PetscOptionsEnd();
   fft = use_fft;
-  if (fft) {
+  {
     Vec model;
     PetscCall(DMGetGlobalVector(g.da, &model));
     fft_ = std::make_unique<FFTPoisson>();
     PetscCall(fft_->Create(g, model));
     PetscCall(DMRestoreGlobalVector(g.da, &model));
+  }
+  if (fft) {
     PC pc2;
     PetscCall(KSPGetPC(ksp, &pc2));
     PetscCall(PCSetType(pc2, PCSHELL));
@@ -132,6 +134,15 @@ PetscErrorCode PressureSolver::Solve(Vec b, Vec x, PetscInt step) {
   PetscCall(MatNullSpaceRemove(nullspace, x));
   total_iterations += last_iterations;
   ++solves;
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode PressureSolver::SolveExact(Vec b, Vec x) {
+  PetscFunctionBeginUser;
+  PetscCall(MatNullSpaceRemove(nullspace, b));
+  PetscCall(fft_->Solve(b, x));
+  PetscCall(MatNullSpaceRemove(nullspace, x));
+  ++exact_solves;
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 

@@ -7,7 +7,8 @@
 // hypre BoomerAMG, petsc-options/pressure.opts), warm-started from the
 // previous solution. Every solve checks the convergence reason. With
 // -pressure_fft the preconditioner is the exact FFT-tridiagonal solver of
-// fluid/fft_poisson.hpp (the KSP then converges in one iteration).
+// fluid/fft_poisson.hpp (the KSP then converges in one iteration); that solver
+// also serves SolveExact, with either choice.
 #pragma once
 
 #include <petscksp.h>
@@ -35,6 +36,11 @@ class PressureSolver {
   // KSP does not converge.
   // step names the time step in the error message.
   PetscErrorCode Solve(Vec b, Vec x, PetscInt step);
+  // x = A^{-1} b by the exact FFT-tridiagonal solver of fluid/fft_poisson.hpp
+  // (the grid is periodic and uniform in x), whatever the KSP: the constraint
+  // coupling's projected increments (FluidSolver::ProjectField). b is made
+  // consistent, x has zero mean. Counted in exact_solves, not in solves.
+  PetscErrorCode SolveExact(Vec b, Vec x);
 
   Mat A = nullptr;
   KSP ksp = nullptr;
@@ -42,6 +48,7 @@ class PressureSolver {
   PetscInt last_iterations = 0;
   PetscInt total_iterations = 0;
   PetscInt solves = 0;
+  PetscInt exact_solves = 0;
   PetscReal last_residual = 0;  // preconditioned or unpreconditioned norm, as the KSP reports
   bool fft = false;             // -pressure_fft: the exact FFT-tridiagonal solver as preconditioner
   PetscBool extrapolate = PETSC_TRUE;  // -pressure_extrapolate: initial guess 2 p^n - p^{n-1} (FluidSolver)

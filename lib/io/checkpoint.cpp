@@ -5,6 +5,7 @@
 
 #include <hdf5.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <sstream>
@@ -210,7 +211,8 @@ PetscErrorCode OpenCheckpoint(MPI_Comm comm, const std::string &path, PetscViewe
 }  // namespace
 
 PetscErrorCode ReadCheckpointVecs(MPI_Comm comm, const std::string &path,
-                                  const std::vector<std::pair<std::string, Vec>> &vecs) {
+                                  const std::vector<std::pair<std::string, Vec>> &vecs,
+                                  const std::vector<std::string> &optional, std::vector<std::string> *missing) {
   PetscFunctionBeginUser;
   PetscViewer viewer;
   PetscCall(OpenCheckpoint(comm, path, &viewer));
@@ -218,6 +220,10 @@ PetscErrorCode ReadCheckpointVecs(MPI_Comm comm, const std::string &path,
   for (const auto &v : vecs) {
     PetscBool exists;
     PetscCall(PetscViewerHDF5HasDataset(viewer, v.first.c_str(), &exists));
+    if (!exists && std::find(optional.begin(), optional.end(), v.first) != optional.end()) {
+      if (missing) missing->push_back(v.first);
+      continue;
+    }
     PetscCheck(exists, comm, kErrInput, "-restart: checkpoint '%s' has no field '%s' (another case?)", path.c_str(),
                v.first.c_str());
     const char *old;

@@ -66,9 +66,13 @@ std::uint64_t ChecksumOf(const double *values, std::size_t n);
 // Reads one in two parts: the bag first (so that the caller can check that the
 // checkpoint fits the set-up before loading fields of the wrong size), then the
 // named grid vectors (created by the caller on their DM). Clear errors for a
-// file that is not a checkpoint.
+// file that is not a checkpoint. A vector named in optional may be missing
+// from the file (written by an older version): it is then left as it is and
+// its name appended to *missing.
 PetscErrorCode ReadCheckpointState(MPI_Comm comm, const std::string &path, StateBag *bag);
 PetscErrorCode ReadCheckpointVecs(MPI_Comm comm, const std::string &path,
-                                  const std::vector<std::pair<std::string, Vec>> &vecs);
+                                  const std::vector<std::pair<std::string, Vec>> &vecs,
+                                  const std::vector<std::string> &optional = {},
+                                  std::vector<std::string> *missing = nullptr);
 
 }  // namespace rf

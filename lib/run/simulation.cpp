@@ -958,7 +958,18 @@ PetscErrorCode Simulation::RestartFromCheckpoint() {
                "give %d x %d, %d and %d (restart with the options of the run)",
                run.restart.c_str(), (int)meta[0], (int)meta[1], (int)meta[2], (int)meta[3], (int)expect[0],
                (int)expect[1], (int)expect[2], (int)expect[3]);
-  PetscCall(ReadCheckpointVecs(comm, run.restart, CheckpointVecs()));
+  {
+    // Checkpoints written before the flow's part of the pressure was kept
+    // (the constraint coupling's) continue from the whole pressure.
+    std::vector<std::string> missing;
+    PetscCall(ReadCheckpointVecs(comm, run.restart, CheckpointVecs(), {"p_flow"}, &missing));
+    if (!missing.empty()) {
+      PetscCall(fluid->ResetFlowPressure());
+      PetscCall(PetscPrintf(comm, "restart: %s has no flow part of the pressure (an older checkpoint); it starts "
+                                  "from the whole pressure\n",
+                            run.restart.c_str()));
+    }
+  }
   PetscCall(bag.Get(comm, "loop", &loop));
   t = loop[0];
   step = (PetscInt)loop[1];

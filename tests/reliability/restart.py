@@ -24,7 +24,9 @@ The coarse retina set-up (refine 0.75, H = 1/12, alpha = 8 deg), Poisson rtol
      boundary (-wall_treatment boundary): refused with a message naming both
      formulations, the files untouched;
   11. the default formulation (the constraint coupling) stopped at step 100
-     and restarted: timeseries.csv bitwise identical to its uninterrupted run.
+     and restarted: timeseries.csv bitwise identical to its uninterrupted run;
+  12. the same from a checkpoint without the flow's part of the pressure (an
+     older version's): it continues, says so, and ends within 1e-7.
   9. a restart whose options write other columns to timeseries.csv (here
      -flap_coupling false, which leaves out the flaps' slip): refused, naming
      the file and both sets of columns, and the run's files are left as they
@@ -125,7 +127,10 @@ F.check(filecmp.cmp(ref + "/timeseries.csv", d + "/timeseries.csv", shallow=Fals
 out_dir = os.path.join(a.workdir, "sigterm")
 subprocess.run(["rm", "-rf", out_dir])
 cmd = [a.mpiexec, "-n", "2", a.app] + O + ["-max_steps", "100000", "-output_dir", out_dir, "-run_strict_options"]
-p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, env=rftest.ENV, text=True)
+# mpirun kills the ranks its kill delay after the first one ends: 10 s lets
+# both finish the checkpoint (as jobs/mpirun_stop_safe.sh sets it).
+p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                     env=dict(rftest.ENV, OMPI_MCA_odls_base_sigkill_timeout="10"))
 t0 = time.time()
 while time.time() - t0 < 300:
     time.sleep(0.5)
@@ -227,4 +232,24 @@ run("constraint_restart", ["-max_steps", "100"], base=C)
 status2, out, d = run("constraint_restart", ["-max_steps", "200", "-restart", "latest"], fresh=False, base=C)
 F.check(status == 0 and status2 == 0 and filecmp.cmp(cref + "/timeseries.csv", d + "/timeseries.csv", shallow=False),
         "constraint coupling: restarted at step 100, timeseries.csv bitwise identical to the uninterrupted run")
+
+# 12. a checkpoint of the constraint coupling without the flow's part of the
+# pressure (written by a version before it was kept): the restart starts that
+# part from the whole pressure, says so, and ends within the solver's
+# tolerance of the uninterrupted run (1e-7 on the tips and the kinetic energy).
+run("constraint_old", ["-max_steps", "100"], base=C)
+d_old = os.path.join(a.workdir, "constraint_old")
+ck = sorted(f for f in os.listdir(d_old) if f.startswith("checkpoint_") and f.endswith(".h5"))[-1]
+with h5py.File(os.path.join(d_old, ck), "r+") as h:
+    had = "p_flow" in h["fluid"]
+    if had:
+        del h["fluid/p_flow"]
+status3, out3, d_old = run("constraint_old", ["-max_steps", "200", "-restart", "latest"], fresh=False, base=C)
+hdr_r, rows_r = rftest.read_csv(cref + "/timeseries.csv")
+hdr_o, rows_o = rftest.read_csv(d_old + "/timeseries.csv")
+keys = ("tip_x_left", "tip_y_left", "tip_x_right", "tip_y_right", "kinetic_energy")
+diff = max(abs(rows_r[-1][hdr_r.index(k)] - rows_o[-1][hdr_o.index(k)]) for k in keys) if status3 == 0 else float("inf")
+F.check(had and status3 == 0 and "no flow part of the pressure" in out3 and len(rows_o) == len(rows_r) and diff < 1e-7,
+        "constraint coupling: a checkpoint without p_flow (had it: %s) continues (status %d), says so, and ends %.1e "
+        "from the uninterrupted run (< 1e-7)" % (had, status3, diff))
 F.exit()

@@ -27,6 +27,9 @@ if [ "$pairs" = 1 ]; then
   ranks=1; slots=2
   # Two separate mpirun calls would each bind their rank to the first core.
   export RF_LAUNCHER=${RF_LAUNCHER:-mpirun --bind-to none -n 1}
+  # A stop signal reaches the rank through mpirun, which kills it this long
+  # after: time for its checkpoint (as jobs/mpirun_stop_safe.sh sets it).
+  export OMPI_MCA_odls_base_sigkill_timeout=${OMPI_MCA_odls_base_sigkill_timeout:-10}
 else
   ranks=2; slots=1
 fi

@@ -11,10 +11,6 @@ import re
 
 import rftest
 
-# The 2-rank cases end with a non-zero status on both ranks: mpirun then waits
-# its kill delay twice (scripts/env.sh: 10 s, for checkpoints after a signal);
-# nothing here writes a checkpoint: 1 s.
-rftest.ENV["OMPI_MCA_odls_base_sigkill_timeout"] = "1"
 a = rftest.parse_args()
 F = rftest.Failures()
 TG = ["-case", "taylor_green", "-run_monitor_interval", "0"]

@@ -11,10 +11,6 @@ import re
 import faultlib as fl
 import rftest
 
-# Every case here ends with status 1 on both ranks: mpirun then aborts the job
-# and waits its kill delay twice (scripts/env.sh sets 10 s, for checkpoints
-# after a signal), 20 s per case. None of these runs writes anything: 1 s.
-rftest.ENV["OMPI_MCA_odls_base_sigkill_timeout"] = "1"
 a = rftest.parse_args()
 F = rftest.Failures()
 bad_file = os.path.join(a.workdir, "no_dash.opts")

@@ -16,7 +16,8 @@
 static const char help[] =
     "retinaflaps: immersed-boundary model of detached retinal flaps during saccadic eye movements.\n"
     "Usage: mpirun -n <ranks> retinaflaps -options_file petsc-options/<case>.opts [options]\n"
-    "Run from the project's top directory (case files include petsc-options/common.opts).\n"
+    "   or: retinaflaps -case <name> [options]   (the case's documented defaults; -case <name> -help shows them)\n"
+    "Run from the project's top directory (case files include other case files by their path).\n"
     "Documentation: README.md, docs/OPTIONS.md, docs/OUTPUT.md.\n\n";
 
 static PetscErrorCode RunApplication(MPI_Comm comm, bool *interrupted) {

@@ -20,17 +20,18 @@ ENV = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIR
 # tests: the production case (H = 1/12, alpha = 8 deg) on the grid 0.75 times
 # the paper's, dt = 5e-4, without progress lines, with the paper's scheme
 # (the immersed wall, 120 points per flap, the feedback's default gains).
-# Each test adds its run length, its Poisson tolerance and its output.
+# A time-series row every step (the case's default: 10). Each test adds its run
+# length, its Poisson tolerance and its output.
 RETINA_COARSE = ["-case", "retina", "-alpha_deg", "8", "-buckle_height", "0.08333333333333333",
-                 "-grid_refine", "0.75", "-dt", "5e-4", "-run_monitor_interval", "0", "-wall_treatment", "immersed"]
+                 "-grid_refine", "0.75", "-dt", "5e-4", "-run_monitor_interval", "0", "-wall_treatment", "immersed",
+                 "-io_timeseries_interval", "1"]
 # The same case with the default formulation (the wall as the boundary, the
-# constraint coupling, 24 points per flap on this grid) and the pressure
-# solver of the case files (petsc-options/pressure.opts: BoomerAMG with Jacobi
-# smoothing; hypre's default smoother is not symmetric, and conjugate
-# gradients met an indefinite preconditioner after the start from rest).
+# constraint coupling, 24 points per flap on this grid) and the code's
+# pressure solver (BoomerAMG with Jacobi smoothing, the flow's defaults of
+# lib/cases/case.cpp).
 RETINA_COARSE_CONSTRAINT = ["-case", "retina", "-alpha_deg", "8", "-buckle_height", "0.08333333333333333",
                             "-grid_refine", "0.75", "-dt", "5e-4", "-run_monitor_interval", "0",
-                            "-options_file", "petsc-options/pressure.opts"]
+                            "-io_timeseries_interval", "1"]
 
 
 def parse_args(extra=None):

@@ -36,4 +36,69 @@ PetscErrorCode CreateCase(MPI_Comm comm, const std::string &name, std::unique_pt
   SETERRQ(comm, kErrInput, "unknown -case '%s'; valid cases: %s", name.c_str(), Join(names).c_str());
 }
 
+PetscErrorCode CaseNameFromOptions(const std::string &default_name, std::string *name) {
+  PetscFunctionBeginUser;
+  char buf[256];
+  PetscBool set = PETSC_FALSE;
+  PetscCall(PetscOptionsGetString(nullptr, nullptr, "-case", buf, sizeof buf, &set));
+  *name = set ? std::string(buf) : default_name;
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+namespace {
+
+// The flow solver's defaults for every case with a flow: the pressure solver
+// tuned for this 2-D stretched problem (docs/PERFORMANCE.md: CG on the
+// unpreconditioned residual, rtol 1e-6, one BoomerAMG V-cycle with HMIS
+// coarsening, ext+i interpolation truncated to 4 entries, Jacobi smoothing;
+// the hypre settings only where the preconditioner is hypre's) and a
+// progress line every 200 steps.
+std::vector<OptionDefault> FlowDefaults() {
+  std::vector<OptionDefault> d = {{"-pressure_ksp_type", "cg"},
+                                  {"-pressure_ksp_norm_type", "unpreconditioned"},
+                                  {"-pressure_ksp_rtol", "1e-6"},
+                                  {"-pressure_ksp_atol", "1e-12"},
+                                  {"-pressure_ksp_max_it", "200"},
+                                  {"-run_monitor_interval", "200"}};
+  char pc[64] = "hypre";
+  PetscBool set = PETSC_FALSE;
+  (void)PetscOptionsGetString(nullptr, nullptr, "-pressure_pc_type", pc, sizeof pc, &set);
+  if (std::string(pc) == "hypre") {
+    const std::vector<OptionDefault> amg = {{"-pressure_pc_type", "hypre"},
+                                            {"-pressure_pc_hypre_type", "boomeramg"},
+                                            {"-pressure_pc_hypre_boomeramg_coarsen_type", "HMIS"},
+                                            {"-pressure_pc_hypre_boomeramg_interp_type", "ext+i"},
+                                            {"-pressure_pc_hypre_boomeramg_P_max", "4"},
+                                            {"-pressure_pc_hypre_boomeramg_relax_type_all", "Jacobi"},
+                                            {"-pressure_pc_hypre_boomeramg_relax_type_coarse", "Jacobi"}};
+    d.insert(d.end(), amg.begin(), amg.end());
+  }
+  return d;
+}
+
+}  // namespace
+
+PetscErrorCode ApplyCaseDefaults(const Case &c, PetscInt *applied) {
+  PetscFunctionBeginUser;
+  *applied = 0;
+  std::vector<OptionDefault> all = c.DefaultOptions();
+  if (c.HasFluid()) {
+    const std::vector<OptionDefault> flow = FlowDefaults();
+    all.insert(all.end(), flow.begin(), flow.end());
+  }
+  for (const OptionDefault &d : all) {
+    PetscBool has = PETSC_FALSE;
+    PetscCall(PetscOptionsHasName(nullptr, nullptr, d.name.c_str(), &has));
+    for (const std::string &u : d.unless) {
+      PetscBool other = PETSC_FALSE;
+      PetscCall(PetscOptionsHasName(nullptr, nullptr, u.c_str(), &other));
+      has = has || other ? PETSC_TRUE : PETSC_FALSE;
+    }
+    if (has) continue;
+    PetscCall(PetscOptionsSetValue(nullptr, d.name.c_str(), d.value.c_str()));
+    ++*applied;
+  }
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
 }  // namespace rf

@@ -17,11 +17,23 @@ namespace rf {
 
 class Simulation;
 
+// One documented default of a case: name = value, set where the user gave
+// neither the option nor any of unless (the options it excludes).
+struct OptionDefault {
+  std::string name, value;
+  std::vector<std::string> unless = {};
+};
+
 class Case {
  public:
   virtual ~Case() = default;
   virtual std::string Name() const = 0;
 
+  // The case's documented defaults (docs/OPTIONS.md, "Cases"): put into the
+  // options database before any option is read, where the user gave no value
+  // (ApplyCaseDefaults), so that -case NAME alone runs the case and -help
+  // shows the values it runs with; the case files state what differs.
+  virtual std::vector<OptionDefault> DefaultOptions() const { return {}; }
   // Reads the case's options and derives its parameters. Collective.
   virtual PetscErrorCode SetFromOptions(MPI_Comm comm) = 0;
   // Grid defaults, applied after SetFromOptions (so that they may follow the
@@ -88,5 +100,11 @@ struct CaseInfo {
 const std::vector<CaseInfo> &CaseRegistry();
 // The case called name; an input error listing the valid names otherwise.
 PetscErrorCode CreateCase(MPI_Comm comm, const std::string &name, std::unique_ptr<Case> *c);
+// The name given by -case (default_name if none), before the options are read.
+PetscErrorCode CaseNameFromOptions(const std::string &default_name, std::string *name);
+// Sets c.DefaultOptions() and, for a case with a flow, the flow solver's
+// (the tuned pressure solver of docs/PERFORMANCE.md and the progress
+// interval) where the options database holds no value; *applied counts them.
+PetscErrorCode ApplyCaseDefaults(const Case &c, PetscInt *applied);
 
 }  // namespace rf

@@ -25,6 +25,14 @@ class FilamentCase : public Case {
  public:
   explicit FilamentCase(bool chain) : chain_(chain) {}
   std::string Name() const override { return chain_ ? "hanging_chain" : "cantilever"; }
+  // petsc-options/cantilever.opts and hanging_chain.opts: 120 points.
+  std::vector<OptionDefault> DefaultOptions() const override {
+    if (chain_)
+      return {{"-flap_gamma", "1e-3"}, {"-gravity", "0,-10"}, {"-chain_angle_deg", "18"}, {"-flap_points", "120"},
+              {"-dt", "0.001", {"-run_cfl_target"}},        {"-run_monitor_interval", "5000"}};
+    return {{"-flap_gamma", "0.0516"}, {"-flap_points", "120"}, {"-cantilever_deflection", "0.01"}, {"-dt", "0.002", {"-run_cfl_target"}},
+            {"-run_monitor_interval", "5000"}};
+  }
   PetscErrorCode SetFromOptions(MPI_Comm comm) override;
   bool HasFluid() const override { return false; }
   PetscReal Reynolds() const override { return 0; }

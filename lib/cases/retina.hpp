@@ -31,6 +31,31 @@ namespace rf {
 class RetinaCase : public Case {
  public:
   std::string Name() const override { return "retina"; }
+  // The paper's production case, H = L/12 and alpha = 8 deg, on the paper's
+  // grid (the GridSpec defaults) with Table 1's parameters (petsc-options/
+  // retina_common.opts states the same), 15 periods or until periodic.
+  std::vector<OptionDefault> DefaultOptions() const override {
+    return {{"-alpha_deg", "8"},
+            {"-buckle_height", "0.08333333333333333"},
+            {"-flap_density", "1300"},
+            {"-flap_length", "2.0e-3"},
+            {"-flap_thickness", "120e-6"},
+            {"-flap_youngs_modulus", "240"},
+            {"-fluid_density", "1000"},
+            {"-fluid_viscosity", "1.065e-3"},
+            {"-eye_radius", "0.012"},
+            {"-saccade_law_intercept", "0.021"},
+            {"-saccade_law_slope", "0.0022"},
+            {"-flap_tip_gap", "0.3333333333333333"},
+            {"-dt", "1.25e-4", {"-run_cfl_target"}},
+            {"-periods", "15", {"-t_final"}},
+            {"-run_until_periodic", "true"},
+            {"-run_periodic_tol", "0.01"},
+            {"-run_periodic_cycles", "2"},
+            {"-run_average_periods", "4"},
+            {"-io_timeseries_interval", "10"},
+            {"-run_monitor_interval", "2000"}};
+  }
   PetscErrorCode SetFromOptions(MPI_Comm comm) override;
   // The wall as the boundary: the grid's bottom is the no-slip wall.
   void SetGridDefaults(GridSpec *spec) const override {
@@ -39,7 +64,7 @@ class RetinaCase : public Case {
   bool HasImmersedBoundary() const override { return true; }
   PetscReal Reynolds() const override { return phys_.reynolds; }
   PetscReal Period() const override { return phys_.period; }
-  PetscReal DefaultFinalTime() const override { return 10 * phys_.period; }
+  PetscReal DefaultFinalTime() const override { return 15 * phys_.period; }
   // Derived from the history and this run's options, so that a run that
   // stopped at its periodic state continues when extended without
   // -run_until_periodic.

@@ -31,6 +31,12 @@ namespace rf {
 class StokesLayerCase : public Case {
  public:
   std::string Name() const override { return "stokes_layer"; }
+  // The 8-degree saccade's wall at dt = 2.5e-4 (petsc-options/stokes_layer.opts,
+  // which chooses the immersed wall; the default is the wall as the boundary).
+  std::vector<OptionDefault> DefaultOptions() const override {
+    return {{"-alpha_deg", "8"}, {"-dt", "2.5e-4", {"-run_cfl_target"}}, {"-run_monitor_interval", "5000"},
+            {"-io_timeseries_interval", "10"}};
+  }
   void SetGridDefaults(GridSpec *spec) const override;
   PetscErrorCode SetFromOptions(MPI_Comm comm) override;
   bool HasImmersedBoundary() const override { return true; }

@@ -19,6 +19,15 @@ namespace rf {
 class TaylorGreenCase : public Case {
  public:
   std::string Name() const override { return "taylor_green"; }
+  // Re = 100 on the 128 x 64 grid (the 32 x 16 base refined 4 times) to
+  // t = 1 at CFL 0.2 (petsc-options/taylor_green.opts).
+  std::vector<OptionDefault> DefaultOptions() const override {
+    return {{"-reynolds", "100"},
+            {"-grid_refine", "4", {"-grid_nx", "-grid_ny_uniform"}},
+            {"-t_final", "1", {"-periods"}},
+            {"-run_cfl_target", "0.2", {"-dt"}},
+            {"-io_field_dt", "0.25", {"-io_field_interval"}}};
+  }
   void SetGridDefaults(GridSpec *spec) const override;
   PetscErrorCode SetFromOptions(MPI_Comm comm) override;
   PetscReal Reynolds() const override { return re_; }

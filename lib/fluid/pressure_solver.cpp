@@ -59,7 +59,8 @@ PetscErrorCode PressureSolver::Create(const StaggeredGrid &g) {
   PetscCall(KSPCreate(g.comm, &ksp));
   PetscCall(KSPSetOptionsPrefix(ksp, "pressure_"));
   PetscCall(KSPSetOperators(ksp, A, A));
-  // Defaults, overridden by the options database (petsc-options/pressure.opts).
+  // Defaults, overridden by the options database (where every case with a flow
+  // puts the tuned settings: FlowDefaults in lib/cases/case.cpp).
   PetscCall(KSPSetType(ksp, KSPCG));
   PC pc;
   PetscCall(KSPGetPC(ksp, &pc));

@@ -94,8 +94,17 @@ PetscErrorCode Simulation::Setup() {
   QuietHdf5();  // HDF5's failures are reported as one line by their callers
   PetscCall(CheckMissingValues());
   PetscCall(CheckIntegerOptions(comm));
+  {
+    // The case first: its documented defaults go into the options database
+    // before any option is read.
+    std::string name;
+    PetscCall(CaseNameFromOptions("retina", &name));
+    PetscCall(CreateCase(comm, name, &problem));
+    PetscInt applied;
+    PetscCall(ApplyCaseDefaults(*problem, &applied));
+    PetscCall(PetscInfo(nullptr, "case '%s': %d of its defaults applied\n", name.c_str(), (int)applied));
+  }
   PetscCall(run.Read(comm, "retina"));
-  PetscCall(CreateCase(comm, run.case_name, &problem));
   PetscCall(run.Validate(comm));
   if (run.timing) PetscCall(PetscLogDefaultBegin());
   (void)Events();
@@ -1174,15 +1183,27 @@ std::string Simulation::EndReason() const {
 
 PetscErrorCode Simulation::PrintAllOptions(MPI_Comm comm) {
   PetscFunctionBeginUser;
+  // The values shown ("now") are those the chosen case runs with: its
+  // defaults are applied first, as in Setup().
+  std::string name;
+  PetscCall(CaseNameFromOptions("retina", &name));
+  std::unique_ptr<Case> chosen;
+  PetscCall(CreateCase(comm, name, &chosen));
+  PetscInt applied;
+  PetscCall(ApplyCaseDefaults(*chosen, &applied));
+  PetscCall(PetscPrintf(comm,
+                        "The values shown are those of -case %s (its defaults and the options given; "
+                        "-case NAME -help shows another case's)\n",
+                        name.c_str()));
   RunOptions r;
   PetscCall(r.Read(comm, "retina"));
   GridSpec spec;
   for (const CaseInfo &info : CaseRegistry()) {
     PetscCall(PetscPrintf(comm, "\n==== case '%s': %s\n", info.name.c_str(), info.description.c_str()));
     std::unique_ptr<Case> c = info.create();
-    c->SetGridDefaults(&spec);
     PetscCall(c->SetFromOptions(comm));
   }
+  chosen->SetGridDefaults(&spec);
   PetscCall(PetscPrintf(comm, "\n==== immersed boundary, wall, probes, grid and pressure solver\n"));
   {
     char name[64] = "peskin4";

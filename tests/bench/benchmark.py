@@ -16,7 +16,7 @@ H x alpha sweep. It prints figures and asserts nothing.
       [--ranks 1,2] [--solvers boomeramg,fft,gamg] [--dt 2.5e-4] [--periods 10]
       [--extra "-pressure_pc_hypre_boomeramg_coarsen_type Falgout"] [--json out.json]
 
-Solvers: boomeramg (the default of petsc-options/pressure.opts), fft (-pressure_fft)
+Solvers: boomeramg (the code's default, tuned: lib/cases/case.cpp), fft (-pressure_fft)
 and gamg (-pressure_pc_type gamg, PETSc's algebraic multigrid).
 """
 import argparse

@@ -1,7 +1,7 @@
 """Every case file shipped in petsc-options/ (and the sweep's) runs: 2 steps on
 1 rank with -run_strict_options, so that a misspelt or removed option, a bad
 value or a broken include in a case file is an error here and not in a user's
-run. The included defaults (common.opts, pressure.opts, paper_scheme.opts) are not cases of their
+run. The included file paper_scheme.opts is not a case of its
 own and are run through the files that include them. Each run must write
 summary.json with status "completed" and the case the file sets: the last
 -case along its chain of -options_file includes, read here from the files
@@ -12,7 +12,7 @@ import os
 
 import rftest
 
-INCLUDES = {"common.opts", "pressure.opts", "paper_scheme.opts"}
+INCLUDES = {"paper_scheme.opts"}
 
 
 def case_of(path):

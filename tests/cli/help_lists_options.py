@@ -22,7 +22,7 @@ listed = {o for o in listed if not o.startswith("-pressure_")}  # checked with P
 none = [o for o in re.findall(r"^\s+(-[a-z][a-z0-9_]*)\b.*\(None\)\s*$", p.stdout, re.M)
         if not o.startswith(("-pressure_pc_hypre", "-pressure_ksp_", "-mat_", "-vec_", "-dm_"))]
 F.check(not none, "no option of the application is tagged (None) by -help: %s" % none[:10])
-tiny = [v for v in re.findall(r"<(?:now )?([-+0-9.eE]+)", p.stdout) if 0 < abs(float(v)) < 1e-300]
+tiny = [v for v in re.findall(r"<(?:now )?([-+]?[0-9.][-+0-9.eE]*)[ :>]", p.stdout) if 0 < abs(float(v)) < 1e-300]
 F.check(not tiny, "no default printed from uninitialised memory: %s" % tiny[:5])
 doc = open("docs/OPTIONS.md").read()
 documented = set(re.findall(r"^\| `(-[a-z][a-z0-9_]*)`", doc, re.M))

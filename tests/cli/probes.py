@@ -28,6 +28,6 @@ for row in (rows[0], rows[-1]):
         F.check(eu < 1e-3 and ev < 1e-3, "t=%g probe %d (%g, %g): |u - exact| %.2e, |v - exact| %.2e < 1e-3"
                 % (t, k + 1, x, y, eu, ev))
 for name, val, pattern in [("odd", "1,2,3", "needs pairs"), ("outside", "1,5", "outside the domain")]:
-    status, text, outdir = rftest.run(a, name, ["-case", "taylor_green", "-dt", "0.1", "-probes", val], expect_ok=False)
+    status, text, outdir = rftest.run(a, name, ["-case", "taylor_green", "-dt", "0.01", "-probes", val], expect_ok=False)
     F.check(status == 1 and pattern in text, "-probes %s: input error mentioning '%s'" % (val, pattern))
 F.exit()

@@ -13,7 +13,8 @@ import rftest
 
 a = rftest.parse_args()
 F = rftest.Failures()
-TG = ["-case", "taylor_green", "-run_monitor_interval", "0"]
+# The Taylor-Green case on its 32 x 16 base grid (the case refines it 4 times by default).
+TG = ["-case", "taylor_green", "-run_monitor_interval", "0", "-grid_refine", "1"]
 RE = ["-case", "retina", "-dt", "5e-4", "-max_steps", "2", "-run_monitor_interval", "0"]
 ST_B = ["-case", "stokes_layer", "-dt", "5e-4", "-grid_lx", "6", "-grid_nx", "360", "-run_monitor_interval", "0"]
 ST = ST_B + ["-wall_treatment", "immersed"]  # the immersed wall (the paper's scheme)
@@ -29,11 +30,11 @@ input_errors = [
     ("band_above_top", TG + ["-dt", "0.1", "-grid_y_uniform", "5"], r"-grid_y_uniform must lie in"),
     ("bad_number", TG + ["-dt", "abc"], r"bad value of option -dt: .*abc"),
     ("bad_bool", TG + ["-dt", "0.1", "-io_final_fields", "maybe"], r"bad value of option -io_final_fields"),
-    ("no_time_step", TG, r"no time step: give -dt .* or -run_cfl_target"),
+    ("no_time_step", TG + ["-run_cfl_target", "0"], r"no time step: give -dt .* or -run_cfl_target"),
     ("negative_dt", TG + ["-dt", "-0.1"], r"-dt must be positive"),
     ("dt_above_diffusion_limit", TG + ["-dt", "0.6"], r"-dt 0.6 exceeds the explicit-diffusion stability limit"),
     ("negative_reynolds", TG + ["-dt", "0.1", "-reynolds", "-5"], r"-reynolds must be positive"),
-    ("unused_option", TG + ["-dt", "0.1", "-grid_nxx", "3"], r"options given but not used .*-grid_nxx 3"),
+    ("unused_option", TG + ["-dt", "0.01", "-grid_nxx", "3"], r"options given but not used .*-grid_nxx 3"),
     ("bad_interval", TG + ["-dt", "0.1", "-io_timeseries_interval", "0"], r"-io_timeseries_interval must be >= 1"),
     ("unknown_ksp", TG + ["-dt", "0.1", "-pressure_ksp_type", "nosuch"], r"KSP type nosuch"),
     ("unknown_amg_choice", TG + ["-dt", "0.1", "-pressure_pc_hypre_boomeramg_coarsen_type", "XYZ"],
@@ -109,7 +110,7 @@ runtime_errors = [
      r"flow is diverging at step 1 .*CFL number .* exceeds -run_cfl_max 1"),
     ("poisson_not_converged", TG + ["-dt", "0.1", "-pressure_ksp_max_it", "1", "-pressure_ksp_rtol", "1e-14"],
      r"pressure Poisson solve of step 1 did not converge: DIVERGED_ITS"),
-    ("nan", TG + ["-reynolds", "1e8", "-dt", "3", "-run_cfl_max", "1e300", "-max_steps", "100"],
+    ("nan", TG + ["-reynolds", "1e8", "-dt", "3", "-run_cfl_max", "1e300", "-max_steps", "100", "-t_final", "0"],
      r"flow diverged at step \d+: the pressure Poisson problem is not finite"),
     ("flaps_diverge", ["-case", "hanging_chain", "-dt", "0.05", "-run_monitor_interval", "0"],
      r"the flaps diverged: the inextensibility projection did not converge"),

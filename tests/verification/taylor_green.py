@@ -18,7 +18,7 @@ import rftest
 a = rftest.parse_args()
 F = rftest.Failures()
 base = ["-case", "taylor_green", "-reynolds", "100", "-t_final", "1", "-run_cfl_target", "0.2",
-        "-run_monitor_interval", "0", "-pressure_ksp_rtol", "1e-10", "-io_initial_fields", "0"]
+        "-run_monitor_interval", "0", "-pressure_ksp_rtol", "1e-10", "-io_initial_fields", "0", "-io_field_dt", "0"]
 
 for label, extra, need in [("uniform", [], 1.8),
                            ("stretched", ["-grid_y_uniform", "1.5707963267948966", "-grid_ny_uniform", "8",
@@ -41,9 +41,9 @@ for label, extra, need in [("uniform", [], 1.8),
 # Time order at fixed grid (N = 32), dt = 0.1 ... 0.0125, final fields compared pairwise.
 fields = []
 for dt in ("0.1", "0.05", "0.025", "0.0125"):
-    _, _, out = rftest.run(a, "dt_" + dt, ["-case", "taylor_green", "-t_final", "1", "-dt", dt,
+    _, _, out = rftest.run(a, "dt_" + dt, ["-case", "taylor_green", "-t_final", "1", "-dt", dt, "-grid_refine", "1",
                                             "-run_monitor_interval", "0", "-pressure_ksp_rtol", "1e-12",
-                                            "-io_initial_fields", "0"])
+                                            "-io_initial_fields", "0", "-io_field_dt", "0"])
     with h5py.File(out + "/fields_000000.h5", "r") as f:
         fields.append((f["u"][()], f["v"][()]))
 diff = [max(np.abs(fields[k][0] - fields[k + 1][0]).max(), np.abs(fields[k][1] - fields[k + 1][1]).max())

@@ -12,7 +12,7 @@ time per step and its ratio to the baseline (median and spread over the repeats)
 step, peak memory per rank, and the derived cost of one period and of the whole
 H x alpha sweep. It prints figures and asserts nothing.
 
-  /usr/bin/python3 tests/bench/benchmark.py [--steps 1000] [--warmup 300] [--repeats 3]
+  /usr/bin/python3 tests/bench/benchmark.py [--steps 1000] [--warmup 1000] [--repeats 3]
       [--ranks 1,2] [--solvers boomeramg,fft,gamg] [--dt 2.5e-4] [--periods 10]
       [--extra "-pressure_pc_hypre_boomeramg_coarsen_type Falgout"] [--json out.json]
 

@@ -62,6 +62,7 @@ rf_app_test(fuzz_options expected-failure expected_failure/fuzz_options.py)
 rf_app_test(jobs unit cli/jobs.py)
 rf_app_test(case_files unit cli/case_files.py)
 rf_app_test(case_names unit cli/case_names.py)
+rf_app_test(docs_files unit cli/docs_files.py)
 rf_app_test(postprocess_synthetic unit cli/postprocess_synthetic.py)
 rf_app_test(slip_stats unit cli/slip_stats.py)
 

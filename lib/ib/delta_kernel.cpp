@@ -24,4 +24,15 @@ PetscErrorCode DeltaKernel::FromName(MPI_Comm comm, const std::string &name, con
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
+PetscErrorCode DeltaKernel::FromOptions(MPI_Comm comm, DeltaKernel *k) {
+  PetscFunctionBeginUser;
+  char name[64] = "peskin4";
+  PetscOptionsBegin(comm, nullptr, "Immersed boundary", nullptr);
+  PetscCall(PetscOptionsString("-ib_kernel", "Regularised delta function: peskin4 or roma3", "docs/OPTIONS.md", name, name,
+                               sizeof name, nullptr));
+  PetscOptionsEnd();
+  PetscCall(FromName(comm, name, "-ib_kernel", k));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
 }  // namespace rf

@@ -33,6 +33,8 @@ struct DeltaKernel {
   static std::vector<std::string> Names() { return {"peskin4", "roma3"}; }
   // The kernel called name; an input error naming option and choices otherwise.
   static PetscErrorCode FromName(MPI_Comm comm, const std::string &name, const char *option, DeltaKernel *k);
+  // Reads -ib_kernel (default peskin4): the one registration of that option.
+  static PetscErrorCode FromOptions(MPI_Comm comm, DeltaKernel *k);
 };
 
 }  // namespace rf

@@ -111,14 +111,7 @@ PetscErrorCode Simulation::Setup() {
   PetscCall(problem->SetFromOptions(comm));
   problem->SetGridDefaults(&grid_spec);  // after the case's options: they may choose the bottom's condition
 
-  if (problem->HasImmersedBoundary()) {
-    char name[64] = "peskin4";
-    PetscOptionsBegin(comm, nullptr, "Immersed boundary", nullptr);
-    PetscCall(PetscOptionsString("-ib_kernel", "Regularised delta function: peskin4 or roma3", "docs/OPTIONS.md", name, name,
-                                 sizeof name, nullptr));
-    PetscOptionsEnd();
-    PetscCall(DeltaKernel::FromName(comm, name, "-ib_kernel", &kernel));
-  }
+  if (problem->HasImmersedBoundary()) PetscCall(DeltaKernel::FromOptions(comm, &kernel));
   if (problem->HasFluid()) {
     PetscCall(grid_spec.SetFromOptions(comm));
     PetscCall(CheckMemory());
@@ -1206,11 +1199,8 @@ PetscErrorCode Simulation::PrintAllOptions(MPI_Comm comm) {
   chosen->SetGridDefaults(&spec);
   PetscCall(PetscPrintf(comm, "\n==== immersed boundary, wall, probes, grid and pressure solver\n"));
   {
-    char name[64] = "peskin4";
-    PetscOptionsBegin(comm, nullptr, "Immersed boundary", nullptr);
-    PetscCall(PetscOptionsString("-ib_kernel", "Regularised delta function: peskin4 or roma3", "docs/OPTIONS.md", name, name,
-                                 sizeof name, nullptr));
-    PetscOptionsEnd();
+    DeltaKernel k;
+    PetscCall(DeltaKernel::FromOptions(comm, &k));
     WallOptions wo;
     PetscCall(wo.SetFromOptions(comm, true));
     ConstraintOptions co;  // the constraint coupling (its KSP: -constraint_ksp_*)

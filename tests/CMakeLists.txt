@@ -1,6 +1,11 @@
-# Test tiers (CTest labels): unit, mpi, verification, regression, expected-failure, faults.
+# Test tiers (CTest labels): unit (the C++ tests), mpi (the same on 2 ranks, and
+# rank independence), smoke (the command-line tools, the case files, -help, the
+# documents), verification, regression, reliability, expected-failure, faults,
+# readers, and long (a period of the production case and its restart; not run
+# by default).
 #   ctest --test-dir build -L unit      # one tier
-#   ctest --test-dir build              # everything (what scripts/run-tests does)
+#   ctest --test-dir build -LE long     # the default command (scripts/run-tests.sh)
+#   ctest --test-dir build -L long      # the long tier
 set(RF_PYTHON /usr/bin/python3 CACHE FILEPATH "Python with numpy and h5py (Debian's)")
 set(RF_MPIEXEC ${MPIEXEC_EXECUTABLE} CACHE FILEPATH "mpiexec used by the tests")
 set(RF_TEST_ENV "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1;OMP_NUM_THREADS=1")
@@ -47,10 +52,10 @@ endfunction()
 rf_app_test(taylor_green verification verification/taylor_green.py)
 rf_app_test(rank_independence mpi mpi/rank_independence.py)
 rf_app_test(bad_input expected-failure expected_failure/bad_input.py)
-rf_app_test(help_lists_options unit cli/help_lists_options.py)
+rf_app_test(help_lists_options smoke cli/help_lists_options.py)
 rf_app_test(stokes_layer verification verification/stokes_layer.py)
 rf_app_test(stokes_layer_boundary verification verification/stokes_layer_boundary.py)
-rf_app_test(probes unit cli/probes.py)
+rf_app_test(probes smoke cli/probes.py)
 rf_app_test(filaments verification verification/filaments.py)
 rf_app_test(retina_coarse regression regression/retina_coarse.py)
 rf_app_test(flaps_rank_independence mpi mpi/flaps_rank_independence.py)
@@ -59,12 +64,13 @@ rf_app_test(constraint_rank_independence mpi mpi/constraint_rank_independence.py
 rf_app_test(restart reliability reliability/restart.py)
 rf_app_test(step_retry reliability reliability/step_retry.py)
 rf_app_test(fuzz_options expected-failure expected_failure/fuzz_options.py)
-rf_app_test(jobs unit cli/jobs.py)
-rf_app_test(case_files unit cli/case_files.py)
-rf_app_test(case_names unit cli/case_names.py)
-rf_app_test(docs_files unit cli/docs_files.py)
-rf_app_test(postprocess_synthetic unit cli/postprocess_synthetic.py)
-rf_app_test(slip_stats unit cli/slip_stats.py)
+rf_app_test(jobs smoke cli/jobs.py)
+rf_app_test(case_files smoke cli/case_files.py)
+rf_app_test(case_names smoke cli/case_names.py)
+rf_app_test(docs_files smoke cli/docs_files.py)
+rf_app_test(postprocess_synthetic smoke cli/postprocess_synthetic.py)
+rf_app_test(slip_stats smoke cli/slip_stats.py)
+rf_app_test(production_period long long/production_period.py)
 
 # ParaView's XDMF readers on fields.xmf (label readers): under pvpython
 # (Debian's python3-paraview; scripts/setup-debian.sh --readers); skipped

@@ -14,7 +14,7 @@ H x alpha sweep. It prints figures and asserts nothing.
 
   /usr/bin/python3 tests/bench/benchmark.py [--steps 1000] [--warmup 1000] [--repeats 3]
       [--ranks 1,2] [--solvers boomeramg,fft,gamg] [--dt 2.5e-4] [--periods 10]
-      [--extra "-pressure_pc_hypre_boomeramg_coarsen_type Falgout"] [--json out.json]
+      [--extra "-pressure_pc_hypre_boomeramg_coarsen_type Falgout"] [--refine 1.5] [--json out.json]
 
 Solvers: boomeramg (the code's default, tuned: lib/cases/case.cpp), fft (-pressure_fft)
 and gamg (-pressure_pc_type gamg, PETSc's algebraic multigrid).
@@ -53,6 +53,8 @@ def main():
     p.add_argument("--periods", type=int, default=10, help="periods per case in the sweep estimate")
     p.add_argument("--json", help="also write the raw results here")
     p.add_argument("--extra", default="", help="further options for every run, e.g. a BoomerAMG setting")
+    p.add_argument("--refine", type=float, default=1.0,
+                   help="-grid_refine of the retina run and of its baseline (the flaps' points scale with it)")
     a = p.parse_args()
     work = tempfile.mkdtemp(prefix="rf-bench-")
     results = []
@@ -66,7 +68,7 @@ def main():
                            "-dt", str(a.dt), "-periods", "0", "-max_steps", str(a.warmup + a.steps),
                            "-run_timing", "-run_warmup_steps", str(a.warmup), "-io_field_dt", "0",
                            "-io_initial_fields", "0", "-io_final_fields", "0", "-run_monitor_interval", "0",
-                           "-output_dir", out] + SOLVERS[solver] + a.extra.split()
+                           "-output_dir", out, "-grid_refine", repr(a.refine)] + SOLVERS[solver] + a.extra.split()
                     r = subprocess.run(cmd, cwd=ROOT, env=ENV, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
                     if r.returncode != 0:
                         print(r.stdout[-2000:])
@@ -79,7 +81,7 @@ def main():
                             "-max_steps", str(a.warmup + a.steps), "-io_timeseries_interval", str(a.warmup + a.steps),
                             "-run_timing", "-run_warmup_steps", str(a.warmup), "-io_field_dt", "0",
                             "-io_initial_fields", "0", "-io_final_fields", "0", "-run_monitor_interval", "0",
-                            "-output_dir", bout] + SOLVERS[solver]
+                            "-output_dir", bout] + ["-grid_refine", repr(a.refine)] + SOLVERS[solver]
                     r = subprocess.run(bcmd, cwd=ROOT, env=ENV, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
                                        text=True)
                     if r.returncode != 0:
@@ -94,8 +96,8 @@ def main():
     finally:
         shutil.rmtree(work, ignore_errors=True)
 
-    print("\n%s (H = 1/12, alpha = 8 deg, paper's grid 360 x 76), dt = %g, %d steps after %d warm-up steps, "
-          "%d repeats%s" % (a.case, a.dt, a.steps, a.warmup, a.repeats,
+    print("\n%s (H = 1/12, alpha = 8 deg, paper's grid 360 x 76 refined %g), dt = %g, %d steps after %d warm-up steps, "
+          "%d repeats%s" % (a.case, a.refine, a.dt, a.steps, a.warmup, a.repeats,
                             (", extra options: " + a.extra) if a.extra else ""))
     print("%-10s %5s %10s %18s %10s %8s %10s %10s %12s %12s" % ("solver", "ranks", "ms/step", "spread (min-max)",
                                                             "flow alone", "ratio", "p-its/step", "RSS/rank",

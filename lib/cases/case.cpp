@@ -36,15 +36,6 @@ PetscErrorCode CreateCase(MPI_Comm comm, const std::string &name, std::unique_pt
   SETERRQ(comm, kErrInput, "unknown -case '%s'; valid cases: %s", name.c_str(), Join(names).c_str());
 }
 
-PetscErrorCode CaseNameFromOptions(const std::string &default_name, std::string *name) {
-  PetscFunctionBeginUser;
-  char buf[256];
-  PetscBool set = PETSC_FALSE;
-  PetscCall(PetscOptionsGetString(nullptr, nullptr, "-case", buf, sizeof buf, &set));
-  *name = set ? std::string(buf) : default_name;
-  PetscFunctionReturn(PETSC_SUCCESS);
-}
-
 namespace {
 
 // The flow solver's defaults for every case with a flow: the pressure solver
@@ -76,8 +67,6 @@ std::vector<OptionDefault> FlowDefaults() {
   return d;
 }
 
-}  // namespace
-
 PetscErrorCode ApplyCaseDefaults(const Case &c, PetscInt *applied) {
   PetscFunctionBeginUser;
   *applied = 0;
@@ -98,6 +87,21 @@ PetscErrorCode ApplyCaseDefaults(const Case &c, PetscInt *applied) {
     PetscCall(PetscOptionsSetValue(nullptr, d.name.c_str(), d.value.c_str()));
     ++*applied;
   }
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+}  // namespace
+
+PetscErrorCode CreateCaseFromOptions(MPI_Comm comm, const std::string &default_name, std::unique_ptr<Case> *c) {
+  PetscFunctionBeginUser;
+  char buf[256];
+  PetscBool set = PETSC_FALSE;
+  PetscCall(PetscOptionsGetString(nullptr, nullptr, "-case", buf, sizeof buf, &set));
+  const std::string name = set ? std::string(buf) : default_name;
+  PetscCall(CreateCase(comm, name, c));
+  PetscInt applied;
+  PetscCall(ApplyCaseDefaults(**c, &applied));
+  PetscCall(PetscInfo(nullptr, "case '%s': %d of its defaults applied\n", name.c_str(), (int)applied));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 

@@ -100,11 +100,10 @@ struct CaseInfo {
 const std::vector<CaseInfo> &CaseRegistry();
 // The case called name; an input error listing the valid names otherwise.
 PetscErrorCode CreateCase(MPI_Comm comm, const std::string &name, std::unique_ptr<Case> *c);
-// The name given by -case (default_name if none), before the options are read.
-PetscErrorCode CaseNameFromOptions(const std::string &default_name, std::string *name);
-// Sets c.DefaultOptions() and, for a case with a flow, the flow solver's
-// (the tuned pressure solver of docs/PERFORMANCE.md and the progress
-// interval) where the options database holds no value; *applied counts them.
-PetscErrorCode ApplyCaseDefaults(const Case &c, PetscInt *applied);
+// The case named by -case (default_name if none), with its DefaultOptions()
+// and, for a case with a flow, the flow solver's (the tuned pressure solver of
+// docs/PERFORMANCE.md and the progress interval) set in the options database
+// where it holds no value (ApplyCaseDefaults). Call before any option is read.
+PetscErrorCode CreateCaseFromOptions(MPI_Comm comm, const std::string &default_name, std::unique_ptr<Case> *c);
 
 }  // namespace rf

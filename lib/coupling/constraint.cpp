@@ -284,13 +284,19 @@ PetscErrorCode ConstraintCoupling::MultShell(Mat A, Vec x, Vec y) {
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
+PetscErrorCode ConstraintCoupling::ProjectForces(const double *x) {
+  PetscFunctionBeginUser;
+  PetscCall(VecSet(fx_, 0.0));
+  PetscCall(VecSet(fy_, 0.0));
+  PetscCall(transfer_.Spread(0, Points(), x, ds_.data(), fx_, fy_, h_));
+  PetscCall(tg_.fluid->ProjectField(fx_, fy_));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
 PetscErrorCode ConstraintCoupling::Mult(const double *x, double *y) {
   PetscFunctionBeginUser;
   const PetscInt n = Points();
-  PetscCall(VecSet(fx_, 0.0));
-  PetscCall(VecSet(fy_, 0.0));
-  PetscCall(transfer_.Spread(0, n, x, ds_.data(), fx_, fy_, h_));
-  PetscCall(tg_.fluid->ProjectField(fx_, fy_));
+  PetscCall(ProjectForces(x));
   PetscCall(RecordProduct(x));
   std::vector<double> Jx;
   PetscCall(transfer_.Interpolate(fx_, fy_, &Jx));
@@ -450,11 +456,8 @@ PetscErrorCode ConstraintCoupling::AfterPredictor(double t, double h) {
   // Reproject().
   if (fluid.SeparatesForcePressure()) {
     PetscCall(fluid.Project(h));
-    PetscCall(VecSet(fx_, 0.0));
-    PetscCall(VecSet(fy_, 0.0));
-    PetscCall(transfer_.Spread(0, n, lambda_.data(), ds_.data(), fx_, fy_, h));
-    PetscCall(fluid.AddBodyForce(1.0, fx_, fy_));
-    PetscCall(fluid.ProjectField(fx_, fy_));
+    PetscCall(ProjectForces(lambda_.data()));  // (fx_, fy_) = P h S lambda; u* += h S lambda below
+    PetscCall(transfer_.Spread(0, n, lambda_.data(), ds_.data(), fluid.u_star, fluid.v_star, h));
     const PetscScalar one = 1.0;
     const Vec phi = fluid.FieldPotential();
     PetscCall(fluid.AddProjected(1, &one, &fx_, &fy_, &phi, h));

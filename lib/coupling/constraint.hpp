@@ -111,6 +111,9 @@ class ConstraintCoupling : public Coupling {
   static PetscErrorCode ApplyPC(PC pc, Vec x, Vec y);
   static PetscErrorCode ConvergedAll(KSP ksp, PetscInt it, PetscReal rnorm, KSPConvergedReason *reason, void *ctx);
   PetscErrorCode Mult(const double *x, double *y);
+  // (fx_, fy_) = P h S x, the projected field of the forces x at the points
+  // (its potential in FluidSolver::FieldPotential()).
+  PetscErrorCode ProjectForces(const double *x);
   PetscErrorCode FlapResponse(const double *x, std::vector<double> *dV);  // dV/dlambda x at the flaps' rows
   PetscErrorCode AssembleBucklePC();
   PetscErrorCode AssembleFlapPC();

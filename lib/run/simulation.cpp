@@ -97,12 +97,7 @@ PetscErrorCode Simulation::Setup() {
   {
     // The case first: its documented defaults go into the options database
     // before any option is read.
-    std::string name;
-    PetscCall(CaseNameFromOptions("retina", &name));
-    PetscCall(CreateCase(comm, name, &problem));
-    PetscInt applied;
-    PetscCall(ApplyCaseDefaults(*problem, &applied));
-    PetscCall(PetscInfo(nullptr, "case '%s': %d of its defaults applied\n", name.c_str(), (int)applied));
+    PetscCall(CreateCaseFromOptions(comm, "retina", &problem));
   }
   PetscCall(run.Read(comm, "retina"));
   PetscCall(run.Validate(comm));
@@ -1178,16 +1173,12 @@ PetscErrorCode Simulation::PrintAllOptions(MPI_Comm comm) {
   PetscFunctionBeginUser;
   // The values shown ("now") are those the chosen case runs with: its
   // defaults are applied first, as in Setup().
-  std::string name;
-  PetscCall(CaseNameFromOptions("retina", &name));
   std::unique_ptr<Case> chosen;
-  PetscCall(CreateCase(comm, name, &chosen));
-  PetscInt applied;
-  PetscCall(ApplyCaseDefaults(*chosen, &applied));
+  PetscCall(CreateCaseFromOptions(comm, "retina", &chosen));
   PetscCall(PetscPrintf(comm,
                         "The values shown are those of -case %s (its defaults and the options given; "
                         "-case NAME -help shows another case's)\n",
-                        name.c_str()));
+                        chosen->Name().c_str()));
   RunOptions r;
   PetscCall(r.Read(comm, "retina"));
   GridSpec spec;

@@ -39,11 +39,10 @@ PERIOD_8DEG = 2.6318945069571624
 H = 1.0 / 12
 
 
-def interp_u(f, x, y):
-    """Bilinear interpolation of u (x-faces, y-centres; periodic in x) at (x, y)."""
-    u = f["u"][()]
-    xf = f["coordinates/x_face"][()]
-    yc = f["coordinates/y_centre"][()]
+def interp_u(g, x, y):
+    """Bilinear interpolation of u (x-faces, y-centres; periodic in x) at (x, y);
+    g holds the snapshot's u, x_face and y_centre, read once."""
+    u, xf, yc = g["u"], g["x_face"], g["y_centre"]
     nx = u.shape[1]
     dx = xf[1] - xf[0]
     s = ((x - xf[0]) / dx) % nx
@@ -58,9 +57,11 @@ def interp_u(f, x, y):
 
 def measure(d):
     s = json.load(open(os.path.join(d, "summary.json")))
-    with h5py.File(os.path.join(d, "fields_000000.h5"), "r") as f:
-        uw = float(f.attrs["frame_velocity"])
-        X = f["bodies/wall/X"][()]
+    with h5py.File(os.path.join(d, "fields_000000.h5"), "r") as h:
+        uw = float(h.attrs["frame_velocity"])
+        X = h["bodies/wall/X"][()]
+        f = {"u": h["u"][()], "x_face": h["coordinates/x_face"][()], "y_centre": h["coordinates/y_centre"][()],
+             "y_face": h["coordinates/y_face"][()]}
         gap = max(abs(interp_u(f, 0.5 * (X[k, 0] + X[k + 1, 0]), 0.5 * (X[k, 1] + X[k + 1, 1])) - uw)
                   for k in range(len(X) - 1)) / abs(uw)
         # the same interpolation at the points themselves, where the constraint's
@@ -69,8 +70,7 @@ def measure(d):
         at = max(abs(interp_u(f, X[k, 0], X[k, 1]) - uw) for k in range(len(X))) / abs(uw)
         top = int(np.argmax(X[:, 1]))
         xc, ytop = X[top, 0], X[top, 1]
-        yc = f["coordinates/y_centre"][()]
-        yf = f["coordinates/y_face"][()]
+        yc, yf = f["y_centre"], f["y_face"]
         col = [interp_u(f, xc, y) - uw for y in yc[yc < ytop]]
         flux = sum(c * (yf[j + 1] - yf[j]) for j, c in enumerate(col)) / (abs(uw) * H)
         dy = yf[1] - yf[0]

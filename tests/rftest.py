@@ -62,10 +62,12 @@ class Failures:
         sys.exit(1 if self.n else 0)
 
 
-def run(args, name, opts, ranks=1, expect_ok=True):
-    """Runs the app with opts (a list) into workdir/name; returns (status, output, outdir)."""
+def run(args, name, opts, ranks=1, expect_ok=True, fresh=True):
+    """Runs the app with opts (a list) into workdir/name (emptied first unless
+    fresh is False: a -restart continues there); returns (status, output, outdir)."""
     out = os.path.join(args.workdir, name)
-    shutil.rmtree(out, ignore_errors=True)
+    if fresh:
+        shutil.rmtree(out, ignore_errors=True)
     cmd = [args.app] + opts + ["-output_dir", out, "-run_strict_options"]
     if ranks > 1:
         cmd = [args.mpiexec, "-n", str(ranks)] + cmd

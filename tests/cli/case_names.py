@@ -26,6 +26,17 @@ EXPECT = {
     "hanging_chain": {"-flap_gamma": "1e-3", "-chain_angle_deg": "18", "-dt": "0.001"},
 }
 F.check(sorted(names) == sorted(EXPECT), "the cases checked here are the cases -help lists")
+
+
+def same(x, y):
+    """-help prints numbers in PETSc's format, to 6 significant digits (1.25e-4
+    as 0.000125, 1/12 as 0.0833333): compared as numbers to that precision."""
+    try:
+        return abs(float(x) - float(y)) <= 5e-6 * abs(float(y))
+    except (TypeError, ValueError):
+        return x == y
+
+
 for name in names:
     status, out, d = rftest.run(a, name, ["-case", name, "-max_steps", "10"], expect_ok=False)
     s = rftest.summary(d) if os.path.exists(os.path.join(d, "summary.json")) else {}
@@ -49,13 +60,6 @@ for name in names:
     for k, v in want.items():
         m = re.search(r"^\s*%s <(?:now )?([^ :>]+)" % re.escape(k), hh, re.M)
         shown[k] = m.group(1) if m else None
-    # -help prints numbers in PETSc's format, to 6 significant digits (1.25e-4 as
-    # 0.000125, 1/12 as 0.0833333): compared as numbers to that precision.
-    def same(x, y):
-        try:
-            return abs(float(x) - float(y)) <= 5e-6 * abs(float(y))
-        except (TypeError, ValueError):
-            return x == y
     bad = {k: shown[k] for k, v in want.items() if not same(shown[k], v)}
     F.check(not bad, "-case %s -help shows the case's defaults as the values it runs with (differing: %s)"
             % (name, bad or "none"))

@@ -43,15 +43,11 @@ F.check(emax < 0.01, "tip distance at most %.2e above Delta (< 1 %%; the spring 
 # At a multiple of the time series' interval (10): a run that ends elsewhere
 # writes its last step as a row of its own, which a continuation keeps.
 half = steps // 2 // 10 * 10
-status1, _, d2 = rftest.run(a, "restart", BASE + ["-max_steps", str(half)], ranks=2, expect_ok=False)
-opts2 = BASE + ["-restart", "latest"]
-out2 = os.path.join(a.workdir, "restart")
-import subprocess  # noqa: E402  (the second run continues in the same directory: not rftest.run, which clears it)
-p = subprocess.run([a.mpiexec, "-n", "2", a.app] + opts2 + ["-output_dir", out2, "-run_strict_options"],
-                   stdout=subprocess.PIPE, stderr=subprocess.STDOUT, env=rftest.ENV, text=True, timeout=1800)
-same = all(filecmp.cmp(os.path.join(d, f), os.path.join(out2, f), shallow=False)
-           for f in ("timeseries.csv", "periods.csv")) if p.returncode == 0 else False
-F.check(status1 == 0 and p.returncode == 0 and same,
+status1, _, _ = rftest.run(a, "restart", BASE + ["-max_steps", str(half)], ranks=2, expect_ok=False)
+status2, _, out2 = rftest.run(a, "restart", BASE + ["-restart", "latest"], ranks=2, expect_ok=False, fresh=False)
+same = status2 == 0 and all(filecmp.cmp(os.path.join(d, f), os.path.join(out2, f), shallow=False)
+                            for f in ("timeseries.csv", "periods.csv"))
+F.check(status1 == 0 and same,
         "stopped at step %d and restarted: timeseries.csv and periods.csv bitwise identical (statuses %d, %d)"
-        % (half, status1, p.returncode))
+        % (half, status1, status2))
 F.exit()

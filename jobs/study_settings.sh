@@ -1,8 +1,8 @@
 # The study's run settings, sourced by jobs/sweep_local.sh, jobs/sweep_slurm.sbatch
 # and jobs/grid_convergence.sh so that they cannot drift apart: 10 periods from
 # rest, means over the last 6, snapshots in the last two periods. Also
-# run_study_case below, which jobs/gain_study.sh and jobs/dt_convergence.sh
-# source this file for.
+# run_study_case below, which jobs/gain_study.sh sources
+# this file for.
 #   mapfile -t opts < <(study_options <alpha_deg>)
 study_options() {
   local T

@@ -132,6 +132,7 @@ PetscErrorCode ConstraintCoupling::Setup(const CouplingTargets &targets) {
   if (tg_.wall) ds_ = tg_.wall->ds;
   flap_offset_.clear();
   if (tg_.flaps) {
+    tg_.flaps->consistent = true;  // the step a function of the forces, LinearResponse its derivative
     for (const Filament &f : tg_.flaps->flaps) {
       flap_offset_.push_back((PetscInt)ds_.size());
       const std::vector<double> w = f.Weights();

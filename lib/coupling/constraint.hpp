@@ -38,13 +38,16 @@
 // so u^{n+1} += sum c_k h P S z_k (FluidSolver::AddProjected; Reproject only
 // where that fit fails). GMRES stops when the 2-norm of its residual, or the
 // largest point's (computed from the same kept products), is at most half
-// -constraint_tol, 5 times less in each further Newton iteration of a step. The flaps' step is taken again, until the largest slip |R| over every point
-// is at most -constraint_tol (velocity scale U). The flaps' response takes
-// the turning of their constraint forces along the prediction's edges, which
-// the flaps' projection follows only in part (FilamentSystem::LinearResponse:
-// 2 % off at tensions of 2000): where the error is not small Newton's
-// convergence is linear, with that factor, instead of quadratic. No gains: the slip is the
-// solver's residual. A solve that does not get there ends the run (status 2).
+// -constraint_tol, 5 times less in each further Newton iteration of a step.
+// The flaps' step is taken again, until the largest slip |R| over every point
+// is at most -constraint_tol (velocity scale U). The flaps' step is the
+// consistent one (FilamentSystem::consistent: the constraint forces along the
+// final edges), a smooth function of lambda while the tip spring keeps its
+// state, and dV/dlambda its exact derivative, so Newton's convergence is
+// quadratic (with the Gauss-Newton path's step of before it was linear at
+// best and stalled at taut tip-spring events: docs/notebook/
+// 2026-12-22-consistent-flap-step.md). No gains: the slip is the solver's
+// residual. A solve that does not get there ends the run (status 2).
 #pragma once
 
 #include <petscksp.h>

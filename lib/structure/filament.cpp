@@ -196,18 +196,6 @@ void Filament::TensionDisplacement(const std::vector<double> &dT, const Eigen::V
   D[2 * (n_ - 1) + 1] += tip_disp[1];
 }
 
-void Filament::TurningDisplacement(const std::vector<double> &dY, std::vector<double> *D) const {
-  const PetscInt ne = n_ - 1;
-  for (PetscInt k = 1; k < n_; ++k) {
-    const double w = Weight(k);
-    for (int d = 0; d < 2; ++d) {
-      const double a = (k <= ne - 1) ? T[k] * (dY[2 * (k + 1) + d] - dY[2 * k + d]) / ds_ : 0.0;
-      const double b = T[k - 1] * (dY[2 * k + d] - dY[2 * (k - 1) + d]) / ds_;
-      (*D)[2 * k + d] += c_proj_ * w * (a - b) / ds_;
-    }
-  }
-}
-
 void Filament::ApplyTension(const std::vector<double> &dT, const Eigen::Vector2d &tip_disp) {
   TensionDisplacement(dT, tip_disp, &Y);
   for (PetscInt e = 0; e < n_ - 1; ++e) T[e] += dT[e];

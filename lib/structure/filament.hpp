@@ -33,6 +33,11 @@
 //     carried over from the previous step into step 1 would act through the
 //     bending-filtered response there and the direct one here, which drifts
 //     (stiff tip springs blow up); starting from zero keeps them consistent.
+//     With FilamentSystem::consistent (the constraint coupling) the fast
+//     projection's result is the start of Newton's method on the step's
+//     equations with the forces along the final edges, Y = Y_pred + c D_q(Y)(T),
+//     so that T is exactly their multiplier and the step a function of its
+//     inputs, not of the iteration's path (filament_system.hpp).
 //  3. velocity by the second-order backward difference.
 #pragma once
 
@@ -85,10 +90,6 @@ class Filament {
   // dY += the displacement ApplyTension() gives the constraint-force increments dT (and tip_disp on the free end).
   void TensionDisplacement(const std::vector<double> &dT, const Eigen::Vector2d &tip_disp,
                            std::vector<double> *dY) const;
-  // D += the displacement c D_dq(T) by which the iterate's tensions T move
-  // the nodes when the edges change by those of dY (the constraint forces'
-  // turning, for FilamentSystem::LinearResponse); 0 at the base.
-  void TurningDisplacement(const std::vector<double> &dY, std::vector<double> *D) const;
   // The linear response of step 1 to a change da of the external accelerations
   // (2n values): dY = c (diag I + c gamma D4)^-1 da at nodes 1 .. n-1, with the
   // matrix of the last Predict(); 0 at the base. For the Jacobian of the

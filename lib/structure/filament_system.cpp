@@ -104,62 +104,216 @@ void FilamentSystem::SolveLinearised(const std::vector<std::vector<double>> &lo,
   }
 }
 
+PetscInt FilamentSystem::Unknowns(bool with_spring) const {
+  PetscInt m = 0;
+  for (const Filament &fl : flaps) m += 3 * (fl.Points() - 1);
+  return m + (with_spring ? 1 : 0);
+}
+
+// Unknowns and equations, flap by flap: the nodes 1 .. n-1 (2 each), then
+// the edges' tensions (n - 1); the spring's force last. Node k's equation
+//   Y_k - P_k - c w_k / ds (T_k q_k - T_{k-1} q_{k-1}) - [tip] s_i (2 c / ds) lambda d_hat = 0,
+// q_e = E_e / ds, w_k = 1 inside and 2 at the free end (its half mass),
+// s_0 = -1, s_1 = +1 (the spring pulls the tips together); edge e's
+// |E_e|^2 / ds^2 - 1 = 0; the spring's |d| - Delta - lambda / k = 0.
+void FilamentSystem::Equations(bool with_spring, Eigen::VectorXd *r, Eigen::SparseMatrix<double> *J) const {
+  const PetscInt m = Unknowns(with_spring);
+  r->setZero(m);
+  std::vector<Eigen::Triplet<double>> t;
+  t.reserve(16 * (size_t)m);
+  const PetscInt il = m - 1;  // the spring's force (with_spring)
+  Eigen::Vector2d dvec(0, 0), dh(0, 0);
+  double dlen = 1;
+  if (with_spring) {
+    dvec = flaps[0].Tip(flaps[0].Y) - flaps[1].Tip(flaps[1].Y);
+    dlen = dvec.norm();
+    dh = dvec / dlen;
+  }
+  const Eigen::Matrix2d Pn = Eigen::Matrix2d::Identity() - dh * dh.transpose();
+  PetscInt off = 0;
+  std::vector<PetscInt> tip_row(flaps.size());
+  for (size_t i = 0; i < flaps.size(); ++i) {
+    const Filament &fl = flaps[i];
+    const PetscInt n = fl.Points(), ne = n - 1;
+    const double ds = fl.Ds(), c = fl.StepFactor();
+    const std::vector<double> &Y = fl.Y, &T = fl.T, &P = Ypred_[i];
+    auto yi = [&](PetscInt k, int d) { return off + 2 * (k - 1) + d; };  // k >= 1
+    auto ti = [&](PetscInt e) { return off + 2 * ne + e; };
+    auto q = [&](PetscInt e, int d) { return (Y[2 * (e + 1) + d] - Y[2 * e + d]) / ds; };
+    for (PetscInt k = 1; k < n; ++k) {
+      const double w = (k == n - 1) ? 2.0 : 1.0, cw = c * w / ds;
+      const bool right = k <= ne - 1;  // edge k exists
+      for (int d = 0; d < 2; ++d) {
+        const PetscInt row = yi(k, d);
+        double val = Y[2 * k + d] - P[2 * k + d] + cw * T[k - 1] * q(k - 1, d);
+        t.emplace_back(row, row, 1.0 + cw / ds * (T[k - 1] + (right ? T[k] : 0.0)));
+        if (k - 1 >= 1) t.emplace_back(row, yi(k - 1, d), -cw / ds * T[k - 1]);
+        t.emplace_back(row, ti(k - 1), cw * q(k - 1, d));
+        if (right) {
+          val -= cw * T[k] * q(k, d);
+          t.emplace_back(row, yi(k + 1, d), -cw / ds * T[k]);
+          t.emplace_back(row, ti(k), -cw * q(k, d));
+        }
+        (*r)[row] = val;
+      }
+      if (k == n - 1) tip_row[i] = yi(k, 0);
+    }
+    for (PetscInt e = 0; e < ne; ++e) {
+      const double ex = Y[2 * e + 2] - Y[2 * e], ey = Y[2 * e + 3] - Y[2 * e + 1], s2 = ds * ds;
+      const PetscInt row = ti(e);
+      (*r)[row] = (ex * ex + ey * ey) / s2 - 1.0;
+      t.emplace_back(row, yi(e + 1, 0), 2 * ex / s2);
+      t.emplace_back(row, yi(e + 1, 1), 2 * ey / s2);
+      if (e >= 1) {
+        t.emplace_back(row, yi(e, 0), -2 * ex / s2);
+        t.emplace_back(row, yi(e, 1), -2 * ey / s2);
+      }
+    }
+    off += 3 * ne;
+  }
+  if (with_spring) {
+    const double lam = spring.lambda, comp = spring.stiffness > 0 ? 1.0 / spring.stiffness : 0.0;
+    for (int i = 0; i < 2; ++i) {
+      const double si = (i == 0) ? -1.0 : 1.0, f = si * 2.0 * flaps[i].StepFactor() / flaps[i].Ds();
+      for (int d = 0; d < 2; ++d) {
+        const PetscInt row = tip_row[i] + d;
+        (*r)[row] -= f * lam * dh[d];
+        t.emplace_back(row, il, -f * dh[d]);
+        // d_hat's turning with the tips: d(d_hat) = Pn (dY_tip0 - dY_tip1) / |d|
+        for (int j = 0; j < 2; ++j)
+          for (int e = 0; e < 2; ++e)
+            t.emplace_back(row, tip_row[j] + e, -f * lam * Pn(d, e) / dlen * (j == 0 ? 1.0 : -1.0));
+      }
+      for (int e = 0; e < 2; ++e) t.emplace_back(il, tip_row[i] + e, (i == 0 ? 1.0 : -1.0) * dh[e]);
+    }
+    (*r)[il] = dlen - spring.rest - lam * comp;
+    t.emplace_back(il, il, -comp);
+  }
+  J->resize(m, m);
+  J->setFromTriplets(t.begin(), t.end());
+}
+
+PetscErrorCode FilamentSystem::Polish(bool with_spring, bool *ok) {
+  PetscFunctionBeginUser;
+  *ok = false;
+  kkt_valid_ = false;
+  if (!kkt_) kkt_ = std::make_shared<Eigen::SparseLU<Eigen::SparseMatrix<double>>>();
+  Eigen::VectorXd r, rt;
+  Eigen::SparseMatrix<double> J, Jt;
+  // The node equations' round-off: that of the positions (lab-frame x of
+  // about 3), not a fraction of ds (1e-13 ds was below it on fine grids).
+  double ymax = 0;
+  for (const Filament &fl : flaps)
+    for (double y : fl.Y) ymax = std::fmax(ymax, std::fabs(y));
+  const double node_tol = 1e-14 * (1.0 + ymax);
+  // The residual's size for the line search: the node equations over ds (a
+  // fraction of an edge), the constraints as they are, the spring's over Delta.
+  auto merit = [&](const Eigen::VectorXd &res) {
+    double m = 0;
+    PetscInt off = 0;
+    for (const Filament &fl : flaps) {
+      const PetscInt ne = fl.Points() - 1;
+      for (PetscInt j = 0; j < 2 * ne; ++j) m += std::pow(res[off + j] / fl.Ds(), 2);
+      for (PetscInt j = 0; j < ne; ++j) m += std::pow(res[off + 2 * ne + j], 2);
+      off += 3 * ne;
+    }
+    if (with_spring) m += std::pow(res[res.size() - 1] / spring.rest, 2);
+    return std::sqrt(m);
+  };
+  auto move = [&](const Eigen::VectorXd &dz, double a) {
+    PetscInt off = 0;
+    for (Filament &fl : flaps) {
+      const PetscInt ne = fl.Points() - 1;
+      for (PetscInt k = 1; k <= ne; ++k)
+        for (int d = 0; d < 2; ++d) fl.Y[2 * k + d] += a * dz[off + 2 * (k - 1) + d];
+      for (PetscInt e = 0; e < ne; ++e) fl.T[e] += a * dz[off + 2 * ne + e];
+      off += 3 * ne;
+    }
+    if (with_spring) spring.lambda += a * dz[dz.size() - 1];
+  };
+  Equations(with_spring, &r, &J);
+  for (PetscInt it = 0; it < 30; ++it) {
+    kkt_->compute(J);
+    if (kkt_->info() != Eigen::Success) break;
+    // Converged: the node equations to the positions' round-off, the
+    // constraints to the projection's tolerance.
+    double rn = 0, rc = 0;
+    PetscInt off = 0;
+    for (const Filament &fl : flaps) {
+      const PetscInt ne = fl.Points() - 1;
+      for (PetscInt j = 0; j < 2 * ne; ++j) rn = std::fmax(rn, std::fabs(r[off + j]));
+      for (PetscInt j = 0; j < ne; ++j) rc = std::fmax(rc, std::fabs(r[off + 2 * ne + j]));
+      off += 3 * ne;
+    }
+    if (with_spring) rc = std::fmax(rc, std::fabs(r[r.size() - 1]) / spring.rest);
+    if (!std::isfinite(rn) || !std::isfinite(rc)) break;
+    if (it > 0 && rn <= node_tol && rc <= tolerance) {
+      *ok = true;
+      kkt_valid_ = true;
+      kkt_spring_ = with_spring;
+      break;
+    }
+    const Eigen::VectorXd dz = kkt_->solve(-r);
+    // Newton's step, halved while the residual does not fall (far from the
+    // solution, at tensions with c T / ds^2 of order one).
+    const double m0 = merit(r);
+    double a = 1;
+    for (int cut = 0;; ++cut) {
+      move(dz, a);
+      Equations(with_spring, &rt, &Jt);
+      if (merit(rt) < m0 || cut == 20 || m0 < 1e-15) break;
+      move(dz, -a);
+      a *= 0.5;
+    }
+    r.swap(rt);
+    J.swap(Jt);
+  }
+  if (!*ok) {
+    double tmin = INFINITY, tmax = -INFINITY, cmax = 0;
+    for (const Filament &fl : flaps) {
+      for (double te : fl.T) {
+        tmin = std::fmin(tmin, te);
+        tmax = std::fmax(tmax, te);
+      }
+      cmax = std::fmax(cmax, fl.StepFactor() / (fl.Ds() * fl.Ds()));
+    }
+    PetscCall(PetscInfo(nullptr,
+                        "the consistent flap step did not converge: tensions %g to %g (c / ds^2 = %g), spring %s "
+                        "(force %g)\n",
+                        tmin, tmax, cmax, with_spring ? "stretched" : "slack", spring.lambda));
+  }
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
 PetscErrorCode FilamentSystem::LinearResponse(const std::vector<std::vector<double>> &da,
                                               std::vector<std::vector<double>> *dV) {
   PetscFunctionBeginUser;
   const size_t nf = flaps.size();
-  std::vector<std::vector<double>> dY0(nf), dY(nf), x(nf), lo(nf), di(nf), up(nf), rhs(nf), dT;
+  // The derivative of the consistent step: J dz = (dY_pred, 0, 0), J the
+  // Jacobian of its equations at its solution (factored by Polish).
+  PetscCheck(consistent && kkt_valid_, PETSC_COMM_SELF, kErrRuntime,
+             "LinearResponse needs a consistent step (FilamentSystem::consistent) to linearise about");
+  const PetscInt m = Unknowns(kkt_spring_);
+  Eigen::VectorXd b = Eigen::VectorXd::Zero(m);
+  PetscInt off = 0;
+  std::vector<double> dp;
   for (size_t i = 0; i < nf; ++i) {
-    flaps[i].PredictResponse(da[i], &dY0[i]);
-    flaps[i].ConstraintRows(&lo[i], &di[i], &up[i], &rhs[i]);  // the rows at the step's Y
+    flaps[i].PredictResponse(da[i], &dp);
+    const PetscInt ne = flaps[i].Points() - 1;
+    for (PetscInt k = 1; k <= ne; ++k)
+      for (int d = 0; d < 2; ++d) b[off + 2 * (k - 1) + d] = dp[2 * k + d];
+    off += 3 * ne;
   }
-  const bool with_spring = spring.enabled && nf == 2 && spring.active;
-  const double compliance = spring.stiffness > 0 ? 1.0 / spring.stiffness : 0.0;
-  // y = the displacement x made to satisfy the linearised constraints at Y:
-  // x + c D_q(dT) (+ the spring's), dT the constraint forces' increments.
-  auto project = [&](const std::vector<std::vector<double>> &in, std::vector<std::vector<double>> *y) {
-    for (size_t i = 0; i < nf; ++i) {
-      const Filament &fl = flaps[i];
-      for (PetscInt e = 0; e < fl.Points() - 1; ++e) {
-        const Eigen::Vector2d E = fl.Node(fl.Y, e + 1) - fl.Node(fl.Y, e);
-        rhs[i][e] = -2.0 * E.dot(fl.Node(in[i], e + 1) - fl.Node(in[i], e));
-      }
-    }
-    double g = 0, dlambda = 0;
-    if (with_spring) {
-      const Eigen::Vector2d d = flaps[0].Tip(flaps[0].Y) - flaps[1].Tip(flaps[1].Y);
-      g = d.normalized().dot(flaps[0].Tip(in[0]) - flaps[1].Tip(in[1]));
-    }
-    std::vector<Eigen::Vector2d> tip_disp;
-    SolveLinearised(lo, di, up, rhs, with_spring, g, compliance, &dT, &dlambda, &tip_disp);
-    *y = in;
-    for (size_t i = 0; i < nf; ++i) flaps[i].TensionDisplacement(dT[i], tip_disp[i], &(*y)[i]);
-  };
-  // The constraint forces turn with the nodes. Step() applies them in
-  // Gauss-Newton iterations along the iterates' edges, most of the tension
-  // along the prediction's: dY = project(dY0 + c D_dq(T)), dq the edges'
-  // change of dY0 (and the spring's force turning with the tips' distance).
-  // Against central differences of Step() (tests/unit/test_filament) this is
-  // nearer than the final edges' dq (a fixed point) at large tensions.
-  x = dY0;
-  for (size_t i = 0; i < nf; ++i) flaps[i].TurningDisplacement(dY0[i], &x[i]);
-  if (with_spring) {
-    const Eigen::Vector2d d = flaps[0].Tip(flaps[0].Y) - flaps[1].Tip(flaps[1].Y), dh = d / d.norm();
-    const Eigen::Vector2d dd = flaps[0].Tip(dY0[0]) - flaps[1].Tip(dY0[1]);
-    const Eigen::Vector2d dn = (dd - dh * dh.dot(dd)) / d.norm();
-    for (int i = 0; i < 2; ++i) {
-      const PetscInt tip = flaps[i].Points() - 1;
-      const double f = (i == 0 ? -1.0 : 1.0) * 2.0 * flaps[i].StepFactor() / flaps[i].Ds() * spring.lambda;
-      x[i][2 * tip] += f * dn[0];
-      x[i][2 * tip + 1] += f * dn[1];
-    }
-  }
-  project(x, &dY);
+  const Eigen::VectorXd dz = kkt_->solve(b);
   dV->resize(nf);
+  off = 0;
   for (size_t i = 0; i < nf; ++i) {
+    const PetscInt ne = flaps[i].Points() - 1;
     const double a = flaps[i].VelocityFactor();
-    (*dV)[i].resize(dY[i].size());
-    for (size_t k = 0; k < dY[i].size(); ++k) (*dV)[i][k] = a * dY[i][k];
+    (*dV)[i].assign(2 * (ne + 1), 0.0);
+    for (PetscInt k = 1; k <= ne; ++k)
+      for (int d = 0; d < 2; ++d) (*dV)[i][2 * k + d] = a * dz[off + 2 * (k - 1) + d];
+    off += 3 * ne;
   }
   PetscFunctionReturn(PETSC_SUCCESS);
 }
@@ -241,10 +395,15 @@ PetscErrorCode FilamentSystem::Step(MPI_Comm comm, double dt, const std::vector<
   spring.active = coupled && tip_vector().norm() > spring.rest;
   std::vector<std::vector<double>> Ystart(flaps.size());
   for (size_t i = 0; i < flaps.size(); ++i) Ystart[i] = flaps[i].Y;
+  if (consistent) Ypred_ = Ystart;
+  kkt_valid_ = false;
   double residual = 0;
   PetscInt total = 0;
+  bool polished = true;
   for (int pass = 0; pass < 4; ++pass) {
     PetscCall(Project(&residual, &total, tip_vector, residual_of, compliance, coupled));
+    if (consistent) PetscCall(Polish(coupled && spring.active, &polished));
+    if (!polished) break;
     if (!coupled) break;
     const bool switch_off = spring.active && spring.lambda < 0;
     const bool switch_on = !spring.active && tip_vector().norm() > spring.rest * (1 + tolerance);
@@ -258,7 +417,7 @@ PetscErrorCode FilamentSystem::Step(MPI_Comm comm, double dt, const std::vector<
   }
   last_iterations = total;
   residual = residual_of();
-  if (!(std::isfinite(residual) && residual < 1e3 * tolerance)) {
+  if (!polished || !(std::isfinite(residual) && residual < 1e3 * tolerance)) {
     if (diverged) {
       *diverged = true;
       PetscFunctionReturn(PETSC_SUCCESS);

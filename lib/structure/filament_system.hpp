@@ -11,7 +11,9 @@
 // distance exceeds Delta by lambda / k at most.
 #pragma once
 
+#include <Eigen/SparseLU>
 #include <functional>
+#include <memory>
 #include <vector>
 
 #include "structure/filament.hpp"
@@ -35,6 +37,16 @@ class FilamentSystem {
   PetscInt last_iterations = 0;  // projection iterations of the last step
   PetscInt max_iterations = 50;
   double tolerance = 1e-12;      // on | |E_e|^2 / ds^2 - 1 | and on the spring's equation
+  // The step as a function of its inputs (the constraint coupling): after the
+  // fast projection, Newton's method on the step's equations with the
+  // constraint forces along the final edges,
+  //     Y = Y_pred + c D_q(Y)(T) (+ the spring's force along the final tips' line),
+  //     |E_e(Y)| = ds,  |d| - Delta - lambda / k = 0 (stretched),
+  // whose solution does not depend on the iteration's path (the fast
+  // projection's does, to O(c T dq): at a taut tip spring that made the step
+  // a discontinuous function of the forces, and the coupling's Newton method
+  // stalled). LinearResponse is then the exact derivative (the same matrix).
+  bool consistent = false;
 
   // Advances every flap by dt: bases[i] is flap i's base position at t^{n+1},
   // f[i] its 2n explicit accelerations, kappa and U_target[i] the implicit
@@ -49,16 +61,14 @@ class FilamentSystem {
                       const std::vector<std::vector<double>> &U_target, bool commit = true,
                       bool *diverged = nullptr);
   void Commit(double dt);
-  // The linearisation of the last Step() about its iterates Y: the change dV
-  // of every flap's velocity X_t^{n+1} (2n values each) for a change da of
-  // its external accelerations, through the bending-implicit prediction and
-  // the linearised inextensibility and tip-spring constraints (the spring's
-  // state, stretched or slack, held; the constraint forces' turning taken
-  // with the prediction's edges, which Step() follows only in part: 8.5e-7
-  // of the response off with the spring slack, 2 % at tensions of 2000,
-  // tests/unit/test_filament). Call before the
-  // next Step(). The flaps' implicit response in the constraint coupling's
-  // Schur complement (coupling/constraint.hpp; Goza & Colonius 2017).
+  // The derivative of the last Step() (consistent only): the change dV of
+  // every flap's velocity X_t^{n+1} (2n values each) for a change da of its
+  // external accelerations, through the bending-implicit prediction and the
+  // consistent step's equations (the spring's state, stretched or slack,
+  // held), with the matrix Polish factored at the step's solution: exact to
+  // round-off (tests/unit/test_filament). The flaps' implicit response in the
+  // constraint coupling's Schur complement (coupling/constraint.hpp; Goza &
+  // Colonius 2017). Call before the next Step().
   PetscErrorCode LinearResponse(const std::vector<std::vector<double>> &da, std::vector<std::vector<double>> *dV);
   void SaveState(StateBag *bag) const;
   PetscErrorCode LoadState(MPI_Comm comm, const StateBag &bag);
@@ -69,6 +79,16 @@ class FilamentSystem {
  private:
   PetscErrorCode Project(double *residual, PetscInt *total, const std::function<Eigen::Vector2d()> &tip_vector,
                          const std::function<double()> &residual_of, double compliance, bool coupled);
+  // Newton's method on the consistent step's equations from the fast
+  // projection's result (the spring's state held); ok false where it does
+  // not converge. Leaves the factored matrix at the solution (kkt_).
+  PetscErrorCode Polish(bool with_spring, bool *ok);
+  // The residual of those equations and their Jacobian at the current state.
+  void Equations(bool with_spring, Eigen::VectorXd *r, Eigen::SparseMatrix<double> *J) const;
+  PetscInt Unknowns(bool with_spring) const;
+  std::vector<std::vector<double>> Ypred_;  // the predictions of the step being taken
+  std::shared_ptr<Eigen::SparseLU<Eigen::SparseMatrix<double>>> kkt_;
+  bool kkt_spring_ = false, kkt_valid_ = false;
   void SolveLinearised(const std::vector<std::vector<double>> &lo, const std::vector<std::vector<double>> &di,
                        const std::vector<std::vector<double>> &up, const std::vector<std::vector<double>> &rhs,
                        bool with_spring, double g, double compliance, std::vector<std::vector<double>> *dT,

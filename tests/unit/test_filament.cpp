@@ -7,9 +7,12 @@
 //  * two hanging chains whose tips are pulled apart: the tip spring holds them
 //    with |d| - Delta = lambda / k, lambda > 0, for a stiff and a rigid (k = 0)
 //    spring; pushed together, it does not act (lambda = 0);
+//  * the consistent step (FilamentSystem::consistent): the chain's static
+//    tension to round-off; the tip spring's tests again;
 //  * the linearisation of a step (FilamentSystem::LinearResponse, the flaps'
 //    response in the constraint coupling's Schur complement) against central
-//    differences of the nonlinear step, with the tip spring slack and taut;
+//    differences of the consistent step, with the tip spring slack and taut
+//    (exact);
 //  * the slip statistics of the coupling (max, free end, weighted RMS) on a
 //    hand-computed example.
 #include <cmath>
@@ -61,6 +64,28 @@ static PetscErrorCode TestFilament() {
     RF_CHECK_GE(p[1], 1.8);
     RF_CHECK(errs[1] < 1e-3 * 10);  // below 0.1 % of g at dt = 1e-3
   }
+  // The consistent step (the constraint coupling's): the tension is the
+  // multiplier of the final edges, so the chain at rest has the discrete
+  // static tension g (1 - s_{e+1/2}) at every dt, not to O(dt^2) (measured
+  // 8.2e-9 and 5.8e-10 of g = 10 at dt = 2e-3 and 5e-4, against the fast
+  // step's 2.3e-2 and 1.5e-3 above).
+  for (double dt : {2e-3, 5e-4}) {
+    FilamentSystem sys;
+    sys.consistent = true;
+    sys.flaps.resize(1);
+    PetscCall(sys.flaps[0].Init(PETSC_COMM_WORLD, "chain", Straight(n, {0, 0}, {0, -1}), 1e-9, BaseCondition::Hinged,
+                                {0, -1}));
+    const double g = 10;
+    std::vector<std::vector<double>> f(1, std::vector<double>(2 * n, 0.0));
+    for (PetscInt k = 0; k < n; ++k) f[0][2 * k + 1] = -g;
+    for (int s = 0; s < 5; ++s) PetscCall(sys.Step(PETSC_COMM_WORLD, dt, {Eigen::Vector2d(0, 0)}, f, 0.0, {}));
+    double terr = 0;
+    for (PetscInt e = 0; e < n - 1; ++e)
+      terr = std::fmax(terr, std::fabs(sys.flaps[0].T[e] - g * (1 - (e + 0.5) / (n - 1))));
+    PetscCall(PetscPrintf(PETSC_COMM_WORLD, "hanging chain at rest, consistent step, dt = %g: |T - g(1-s)| = %.3e\n",
+                          dt, terr));
+    RF_CHECK(terr < 1e-8 * g);
+  }
   // A bent cantilever: edges keep their length.
   {
     FilamentSystem sys;
@@ -84,9 +109,11 @@ static PetscErrorCode TestFilament() {
     RF_CHECK(worst < 1e-10);
   }
   // Tip spring: two vertical chains, tips pulled apart, then pushed together.
+  for (bool consistent : {false, true})
   for (double k : {1e4, 0.0}) {
     for (double push : {1.0, -1.0}) {
       FilamentSystem sys;
+      sys.consistent = consistent;
       sys.flaps.resize(2);
       PetscCall(sys.flaps[0].Init(PETSC_COMM_WORLD, "left", Straight(n, {0, 0}, {0, -1}), 1e-2, BaseCondition::Hinged,
                                   {0, -1}));
@@ -125,6 +152,7 @@ static PetscErrorCode TestFilament() {
   for (double pull : {0.0, 40.0, 4000.0}) {
     const double ct = 5.0 / 6, st = std::sqrt(1 - ct * ct), gap = 1.0 / 3;
     FilamentSystem sys;
+    sys.consistent = true;
     sys.flaps.resize(2);
     PetscCall(sys.flaps[0].Init(PETSC_COMM_WORLD, "left", Straight(n, {-gap / 2 - ct, 0}, {ct, st}), 0.0516,
                                 BaseCondition::Clamped, {ct, st}));
@@ -181,14 +209,12 @@ static PetscErrorCode TestFilament() {
                           "constraints %.2e)\n",
                           taut ? "taut" : "slack", err, ref, unconstrained));
     RF_CHECK(taut == (pull > 0));
-    // Measured 8.5e-7 (slack), 1.6e-4 (taut, pull 40) and 2.1e-2 (taut, pull
-    // 4000: tensions of about 2000, c T / ds^2 about 0.1) of the response,
-    // whatever the difference's step (1e-1 to 1e-3): the constraint forces'
-    // turning is taken along the prediction's edges, while Step() applies
-    // them along each Gauss-Newton iterate's. Without the turning: 1.7e-5,
-    // 2.5e-4 and 2.3e-2. The constraint coupling's Newton iteration converges
-    // linearly with about that factor.
-    RF_CHECK(err < (pull == 0 ? 1e-5 : (pull < 100 ? 1e-3 : 5e-2)) * ref);
+    // Measured 6.9e-8, 7.3e-8 and 1.2e-7 of the response (tensions of about
+    // 2000 at the pull of 4000, c T / ds^2 about 0.1): the difference's own
+    // roundoff (10 times larger at e = 1e-2, 100 at 1e-3), the derivative
+    // being exact. The fast step's (the Gauss-Newton iterates' path, deleted
+    // on 2026-12-22) was 8.5e-7, 1.6e-4 and 2.1e-2 off.
+    RF_CHECK(err < 1e-6 * ref);
     RF_CHECK(unconstrained > 0.5 * ref);
   }
   {

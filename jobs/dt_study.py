@@ -1,0 +1,132 @@
+#!/usr/bin/python3
+"""The time-step study of hhat (issue 29; docs/PERFORMANCE.md, "Time step").
+
+  /usr/bin/python3 jobs/dt_study.py [--out output/dt_study] [--dt 5.2e-4] [--periods 15] [--first 5]
+                                    [--cases 8:12,8:6,15:12,15:6] [--factors 1,0.5,0.25,0.99,1.01]
+                                    [--jobs 2] [--table-only] [-- extra options for every run]
+
+For each case (alpha in degrees : 1/H, from petsc-options/sweep/retina_a<alpha>_H<n>.opts)
+and each factor f, one run at dt * f on 1 rank (jobs/run_case.sh: a finished
+run is left alone, an interrupted one continued from its checkpoint), --jobs
+runs at a time. Then, per case, hhat over periods --first .. --periods (mean of
+the period values, with its standard error), the Richardson limit from dt,
+dt/2 and dt/4 (the observed order p = log2((h1 - h2) / (h2 - h4)) where the
+differences have one sign and p lies in (0.5, 4), else first order, p = 1), each
+run's change against that limit, and the noise floor: the spread (max - min)
+of hhat over dt * {0.99, 1, 1.01} relative to their mean. The table is printed
+and written to <out>/dt_study.md.
+"""
+import argparse
+import csv
+import math
+import os
+import statistics
+import subprocess
+import sys
+import time
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+def run_dir(out, alpha, n, dt):
+    return os.path.join(out, "a%s_H%s_dt%.4g" % (alpha, n, dt))
+
+
+def period_mean(d, first, last):
+    path = os.path.join(d, "periods.csv")
+    if not os.path.exists(path):
+        return None
+    with open(path) as f:
+        v = [float(r["hhat"]) for r in csv.DictReader(f) if first <= int(r["period"]) <= last]
+    if len(v) < 2:
+        return None
+    return statistics.mean(v), statistics.stdev(v) / math.sqrt(len(v)), len(v)
+
+
+def richardson(h1, h2, h4):
+    """The limit and order from hhat at dt, dt/2, dt/4."""
+    d1, d2 = h1 - h2, h2 - h4
+    p = 1.0
+    if d1 * d2 > 0:
+        q = math.log(d1 / d2) / math.log(2)
+        if 0.5 < q < 4:
+            p = q
+    return h4 - d2 / (2 ** p - 1), p
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--out", default="output/dt_study")
+    ap.add_argument("--app", default=os.path.join(ROOT, "build/app/retinaflaps"))
+    ap.add_argument("--dt", type=float, default=5.2e-4)
+    ap.add_argument("--periods", type=int, default=15)
+    ap.add_argument("--first", type=int, default=5)
+    ap.add_argument("--cases", default="8:12,8:6,15:12,15:6")
+    ap.add_argument("--factors", default="1,0.5,0.25,0.99,1.01")
+    ap.add_argument("--jobs", type=int, default=2)
+    ap.add_argument("--table-only", action="store_true", help="only the table of the runs already made")
+    ap.add_argument("extra", nargs="*", help="options for every run (after --)")
+    a = ap.parse_args()
+    cases = [tuple(c.split(":")) for c in a.cases.split(",")]
+    factors = [float(f) for f in a.factors.split(",")]
+    os.makedirs(a.out, exist_ok=True)
+    if not a.table_only:
+        todo = []
+        for alpha, n in cases:
+            opts = os.path.join("petsc-options", "sweep", "retina_a%s_H%s.opts" % (alpha, n))
+            if not os.path.exists(os.path.join(ROOT, opts)):
+                sys.exit("dt_study: no case file %s (cases are alpha:1/H of the sweep)" % opts)
+            for f in factors:
+                dt = a.dt * f
+                todo.append([os.path.join(ROOT, "jobs", "run_case.sh"), opts, os.path.abspath(run_dir(a.out, alpha, n, dt)),
+                             "1", "-dt", "%.6g" % dt, "-periods", str(a.periods), "-run_until_periodic", "false",
+                             "-run_average_periods", str(a.periods - a.first + 1), "-io_field_dt", "0",
+                             "-io_timeseries_interval", "10", "-io_checkpoint_minutes", "10",
+                             "-run_monitor_interval", "0"] + a.extra)
+        env = dict(os.environ, RF_APP=os.path.abspath(a.app))
+        running, failed = [], 0
+        t0 = time.time()
+        while todo or running:
+            while todo and len(running) < a.jobs:
+                cmd = todo.pop(0)
+                print("dt_study: %s (dt %s)" % (os.path.basename(cmd[2]), cmd[5]), flush=True)
+                running.append(subprocess.Popen(cmd, cwd=ROOT, env=env, stdout=subprocess.DEVNULL))
+            time.sleep(2)
+            for p in [p for p in running if p.poll() is not None]:
+                running.remove(p)
+                if p.returncode == 3:
+                    sys.exit("dt_study: a run was stopped by a signal; run again to continue")
+                if p.returncode != 0:
+                    failed += 1
+                    print("dt_study: %s failed (status %d; its .log)" % (p.args[2], p.returncode), flush=True)
+        print("dt_study: runs done in %.0f s%s" % (time.time() - t0, ", %d failed" % failed if failed else ""))
+    lines = ["| alpha | H | dt | periods | hhat | standard error | change vs the dt -> 0 limit |",
+             "|---|---|---|---|---|---|---|"]
+    notes = []
+    for alpha, n in cases:
+        got = {}
+        for f in factors:
+            m = period_mean(run_dir(a.out, alpha, n, a.dt * f), a.first, a.periods)
+            if m:
+                got[f] = m
+        limit = None
+        if all(f in got for f in (1, 0.5, 0.25)):
+            limit, p = richardson(got[1][0], got[0.5][0], got[0.25][0])
+            notes.append("alpha %s, H = 1/%s: limit %.5f (order %.2f)" % (alpha, n, limit, p))
+        for f in sorted(got, reverse=True):
+            mean, se, k = got[f]
+            ch = "%+.2f %%" % (100 * (mean / limit - 1)) if limit else "-"
+            lines.append("| %s | 1/%s | %.4g | %d-%d (%d) | %.5f | %.5f (%.2f %%) | %s |"
+                         % (alpha, n, a.dt * f, a.first, a.first + k - 1, k, mean, se, 100 * se / mean, ch))
+        floor = [got[f][0] for f in (0.99, 1, 1.01) if f in got]
+        if len(floor) == 3:
+            notes.append("alpha %s, H = 1/%s: noise floor (dt x 0.99, 1, 1.01) %.2f %%"
+                         % (alpha, n, 100 * (max(floor) - min(floor)) / statistics.mean(floor)))
+    text = "\n".join(lines + [""] + notes) + "\n"
+    print(text, end="")
+    with open(os.path.join(a.out, "dt_study.md"), "w") as f:
+        f.write(text)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,26 +1,29 @@
 #!/usr/bin/env bash
-# Grid and time-step convergence of the study's reference case (H = L/12,
-# alpha = 8 deg): the paper's grid, the grids refined by 1.5 and 2.25, and half
-# the time step, each with the sweep's settings (10 periods, means over the last
-# 6; jobs/sweep_local.sh), one after another on 2 ranks; then the table and
-# convergence.png of jobs/postprocess.py --convergence.
+# Grid convergence of the study's reference case (H = L/12, alpha = 8 deg;
+# docs/RESULTS.md, "Convergence"): the paper's grid and the grids refined by
+# 1.5 and 2.25 (the flaps' points scaled with them), each 14 periods from rest
+# at dt = 5.2e-4 on 1 rank with the FFT solver, two at a time; then hhat of
+# periods 5-14 with its standard error and the differences between the grids
+# (jobs/period_means.py).
 #
 #   jobs/grid_convergence.sh [output_dir] [extra options for every run...]
 #
-# Default output_dir: output/convergence. Finished runs are skipped, interrupted
-# ones continued. A run of the paper's grid already made by the sweep can be
-# linked in as <output_dir>/retina_H12_a8 to save its cost.
+# Default output_dir: output/convergence. Finished runs are skipped,
+# interrupted ones continued (jobs/run_case.sh). The finest grid takes about
+# 45 min on one core of the development machine.
 set -uo pipefail
 cd "$(dirname "$0")/.."
 source jobs/study_settings.sh
-mapfile -t opts < <(study_options 8)
 out=${1:-output/convergence}; shift $(( $# > 0 ? 1 : 0 ))
 extra=("$@")
 mkdir -p "$out"
 scripts/build.sh >/dev/null || { echo "convergence: the build failed" >&2; exit 1; }
-for name in retina_H12_a8 retina_H12_a8_refine1.5 retina_H12_a8_refine2.25 retina_H12_a8_dt_half; do
-  echo "convergence: $name"
-  run_study_case convergence "petsc-options/$name.opts" "$out/$name" 2 "${opts[@]}" -io_field_dt 0 \
-    -io_checkpoint_minutes 10 -run_monitor_interval 0 "${extra[@]}"
+opts=(-dt 5.2e-4 -pressure_fft -periods 14 -run_until_periodic false -run_average_periods 10 -io_field_dt 0
+      -io_timeseries_interval 10 -io_checkpoint_minutes 10 -run_monitor_interval 0)
+run() { echo "convergence: $1"; run_study_case convergence "petsc-options/$1.opts" "$out/$1" 1 "${opts[@]}" "${extra[@]}"; }
+for name in retina_H12_a8_refine2.25 retina_H12_a8_refine1.5 retina_H12_a8; do
+  if [ "$name" = retina_H12_a8_refine2.25 ]; then run "$name" & else run "$name"; fi
 done
-/usr/bin/python3 jobs/postprocess.py "$out" --out "$out/figures" --convergence "$out"
+wait
+/usr/bin/python3 jobs/period_means.py --first 5 "$out/retina_H12_a8" "$out/retina_H12_a8_refine1.5" \
+  "$out/retina_H12_a8_refine2.25"

@@ -233,7 +233,14 @@ PetscErrorCode FilamentSystem::Polish(bool with_spring, bool *ok) {
   };
   Equations(with_spring, &r, &J);
   for (PetscInt it = 0; it < 30; ++it) {
-    kkt_->compute(J);
+    // The matrix's pattern depends only on the flaps' sizes and the spring's
+    // state: its ordering is computed once per pattern.
+    const long key = (long)J.rows() * 2 + (with_spring ? 1 : 0);
+    if (key != kkt_pattern_) {
+      kkt_->analyzePattern(J);
+      kkt_pattern_ = key;
+    }
+    kkt_->factorize(J);
     if (kkt_->info() != Eigen::Success) break;
     // Converged: the node equations to the positions' round-off, the
     // constraints to the projection's tolerance.

@@ -89,6 +89,7 @@ class FilamentSystem {
   std::vector<std::vector<double>> Ypred_;  // the predictions of the step being taken
   std::shared_ptr<Eigen::SparseLU<Eigen::SparseMatrix<double>>> kkt_;
   bool kkt_spring_ = false, kkt_valid_ = false;
+  long kkt_pattern_ = -1;  // the pattern kkt_'s ordering was computed for
   void SolveLinearised(const std::vector<std::vector<double>> &lo, const std::vector<std::vector<double>> &di,
                        const std::vector<std::vector<double>> &up, const std::vector<std::vector<double>> &rhs,
                        bool with_spring, double g, double compliance, std::vector<std::vector<double>> *dT,

@@ -11,7 +11,14 @@ jobs/run_case.sh and the smoke-test trap: a 5-step run (-max_steps 5) into a
 directory is recorded with its settings; run again with the same settings it is
 skipped, saying what ended it (max_steps); run with the study's settings (no
 -max_steps) into the same directory it is refused (status 1), naming the
-difference, and the directory is left as it was."""
+difference, and the directory is left as it was.
+
+jobs/dt_study.py's table (--table-only) on synthetic periods.csv files of
+one case: hhat = 0.2 + 0.01 (dt / dt0)^2 (periods alternating by +-0.001 about
+it), at dt0 x {1, 1/2, 1/4}:
+the Richardson limit 0.2 and order 2 found, each run's change against it
+(+5 %, +1.25 %, +0.31 %), and the noise floor from dt0 x {0.99, 1, 1.01}
+(their spread, 0.19 %)."""
 import glob
 import os
 import re
@@ -42,10 +49,10 @@ for c in cases:
         seen.add((float(al.group(1)), round(float(H.group(1)), 6)))
 expect = {(al, round(h, 6)) for al in (8.0, 12.0, 15.0) for h in (0, 1 / 24, 1 / 12, 1 / 8, 1 / 6)}
 F.check(seen == expect, "the cases cover H in {0, 1/24, 1/12, 1/8, 1/6} x alpha in {8, 12, 15}")
-# The convergence runner's case files exist and refine / change dt of the reference case.
+# The convergence runner's case files exist (the reference case and its refined grids).
 text = open("jobs/grid_convergence.sh").read()
 names = re.search(r"for name in ([^;]+);", text).group(1).split()
-F.check(len(names) == 4, "grid_convergence.sh runs 4 cases: %s" % names)
+F.check(len(names) == 3, "grid_convergence.sh runs the 3 grids: %s" % names)
 for n in names:
     F.check(os.path.exists("petsc-options/%s.opts" % n), "petsc-options/%s.opts exists" % n)
 
@@ -103,5 +110,25 @@ F.check(p.returncode == 1 and "other settings" in p.stdout and "-max_steps" in p
         and open(d + "/timeseries.csv").read() == before,
         "the study's settings into the smoke test's directory: refused (status %d), -max_steps named, files untouched"
         % p.returncode)
+# jobs/dt_study.py's analysis on made-up runs
+study = os.path.join(tmp, "dt_study")
+for f in (1, 0.5, 0.25, 0.99, 1.01):
+    dt = 5.2e-4 * f
+    rd = os.path.join(study, "a8_H12_dt%.4g" % dt)
+    os.makedirs(rd)
+    with open(os.path.join(rd, "periods.csv"), "w") as out:
+        out.write("period,hhat\n")
+        for k in range(1, 15):  # periods 5-14 alternate by +-0.001 about the value
+            out.write("%d,%.12g\n" % (k, 0.2 + 0.01 * f * f + (0.001 if k % 2 else -0.001)))
+p = subprocess.run(["/usr/bin/python3", "jobs/dt_study.py", "--table-only", "--out", study, "--cases", "8:12"],
+                   stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, timeout=60)
+F.check(p.returncode == 0 and "limit 0.20000" in p.stdout and "(order 2.00)" in p.stdout,
+        "dt_study.py: the Richardson limit 0.2 and order 2 of hhat = 0.2 + 0.01 (dt/dt0)^2")
+rows = [l for l in p.stdout.splitlines() if l.startswith("| 8 |")]
+want = {"0.00052": "+5.00 %", "0.00026": "+1.25 %", "0.00013": "+0.31 %"}
+F.check(all(any(l.split("|")[3].strip() == dt and l.split("|")[7].strip() == ch for l in rows)
+            for dt, ch in want.items()), "dt_study.py: each run's change against the limit (%s)" % rows)
+F.check("noise floor (dt x 0.99, 1, 1.01) 0.19 %" in p.stdout, "dt_study.py: the noise floor from dt x 0.99 .. 1.01")
+F.check(os.path.exists(os.path.join(study, "dt_study.md")), "dt_study.py writes dt_study.md")
 shutil.rmtree(tmp)
 F.exit()

@@ -1,7 +1,7 @@
-"""1 and 2 ranks give the same flow (issue: MPI tier).
+"""1, 2 and 3 ranks give the same flow (issue: MPI tier).
 
 Taylor-Green on the stretched paper-like grid for 40 steps with a tight Poisson
-tolerance (rtol 1e-12): the final u, v, p on 1 and 2 ranks must agree to 1e-9
+tolerance (rtol 1e-12): the final u, v, p on 1, 2 and 3 ranks must agree to 1e-9
 (the Poisson tolerance, amplified by the steps, and nothing else: the operators
 are identical, only the order of the AMG's and of the reductions' sums differs).
 """
@@ -16,11 +16,13 @@ opts = ["-case", "taylor_green", "-grid_lx", "6", "-grid_ly", "2.5", "-grid_nx",
         "-grid_ny_uniform", "20", "-grid_stretch_ratio", "1.1", "-dt", "0.01", "-max_steps", "40",
         "-pressure_ksp_rtol", "1e-12", "-run_monitor_interval", "0", "-io_initial_fields", "0"]
 res = {}
-for n in (1, 2):
+for n in (1, 2, 3):
     _, _, out = rftest.run(a, "ranks%d" % n, opts, ranks=n)
     with h5py.File(out + "/fields_000000.h5", "r") as f:
         res[n] = {k: f[k][()] for k in ("u", "v", "p")}
-for k in ("u", "v", "p"):
-    d = np.abs(res[1][k] - res[2][k]).max()
-    F.check(d <= 1e-9, "%s: max |1 rank - 2 ranks| = %.3e <= 1e-9 (|%s|_max = %.3f)" % (k, d, k, np.abs(res[1][k]).max()))
+for n in (2, 3):
+    for k in ("u", "v", "p"):
+        d = np.abs(res[1][k] - res[n][k]).max()
+        F.check(d <= 1e-9, "%s: max |1 rank - %d ranks| = %.3e <= 1e-9 (|%s|_max = %.3f)"
+                % (k, n, d, k, np.abs(res[1][k]).max()))
 F.exit()

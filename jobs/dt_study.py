@@ -12,8 +12,11 @@ runs at a time. Then, per case, hhat over periods --first .. --periods (mean of
 the period values, with its standard error), the Richardson limit from dt,
 dt/2 and dt/4 (the observed order p = log2((h1 - h2) / (h2 - h4)) where the
 differences have one sign and p lies in (0.5, 4), else first order, p = 1), each
-run's change against that limit, and the noise floor: the spread (max - min)
-of hhat over dt * {0.99, 1, 1.01} relative to their mean. The table is printed
+run's change against that limit (where the differences change sign or the
+second lies within its standard error, no limit: the changes are against
+dt/4), and the noise floor: the spread (max - min)
+of hhat over dt * {0.99, 1, 1.01} relative to their mean. A run that has not
+reached --periods is shown as not finished and left out. The table is printed
 and written to <out>/dt_study.md.
 """
 import argparse
@@ -100,19 +103,34 @@ def main():
                     failed += 1
                     print("dt_study: %s failed (status %d; its .log)" % (p.args[2], p.returncode), flush=True)
         print("dt_study: runs done in %.0f s%s" % (time.time() - t0, ", %d failed" % failed if failed else ""))
-    lines = ["| alpha | H | dt | periods | hhat | standard error | change vs the dt -> 0 limit |",
+    lines = ["| alpha | H | dt | periods | hhat | standard error | change vs the dt -> 0 limit (or dt / 4) |",
              "|---|---|---|---|---|---|---|"]
     notes = []
     for alpha, n in cases:
         got = {}
         for f in factors:
             m = period_mean(run_dir(a.out, alpha, n, a.dt * f), a.first, a.periods)
-            if m:
+            if m and m[2] < a.periods - a.first + 1:  # not finished: shown, left out of the analysis
+                lines.append("| %s | 1/%s | %.4g | %d-%d (%d) of %d-%d | %.5f | %.5f | (not finished) |"
+                             % (alpha, n, a.dt * f, a.first, a.first + m[2] - 1, m[2], a.first, a.periods,
+                                m[0], m[1]))
+            elif m:
                 got[f] = m
         limit = None
         if all(f in got for f in (1, 0.5, 0.25)):
-            limit, p = richardson(got[1][0], got[0.5][0], got[0.25][0])
-            notes.append("alpha %s, H = 1/%s: limit %.5f (order %.2f)" % (alpha, n, limit, p))
+            (h1, e1, _), (h2, e2, _), (h4, e4, _) = got[1], got[0.5], got[0.25]
+            d1, d2 = h1 - h2, h2 - h4
+            if d1 * d2 > 0 and abs(d2) > math.hypot(e2, e4):
+                limit, p = richardson(h1, h2, h4)
+                notes.append("alpha %s, H = 1/%s: limit %.5f (order %.2f)" % (alpha, n, limit, p))
+            else:
+                # The differences change sign or lie within their standard
+                # errors: no extrapolation; changes against the smallest dt.
+                limit = h4
+                notes.append("alpha %s, H = 1/%s: the differences (%+.2f %% +- %.2f %%, %+.2f %% +- %.2f %%) are not "
+                             "monotone or within their standard errors: no limit extrapolated, changes against "
+                             "dt / 4" % (alpha, n, 100 * d1 / h2, 100 * math.hypot(e1, e2) / h2, 100 * d2 / h4,
+                                          100 * math.hypot(e2, e4) / h4))
         for f in sorted(got, reverse=True):
             mean, se, k = got[f]
             ch = "%+.2f %%" % (100 * (mean / limit - 1)) if limit else "-"

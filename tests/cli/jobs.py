@@ -120,7 +120,8 @@ for f in (1, 0.5, 0.25, 0.99, 1.01):
         out.write("period,hhat\n")
         for k in range(1, 15):  # periods 5-14 alternate by +-0.001 about the value
             out.write("%d,%.12g\n" % (k, 0.2 + 0.01 * f * f + (0.001 if k % 2 else -0.001)))
-p = subprocess.run(["/usr/bin/python3", "jobs/dt_study.py", "--table-only", "--out", study, "--cases", "8:12"],
+p = subprocess.run(["/usr/bin/python3", "jobs/dt_study.py", "--table-only", "--out", study, "--cases", "8:12",
+                    "--periods", "14"],
                    stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, timeout=60)
 F.check(p.returncode == 0 and "limit 0.20000" in p.stdout and "(order 2.00)" in p.stdout,
         "dt_study.py: the Richardson limit 0.2 and order 2 of hhat = 0.2 + 0.01 (dt/dt0)^2")

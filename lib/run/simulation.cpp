@@ -343,11 +343,12 @@ PetscErrorCode Simulation::ChooseTimeStep(PetscReal *dtn) {
     h = PetscMin(h, run.dt_max);
     if (step > 0) h = PetscMin(h, 1.2 * dt);  // smooth growth keeps AB2 accurate
   }
-  // Land exactly on t_final: a last step within 1e-6 dt of a full step is
-  // taken as one (t, a sum of hundreds of thousands of steps, carries their
-  // round-off: with 1e-9 a run of 283444 steps of 1.3e-4 had ended with a
-  // step of 2e-10).
-  if (t_final_ > 0 && t + h * (1 + 1e-6) >= t_final_) h = t_final_ - t;
+  // Land exactly on t_final: a last step within 1e-3 dt of a full step is
+  // taken as one, stretched by at most 0.1 % (t, a sum of hundreds of
+  // thousands of steps, carries their round-off: runs of 283444 and 303690
+  // steps of 1.3e-4 had ended with a step of 2e-10, at which the constraint
+  // solve's GMRES did not converge).
+  if (t_final_ > 0 && t + h * (1 + 1e-3) >= t_final_) h = t_final_ - t;
   *dtn = h;
   PetscFunctionReturn(PETSC_SUCCESS);
 }

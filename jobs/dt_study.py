@@ -13,8 +13,8 @@ the period values, with its standard error), the Richardson limit from dt,
 dt/2 and dt/4 (the observed order p = log2((h1 - h2) / (h2 - h4)) where the
 differences have one sign and p lies in (0.5, 4), else first order, p = 1), each
 run's change against that limit (where the differences change sign or the
-second lies within its standard error, no limit: the changes are against
-dt/4), and the noise floor: the spread (max - min)
+second lies within the noise floor, or without one within its standard
+error, no limit: the changes are against dt/4), and the noise floor: the spread (max - min)
 of hhat over dt * {0.99, 1, 1.01} relative to their mean. A run that has not
 reached --periods is shown as not finished and left out. The table is printed
 and written to <out>/dt_study.md.
@@ -120,7 +120,12 @@ def main():
         if all(f in got for f in (1, 0.5, 0.25)):
             (h1, e1, _), (h2, e2, _), (h4, e4, _) = got[1], got[0.5], got[0.25]
             d1, d2 = h1 - h2, h2 - h4
-            if d1 * d2 > 0 and abs(d2) > math.hypot(e2, e4):
+            # What a difference is judged against: the noise floor where it was
+            # measured (the spread under a 1 % change of dt, which the slow
+            # modulations common to the runs leave out), else the standard errors.
+            floor3 = [got[f][0] for f in (0.99, 1, 1.01) if f in got]
+            noise = (max(floor3) - min(floor3)) if len(floor3) == 3 else math.hypot(e2, e4)
+            if d1 * d2 > 0 and abs(d2) > noise:
                 limit, p = richardson(h1, h2, h4)
                 notes.append("alpha %s, H = 1/%s: limit %.5f (order %.2f)" % (alpha, n, limit, p))
             else:
@@ -128,7 +133,7 @@ def main():
                 # errors: no extrapolation; changes against the smallest dt.
                 limit = h4
                 notes.append("alpha %s, H = 1/%s: the differences (%+.2f %% +- %.2f %%, %+.2f %% +- %.2f %%) are not "
-                             "monotone or within their standard errors: no limit extrapolated, changes against "
+                             "monotone or within the noise: no limit extrapolated, changes against "
                              "dt / 4" % (alpha, n, 100 * d1 / h2, 100 * math.hypot(e1, e2) / h2, 100 * d2 / h4,
                                           100 * math.hypot(e2, e4) / h4))
         for f in sorted(got, reverse=True):

@@ -116,7 +116,8 @@ PetscInt FilamentSystem::Unknowns(bool with_spring) const {
 // q_e = E_e / ds, w_k = 1 inside and 2 at the free end (its half mass),
 // s_0 = -1, s_1 = +1 (the spring pulls the tips together); edge e's
 // |E_e|^2 / ds^2 - 1 = 0; the spring's |d| - Delta - lambda / k = 0.
-void FilamentSystem::Equations(bool with_spring, Eigen::VectorXd *r, Eigen::SparseMatrix<double> *J) const {
+void FilamentSystem::Equations(bool with_spring, const std::vector<std::vector<double>> &Ypred, Eigen::VectorXd *r,
+                               Eigen::SparseMatrix<double> *J) const {
   const PetscInt m = Unknowns(with_spring);
   r->setZero(m);
   std::vector<Eigen::Triplet<double>> t;
@@ -136,7 +137,7 @@ void FilamentSystem::Equations(bool with_spring, Eigen::VectorXd *r, Eigen::Spar
     const Filament &fl = flaps[i];
     const PetscInt n = fl.Points(), ne = n - 1;
     const double ds = fl.Ds(), c = fl.StepFactor();
-    const std::vector<double> &Y = fl.Y, &T = fl.T, &P = Ypred_[i];
+    const std::vector<double> &Y = fl.Y, &T = fl.T, &P = Ypred[i];
     auto yi = [&](PetscInt k, int d) { return off + 2 * (k - 1) + d; };  // k >= 1
     auto ti = [&](PetscInt e) { return off + 2 * ne + e; };
     auto q = [&](PetscInt e, int d) { return (Y[2 * (e + 1) + d] - Y[2 * e + d]) / ds; };
@@ -193,11 +194,11 @@ void FilamentSystem::Equations(bool with_spring, Eigen::VectorXd *r, Eigen::Spar
   J->setFromTriplets(t.begin(), t.end());
 }
 
-PetscErrorCode FilamentSystem::Polish(bool with_spring, bool *ok) {
+PetscErrorCode FilamentSystem::Polish(bool with_spring, const std::vector<std::vector<double>> &Ypred, bool *ok) {
   PetscFunctionBeginUser;
   *ok = false;
   kkt_valid_ = false;
-  if (!kkt_) kkt_ = std::make_shared<Eigen::SparseLU<Eigen::SparseMatrix<double>>>();
+  if (!kkt_) kkt_ = std::make_unique<Eigen::SparseLU<Eigen::SparseMatrix<double>>>();
   Eigen::VectorXd r, rt;
   Eigen::SparseMatrix<double> J, Jt;
   // The node equations' round-off: that of the positions (lab-frame x of
@@ -231,7 +232,7 @@ PetscErrorCode FilamentSystem::Polish(bool with_spring, bool *ok) {
     }
     if (with_spring) spring.lambda += a * dz[dz.size() - 1];
   };
-  Equations(with_spring, &r, &J);
+  Equations(with_spring, Ypred, &r, &J);
   for (PetscInt it = 0; it < 30; ++it) {
     // The matrix's pattern depends only on the flaps' sizes and the spring's
     // state: its ordering is computed once per pattern.
@@ -267,7 +268,7 @@ PetscErrorCode FilamentSystem::Polish(bool with_spring, bool *ok) {
     double a = 1;
     for (int cut = 0;; ++cut) {
       move(dz, a);
-      Equations(with_spring, &rt, &Jt);
+      Equations(with_spring, Ypred, &rt, &Jt);
       if (merit(rt) < m0 || cut == 20 || m0 < 1e-15) break;
       move(dz, -a);
       a *= 0.5;
@@ -402,14 +403,13 @@ PetscErrorCode FilamentSystem::Step(MPI_Comm comm, double dt, const std::vector<
   spring.active = coupled && tip_vector().norm() > spring.rest;
   std::vector<std::vector<double>> Ystart(flaps.size());
   for (size_t i = 0; i < flaps.size(); ++i) Ystart[i] = flaps[i].Y;
-  if (consistent) Ypred_ = Ystart;
   kkt_valid_ = false;
   double residual = 0;
   PetscInt total = 0;
   bool polished = true;
   for (int pass = 0; pass < 4; ++pass) {
     PetscCall(Project(&residual, &total, tip_vector, residual_of, compliance, coupled));
-    if (consistent) PetscCall(Polish(coupled && spring.active, &polished));
+    if (consistent) PetscCall(Polish(coupled && spring.active, Ystart, &polished));
     if (!polished) break;
     if (!coupled) break;
     const bool switch_off = spring.active && spring.lambda < 0;

@@ -82,12 +82,13 @@ class FilamentSystem {
   // Newton's method on the consistent step's equations from the fast
   // projection's result (the spring's state held); ok false where it does
   // not converge. Leaves the factored matrix at the solution (kkt_).
-  PetscErrorCode Polish(bool with_spring, bool *ok);
-  // The residual of those equations and their Jacobian at the current state.
-  void Equations(bool with_spring, Eigen::VectorXd *r, Eigen::SparseMatrix<double> *J) const;
+  PetscErrorCode Polish(bool with_spring, const std::vector<std::vector<double>> &Ypred, bool *ok);
+  // The residual of those equations and their Jacobian at the current state
+  // (Ypred: the step's predictions).
+  void Equations(bool with_spring, const std::vector<std::vector<double>> &Ypred, Eigen::VectorXd *r,
+                 Eigen::SparseMatrix<double> *J) const;
   PetscInt Unknowns(bool with_spring) const;
-  std::vector<std::vector<double>> Ypred_;  // the predictions of the step being taken
-  std::shared_ptr<Eigen::SparseLU<Eigen::SparseMatrix<double>>> kkt_;
+  std::unique_ptr<Eigen::SparseLU<Eigen::SparseMatrix<double>>> kkt_;
   bool kkt_spring_ = false, kkt_valid_ = false;
   long kkt_pattern_ = -1;  // the pattern kkt_'s ordering was computed for
   void SolveLinearised(const std::vector<std::vector<double>> &lo, const std::vector<std::vector<double>> &di,

@@ -31,6 +31,7 @@ add_library(retinaflaps_lib STATIC
   coupling/paper_scheme.cpp
   structure/filament.cpp
   structure/filament_system.cpp
+  structure/block_tridiagonal.cpp
   body/buckle.cpp
   body/wall.cpp
   physics/parameters.cpp

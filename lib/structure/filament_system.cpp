@@ -104,25 +104,32 @@ void FilamentSystem::SolveLinearised(const std::vector<std::vector<double>> &lo,
   }
 }
 
-PetscInt FilamentSystem::Unknowns(bool with_spring) const {
-  PetscInt m = 0;
-  for (const Filament &fl : flaps) m += 3 * (fl.Points() - 1);
-  return m + (with_spring ? 1 : 0);
+FilamentSystem::StepIndex::StepIndex(const std::vector<Filament> &flaps) {
+  for (const Filament &fl : flaps) {
+    first.push_back(blocks);
+    ne.push_back(fl.Points() - 1);
+    blocks += (int)(fl.Points() - 1);
+  }
 }
 
-// Unknowns and equations, flap by flap: the nodes 1 .. n-1 (2 each), then
-// the edges' tensions (n - 1); the spring's force last. Node k's equation
+// The consistent step's equations, one per unknown: node k's
 //   Y_k - P_k - c w_k / ds (T_k q_k - T_{k-1} q_{k-1}) - [tip] s_i (2 c / ds) lambda d_hat = 0,
 // q_e = E_e / ds, w_k = 1 inside and 2 at the free end (its half mass),
 // s_0 = -1, s_1 = +1 (the spring pulls the tips together); edge e's
-// |E_e|^2 / ds^2 - 1 = 0; the spring's |d| - Delta - lambda / k = 0.
+// |E_e|^2 / ds^2 - 1 = 0 (in the row of T_e, in node e + 1's block); the
+// spring's |d| - Delta - lambda / k = 0 (in the row of lambda); the unused
+// fourth unknown of every other block is held at zero by an identity row.
 void FilamentSystem::Equations(bool with_spring, const std::vector<std::vector<double>> &Ypred, Eigen::VectorXd *r,
-                               Eigen::SparseMatrix<double> *J) const {
-  const PetscInt m = Unknowns(with_spring);
-  r->setZero(m);
-  std::vector<Eigen::Triplet<double>> t;
-  t.reserve(16 * (size_t)m);
-  const PetscInt il = m - 1;  // the spring's force (with_spring)
+                               BlockTridiagonal *J) const {
+  const StepIndex idx(flaps);
+  r->setZero(idx.Size());
+  if (J->Blocks() != idx.blocks)
+    J->Resize(idx.blocks);
+  else
+    J->SetZero();
+  const int il = idx.Lambda();
+  for (int b = 0; b < idx.blocks; ++b)
+    if (!(with_spring && 4 * b + 3 == il)) J->Add(4 * b + 3, 4 * b + 3, 1.0);
   Eigen::Vector2d dvec(0, 0), dh(0, 0);
   double dlen = 1;
   if (with_spring) {
@@ -131,150 +138,137 @@ void FilamentSystem::Equations(bool with_spring, const std::vector<std::vector<d
     dh = dvec / dlen;
   }
   const Eigen::Matrix2d Pn = Eigen::Matrix2d::Identity() - dh * dh.transpose();
-  PetscInt off = 0;
-  std::vector<PetscInt> tip_row(flaps.size());
   for (size_t i = 0; i < flaps.size(); ++i) {
     const Filament &fl = flaps[i];
     const PetscInt n = fl.Points(), ne = n - 1;
     const double ds = fl.Ds(), c = fl.StepFactor();
     const std::vector<double> &Y = fl.Y, &T = fl.T, &P = Ypred[i];
-    auto yi = [&](PetscInt k, int d) { return off + 2 * (k - 1) + d; };  // k >= 1
-    auto ti = [&](PetscInt e) { return off + 2 * ne + e; };
     auto q = [&](PetscInt e, int d) { return (Y[2 * (e + 1) + d] - Y[2 * e + d]) / ds; };
     for (PetscInt k = 1; k < n; ++k) {
       const double w = (k == n - 1) ? 2.0 : 1.0, cw = c * w / ds;
       const bool right = k <= ne - 1;  // edge k exists
       for (int d = 0; d < 2; ++d) {
-        const PetscInt row = yi(k, d);
+        const int row = idx.Y(i, k, d);
         double val = Y[2 * k + d] - P[2 * k + d] + cw * T[k - 1] * q(k - 1, d);
-        t.emplace_back(row, row, 1.0 + cw / ds * (T[k - 1] + (right ? T[k] : 0.0)));
-        if (k - 1 >= 1) t.emplace_back(row, yi(k - 1, d), -cw / ds * T[k - 1]);
-        t.emplace_back(row, ti(k - 1), cw * q(k - 1, d));
+        J->Add(row, row, 1.0 + cw / ds * (T[k - 1] + (right ? T[k] : 0.0)));
+        if (k - 1 >= 1) J->Add(row, idx.Y(i, k - 1, d), -cw / ds * T[k - 1]);
+        J->Add(row, idx.T(i, k - 1), cw * q(k - 1, d));
         if (right) {
           val -= cw * T[k] * q(k, d);
-          t.emplace_back(row, yi(k + 1, d), -cw / ds * T[k]);
-          t.emplace_back(row, ti(k), -cw * q(k, d));
+          J->Add(row, idx.Y(i, k + 1, d), -cw / ds * T[k]);
+          J->Add(row, idx.T(i, k), -cw * q(k, d));
         }
         (*r)[row] = val;
       }
-      if (k == n - 1) tip_row[i] = yi(k, 0);
     }
     for (PetscInt e = 0; e < ne; ++e) {
       const double ex = Y[2 * e + 2] - Y[2 * e], ey = Y[2 * e + 3] - Y[2 * e + 1], s2 = ds * ds;
-      const PetscInt row = ti(e);
+      const int row = idx.T(i, e);
       (*r)[row] = (ex * ex + ey * ey) / s2 - 1.0;
-      t.emplace_back(row, yi(e + 1, 0), 2 * ex / s2);
-      t.emplace_back(row, yi(e + 1, 1), 2 * ey / s2);
+      J->Add(row, idx.Y(i, e + 1, 0), 2 * ex / s2);
+      J->Add(row, idx.Y(i, e + 1, 1), 2 * ey / s2);
       if (e >= 1) {
-        t.emplace_back(row, yi(e, 0), -2 * ex / s2);
-        t.emplace_back(row, yi(e, 1), -2 * ey / s2);
+        J->Add(row, idx.Y(i, e, 0), -2 * ex / s2);
+        J->Add(row, idx.Y(i, e, 1), -2 * ey / s2);
       }
     }
-    off += 3 * ne;
   }
   if (with_spring) {
     const double lam = spring.lambda, comp = spring.stiffness > 0 ? 1.0 / spring.stiffness : 0.0;
+    const int tip[2] = {idx.Y(0, idx.ne[0], 0), idx.Y(1, idx.ne[1], 0)};
     for (int i = 0; i < 2; ++i) {
       const double si = (i == 0) ? -1.0 : 1.0, f = si * 2.0 * flaps[i].StepFactor() / flaps[i].Ds();
       for (int d = 0; d < 2; ++d) {
-        const PetscInt row = tip_row[i] + d;
+        const int row = tip[i] + d;
         (*r)[row] -= f * lam * dh[d];
-        t.emplace_back(row, il, -f * dh[d]);
+        J->Add(row, il, -f * dh[d]);
         // d_hat's turning with the tips: d(d_hat) = Pn (dY_tip0 - dY_tip1) / |d|
         for (int j = 0; j < 2; ++j)
-          for (int e = 0; e < 2; ++e)
-            t.emplace_back(row, tip_row[j] + e, -f * lam * Pn(d, e) / dlen * (j == 0 ? 1.0 : -1.0));
+          for (int e = 0; e < 2; ++e) J->Add(row, tip[j] + e, -f * lam * Pn(d, e) / dlen * (j == 0 ? 1.0 : -1.0));
       }
-      for (int e = 0; e < 2; ++e) t.emplace_back(il, tip_row[i] + e, (i == 0 ? 1.0 : -1.0) * dh[e]);
+      for (int e = 0; e < 2; ++e) J->Add(il, tip[i] + e, (i == 0 ? 1.0 : -1.0) * dh[e]);
     }
     (*r)[il] = dlen - spring.rest - lam * comp;
-    t.emplace_back(il, il, -comp);
+    J->Add(il, il, -comp);
   }
-  J->resize(m, m);
-  J->setFromTriplets(t.begin(), t.end());
 }
 
 PetscErrorCode FilamentSystem::Polish(bool with_spring, const std::vector<std::vector<double>> &Ypred, bool *ok) {
   PetscFunctionBeginUser;
   *ok = false;
   kkt_valid_ = false;
-  if (!kkt_) kkt_ = std::make_unique<Eigen::SparseLU<Eigen::SparseMatrix<double>>>();
+  const StepIndex idx(flaps);
   Eigen::VectorXd r, rt;
-  Eigen::SparseMatrix<double> J, Jt;
+  BlockTridiagonal Jt;
   // The node equations' round-off: that of the positions (lab-frame x of
   // about 3), not a fraction of ds (1e-13 ds was below it on fine grids).
   double ymax = 0;
   for (const Filament &fl : flaps)
     for (double y : fl.Y) ymax = std::fmax(ymax, std::fabs(y));
   const double node_tol = 1e-14 * (1.0 + ymax);
-  // The residual's size for the line search: the node equations over ds (a
-  // fraction of an edge), the constraints as they are, the spring's over Delta.
-  auto merit = [&](const Eigen::VectorXd &res) {
+  // The largest node and constraint residuals, and the residual's size for
+  // the line search: the node equations over ds (a fraction of an edge), the
+  // constraints as they are, the spring's over Delta.
+  auto norms = [&](const Eigen::VectorXd &res, double *rn, double *rc) {
     double m = 0;
-    PetscInt off = 0;
-    for (const Filament &fl : flaps) {
-      const PetscInt ne = fl.Points() - 1;
-      for (PetscInt j = 0; j < 2 * ne; ++j) m += std::pow(res[off + j] / fl.Ds(), 2);
-      for (PetscInt j = 0; j < ne; ++j) m += std::pow(res[off + 2 * ne + j], 2);
-      off += 3 * ne;
+    *rn = *rc = 0;
+    for (size_t i = 0; i < flaps.size(); ++i) {
+      const double ds = flaps[i].Ds();
+      for (PetscInt k = 1; k <= idx.ne[i]; ++k)
+        for (int d = 0; d < 2; ++d) {
+          const double v = res[idx.Y(i, k, d)];
+          m += std::pow(v / ds, 2);
+          *rn = std::fmax(*rn, std::fabs(v));
+        }
+      for (PetscInt e = 0; e < idx.ne[i]; ++e) {
+        const double v = res[idx.T(i, e)];
+        m += v * v;
+        *rc = std::fmax(*rc, std::fabs(v));
+      }
     }
-    if (with_spring) m += std::pow(res[res.size() - 1] / spring.rest, 2);
+    if (with_spring) {
+      const double v = res[idx.Lambda()] / spring.rest;
+      m += v * v;
+      *rc = std::fmax(*rc, std::fabs(v));
+    }
     return std::sqrt(m);
   };
   auto move = [&](const Eigen::VectorXd &dz, double a) {
-    PetscInt off = 0;
-    for (Filament &fl : flaps) {
-      const PetscInt ne = fl.Points() - 1;
-      for (PetscInt k = 1; k <= ne; ++k)
-        for (int d = 0; d < 2; ++d) fl.Y[2 * k + d] += a * dz[off + 2 * (k - 1) + d];
-      for (PetscInt e = 0; e < ne; ++e) fl.T[e] += a * dz[off + 2 * ne + e];
-      off += 3 * ne;
+    for (size_t i = 0; i < flaps.size(); ++i) {
+      Filament &fl = flaps[i];
+      for (PetscInt k = 1; k <= idx.ne[i]; ++k)
+        for (int d = 0; d < 2; ++d) fl.Y[2 * k + d] += a * dz[idx.Y(i, k, d)];
+      for (PetscInt e = 0; e < idx.ne[i]; ++e) fl.T[e] += a * dz[idx.T(i, e)];
     }
-    if (with_spring) spring.lambda += a * dz[dz.size() - 1];
+    if (with_spring) spring.lambda += a * dz[idx.Lambda()];
   };
-  Equations(with_spring, Ypred, &r, &J);
+  Equations(with_spring, Ypred, &r, &kkt_);
   for (PetscInt it = 0; it < 30; ++it) {
-    // The matrix's pattern depends only on the flaps' sizes and the spring's
-    // state: its ordering is computed once per pattern.
-    const long key = (long)J.rows() * 2 + (with_spring ? 1 : 0);
-    if (key != kkt_pattern_) {
-      kkt_->analyzePattern(J);
-      kkt_pattern_ = key;
-    }
-    kkt_->factorize(J);
-    if (kkt_->info() != Eigen::Success) break;
+    if (!kkt_.Factor()) break;
     // Converged: the node equations to the positions' round-off, the
     // constraints to the projection's tolerance.
-    double rn = 0, rc = 0;
-    PetscInt off = 0;
-    for (const Filament &fl : flaps) {
-      const PetscInt ne = fl.Points() - 1;
-      for (PetscInt j = 0; j < 2 * ne; ++j) rn = std::fmax(rn, std::fabs(r[off + j]));
-      for (PetscInt j = 0; j < ne; ++j) rc = std::fmax(rc, std::fabs(r[off + 2 * ne + j]));
-      off += 3 * ne;
-    }
-    if (with_spring) rc = std::fmax(rc, std::fabs(r[r.size() - 1]) / spring.rest);
-    if (!std::isfinite(rn) || !std::isfinite(rc)) break;
+    double rn, rc;
+    const double m0 = norms(r, &rn, &rc);
+    if (!std::isfinite(m0)) break;
     if (it > 0 && rn <= node_tol && rc <= tolerance) {
       *ok = true;
       kkt_valid_ = true;
-      kkt_spring_ = with_spring;
       break;
     }
-    const Eigen::VectorXd dz = kkt_->solve(-r);
+    Eigen::VectorXd dz = -r;
+    kkt_.Solve(&dz);
     // Newton's step, halved while the residual does not fall (far from the
     // solution, at tensions with c T / ds^2 of order one).
-    const double m0 = merit(r);
     double a = 1;
     for (int cut = 0;; ++cut) {
       move(dz, a);
       Equations(with_spring, Ypred, &rt, &Jt);
-      if (merit(rt) < m0 || cut == 20 || m0 < 1e-15) break;
+      if (norms(rt, &rn, &rc) < m0 || cut == 20 || m0 < 1e-15) break;
       move(dz, -a);
       a *= 0.5;
     }
     r.swap(rt);
-    J.swap(Jt);
+    std::swap(kkt_, Jt);
   }
   if (!*ok) {
     double tmin = INFINITY, tmax = -INFINITY, cmax = 0;
@@ -301,27 +295,21 @@ PetscErrorCode FilamentSystem::LinearResponse(const std::vector<std::vector<doub
   // Jacobian of its equations at its solution (factored by Polish).
   PetscCheck(consistent && kkt_valid_, PETSC_COMM_SELF, kErrRuntime,
              "LinearResponse needs a consistent step (FilamentSystem::consistent) to linearise about");
-  const PetscInt m = Unknowns(kkt_spring_);
-  Eigen::VectorXd b = Eigen::VectorXd::Zero(m);
-  PetscInt off = 0;
+  const StepIndex idx(flaps);
+  Eigen::VectorXd z = Eigen::VectorXd::Zero(idx.Size());
   std::vector<double> dp;
   for (size_t i = 0; i < nf; ++i) {
     flaps[i].PredictResponse(da[i], &dp);
-    const PetscInt ne = flaps[i].Points() - 1;
-    for (PetscInt k = 1; k <= ne; ++k)
-      for (int d = 0; d < 2; ++d) b[off + 2 * (k - 1) + d] = dp[2 * k + d];
-    off += 3 * ne;
+    for (PetscInt k = 1; k <= idx.ne[i]; ++k)
+      for (int d = 0; d < 2; ++d) z[idx.Y(i, k, d)] = dp[2 * k + d];
   }
-  const Eigen::VectorXd dz = kkt_->solve(b);
+  kkt_.Solve(&z);
   dV->resize(nf);
-  off = 0;
   for (size_t i = 0; i < nf; ++i) {
-    const PetscInt ne = flaps[i].Points() - 1;
     const double a = flaps[i].VelocityFactor();
-    (*dV)[i].assign(2 * (ne + 1), 0.0);
-    for (PetscInt k = 1; k <= ne; ++k)
-      for (int d = 0; d < 2; ++d) (*dV)[i][2 * k + d] = a * dz[off + 2 * (k - 1) + d];
-    off += 3 * ne;
+    (*dV)[i].assign(2 * (idx.ne[i] + 1), 0.0);
+    for (PetscInt k = 1; k <= idx.ne[i]; ++k)
+      for (int d = 0; d < 2; ++d) (*dV)[i][2 * k + d] = a * z[idx.Y(i, k, d)];
   }
   PetscFunctionReturn(PETSC_SUCCESS);
 }

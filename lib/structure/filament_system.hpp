@@ -11,11 +11,10 @@
 // distance exceeds Delta by lambda / k at most.
 #pragma once
 
-#include <Eigen/SparseLU>
 #include <functional>
-#include <memory>
 #include <vector>
 
+#include "structure/block_tridiagonal.hpp"
 #include "structure/filament.hpp"
 
 namespace rf {
@@ -79,18 +78,35 @@ class FilamentSystem {
  private:
   PetscErrorCode Project(double *residual, PetscInt *total, const std::function<Eigen::Vector2d()> &tip_vector,
                          const std::function<double()> &residual_of, double compliance, bool coupled);
+  // Where the consistent step's unknowns sit: the flaps as one chain of
+  // 4-unknown blocks (flap 0 from its base to its tip, flap 1 from its tip
+  // to its base, and so on), node k's block holding Y_k (2) and T_{k-1};
+  // the fourth place of flap 0's tip block holds the spring's force, the
+  // other blocks' fourth place is unused. The Jacobian is then
+  // block-tridiagonal (BlockTridiagonal), the spring coupling the two tips'
+  // neighbouring blocks.
+  struct StepIndex {
+    std::vector<PetscInt> first, ne;  // each flap's first block and edge count
+    int blocks = 0;
+    explicit StepIndex(const std::vector<Filament> &flaps);
+    int Block(size_t i, PetscInt k) const {  // node k = 1 .. ne of flap i
+      return (int)(i % 2 == 0 ? first[i] + k - 1 : first[i] + ne[i] - k);
+    }
+    int Y(size_t i, PetscInt k, int d) const { return 4 * Block(i, k) + d; }
+    int T(size_t i, PetscInt e) const { return 4 * Block(i, e + 1) + 2; }
+    int Lambda() const { return 4 * Block(0, ne[0]) + 3; }
+    int Size() const { return 4 * blocks; }
+  };
   // Newton's method on the consistent step's equations from the fast
   // projection's result (the spring's state held); ok false where it does
-  // not converge. Leaves the factored matrix at the solution (kkt_).
+  // not converge. Leaves the factored Jacobian at the solution (kkt_).
   PetscErrorCode Polish(bool with_spring, const std::vector<std::vector<double>> &Ypred, bool *ok);
   // The residual of those equations and their Jacobian at the current state
   // (Ypred: the step's predictions).
   void Equations(bool with_spring, const std::vector<std::vector<double>> &Ypred, Eigen::VectorXd *r,
-                 Eigen::SparseMatrix<double> *J) const;
-  PetscInt Unknowns(bool with_spring) const;
-  std::unique_ptr<Eigen::SparseLU<Eigen::SparseMatrix<double>>> kkt_;
-  bool kkt_spring_ = false, kkt_valid_ = false;
-  long kkt_pattern_ = -1;  // the pattern kkt_'s ordering was computed for
+                 BlockTridiagonal *J) const;
+  BlockTridiagonal kkt_;
+  bool kkt_valid_ = false;
   void SolveLinearised(const std::vector<std::vector<double>> &lo, const std::vector<std::vector<double>> &di,
                        const std::vector<std::vector<double>> &up, const std::vector<std::vector<double>> &rhs,
                        bool with_spring, double g, double compliance, std::vector<std::vector<double>> *dT,

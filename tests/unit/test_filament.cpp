@@ -13,9 +13,14 @@
 //    response in the constraint coupling's Schur complement) against central
 //    differences of the consistent step, with the tip spring slack and taut
 //    (exact);
+//  * the block-tridiagonal solver of the consistent step's Newton systems
+//    against a general sparse LU of the same matrix, and its refusal of a
+//    singular block;
 //  * the slip statistics of the coupling (max, free end, weighted RMS) on a
 //    hand-computed example.
+#include <Eigen/SparseLU>
 #include <cmath>
+#include <random>
 
 #include "ib/feedback.hpp"
 #include "structure/filament_system.hpp"
@@ -216,6 +221,44 @@ static PetscErrorCode TestFilament() {
     // on 2026-12-22) was 8.5e-7, 1.6e-4 and 2.1e-2 off.
     RF_CHECK(err < 1e-6 * ref);
     RF_CHECK(unconstrained > 0.5 * ref);
+  }
+  {
+    // A block-tridiagonal matrix of the consistent step's kind (each block a
+    // saddle point: a zero diagonal entry in its constraint row) and random
+    // couplings: the block elimination against Eigen's SparseLU.
+    std::mt19937 gen(7);
+    std::uniform_real_distribution<double> u(-1, 1);
+    BlockTridiagonal A;
+    const int nb = 40;
+    A.Resize(nb);
+    for (int b = 0; b < nb; ++b)
+      for (int i = 0; i < 4; ++i)
+        for (int j = 0; j < 4; ++j) {
+          const int row = 4 * b + i;
+          if (!(i == 2 && j == 2)) A.Add(row, 4 * b + j, (i == j ? 3.0 : 0.0) + u(gen));
+          if (b > 0) A.Add(row, 4 * (b - 1) + j, 0.3 * u(gen));
+          if (b + 1 < nb) A.Add(row, 4 * (b + 1) + j, 0.3 * u(gen));
+        }
+    const Eigen::SparseMatrix<double> S = A.ToSparse();
+    Eigen::VectorXd rhs(A.Size());
+    for (int k = 0; k < A.Size(); ++k) rhs[k] = u(gen);
+    Eigen::SparseLU<Eigen::SparseMatrix<double>> lu(S);
+    const Eigen::VectorXd x_ref = lu.solve(rhs);
+    RF_CHECK(A.Factor());
+    Eigen::VectorXd x = rhs;
+    A.Solve(&x);
+    const double err = (x - x_ref).lpNorm<Eigen::Infinity>(), res = (S * x - rhs).lpNorm<Eigen::Infinity>();
+    PetscCall(PetscPrintf(PETSC_COMM_WORLD,
+                          "block-tridiagonal solve, %d blocks: |x - x_SparseLU| = %.2e of %.2e, residual %.2e\n", nb,
+                          err, x_ref.lpNorm<Eigen::Infinity>(), res));
+    RF_CHECK(err < 1e-12 * x_ref.lpNorm<Eigen::Infinity>());
+    RF_CHECK(res < 1e-12 * rhs.lpNorm<Eigen::Infinity>());
+    // A zero block row: singular, refused.
+    BlockTridiagonal B;
+    B.Resize(3);
+    for (int k = 0; k < 12; ++k)
+      if (k / 4 != 1) B.Add(k, k, 1.0);
+    RF_CHECK(!B.Factor());
   }
   {
     // Two flaps of 3 points, weights (1/4, 1/2, 1/4); slips |U - V| of

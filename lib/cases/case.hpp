@@ -1,7 +1,11 @@
 // A case is one set-up of the application (-case <name>): it chooses the grid's
-// defaults, reads its own options, derives its parameters, sets the initial
-// state and adds its own columns to timeseries.csv and keys to summary.json.
-// The time step itself (run/simulation.cpp) is the same for every case.
+// defaults, reads its own options, derives its parameters, hands over its
+// bodies (CaseBodies), sets the initial state and adds its own columns to
+// timeseries.csv and keys to summary.json. Data flow one way: the simulation
+// (run/simulation.hpp) builds the grid and the flow solver, asks the case for
+// its bodies and installs them; the case's hooks then see the run through a
+// read-only RunState, and never the Simulation itself. The time step
+// (run/simulation.cpp, coupling/) is the same for every case.
 #pragma once
 
 #include <functional>
@@ -9,13 +13,57 @@
 #include <string>
 #include <vector>
 
+#include "body/wall.hpp"
+#include "coupling/coupling.hpp"
+#include "fluid/fluid_solver.hpp"
 #include "grid/staggered_grid.hpp"
 #include "io/checkpoint.hpp"
 #include "io/json.hpp"
+#include "structure/filament_system.hpp"
 
 namespace rf {
 
-class Simulation;
+// What a case's bodies are built on: the grid (null for a case without a
+// flow) and the delta kernel's half-width in cells (the wall's points keep
+// their kernels inside the domain).
+struct BuildContext {
+  MPI_Comm comm = MPI_COMM_NULL;
+  const StaggeredGrid *grid = nullptr;
+  double kernel_half_width = 0;
+};
+
+// What a case hands over to the simulation: its bodies, each optional.
+struct CaseBodies {
+  std::unique_ptr<Wall> wall;             // the eye wall (Wall::Create)
+  std::unique_ptr<FilamentSystem> flaps;  // the flaps; their bases are their first nodes
+  FlapDrive flap_drive;                   // how the flaps are driven (with flaps)
+};
+
+// The run as a case's hooks see it, after set-up: read-only. The null
+// pointers are what the case does not have.
+struct RunState {
+  MPI_Comm comm = MPI_COMM_NULL;
+  PetscReal t = 0, dt = 0;      // the time and the last step taken
+  PetscInt step = 0;
+  PetscReal dt_run = 0;         // the run's fixed step (-dt, adjusted to a whole number per period)
+  std::string output_dir;
+  const StaggeredGrid *grid = nullptr;
+  const FluidSolver *fluid = nullptr;
+  const Wall *wall = nullptr;
+  const FilamentSystem *flaps = nullptr;
+  const Coupling *coupling = nullptr;
+  FlowNorms norms;  // of the current velocity
+};
+
+// What the initial condition sets: the flow's fields and the flaps' state.
+struct InitialState {
+  MPI_Comm comm = MPI_COMM_NULL;
+  PetscReal dt_run = 0;  // the run's fixed step
+  const StaggeredGrid *grid = nullptr;
+  const Wall *wall = nullptr;
+  Vec u = nullptr, v = nullptr, p = nullptr;  // null without a flow
+  FilamentSystem *flaps = nullptr;
+};
 
 // One documented default of a case: name = value, set where the user gave
 // neither the option nor any of unless (the options it excludes).
@@ -53,27 +101,28 @@ class Case {
   // Whether the case asks the run to stop now (e.g. its periodic state was reached).
   virtual bool RequestsStop() const { return false; }
 
-  // Builds what the case adds to the simulation (bodies, probes) and derives the
-  // parameters that depend on the grid. Called once the grid and the fluid
-  // solver exist, before any output is written. Collective.
-  virtual PetscErrorCode Build(Simulation &) { return PETSC_SUCCESS; }
+  // Builds the case's bodies and derives the parameters that depend on the
+  // grid. Called once the grid and the fluid solver exist, before any output
+  // is written; the simulation then installs the bodies and builds the
+  // coupling for them. Collective.
+  virtual PetscErrorCode Build(const BuildContext &, CaseBodies *) { return PETSC_SUCCESS; }
 
   // Opens the case's own output files, once the output directory exists.
-  virtual PetscErrorCode OpenOutput(Simulation &) { return PETSC_SUCCESS; }
+  virtual PetscErrorCode OpenOutput(const RunState &) { return PETSC_SUCCESS; }
 
   // Derived parameters: printed at start-up and written to summary.json.
   virtual JsonObject Parameters() const = 0;
 
   // Sets the initial state of the simulation's fields and bodies.
-  virtual PetscErrorCode SetInitialCondition(Simulation &sim) = 0;
+  virtual PetscErrorCode SetInitialCondition(const InitialState &init) = 0;
 
   // Extra columns of timeseries.csv, and their values at the current step.
   virtual std::vector<std::string> Columns() const { return {}; }
-  virtual PetscErrorCode ColumnValues(Simulation &, std::vector<double> *) { return PETSC_SUCCESS; }
+  virtual PetscErrorCode ColumnValues(const RunState &, std::vector<double> *) { return PETSC_SUCCESS; }
 
   // Called after every completed step (after the diagnostics), e.g. to record
   // samples for the case's own analysis.
-  virtual PetscErrorCode AfterStep(Simulation &) { return PETSC_SUCCESS; }
+  virtual PetscErrorCode AfterStep(const RunState &) { return PETSC_SUCCESS; }
 
   // Checkpoint of the case's own state (its diagnostics' accumulators).
   virtual void SaveState(StateBag *) const {}
@@ -81,13 +130,13 @@ class Case {
   // Called on a restart after LoadState, before any output file is reopened:
   // refuses options that cannot continue the checkpoint's run (nothing is
   // written then) and adapts the case's state to the options.
-  virtual PetscErrorCode Resume(Simulation &) { return PETSC_SUCCESS; }
+  virtual PetscErrorCode Resume(const RunState &) { return PETSC_SUCCESS; }
   // Re-opens the case's own output files after a restart, truncated to their
   // length at the checkpoint (the bag holds it).
-  virtual PetscErrorCode ReopenOutput(Simulation &, const StateBag &) { return PETSC_SUCCESS; }
+  virtual PetscErrorCode ReopenOutput(const RunState &, const StateBag &) { return PETSC_SUCCESS; }
 
   // Case-specific keys of summary.json (top level), at the end of the run.
-  virtual PetscErrorCode AddSummary(Simulation &, JsonObject *) { return PETSC_SUCCESS; }
+  virtual PetscErrorCode AddSummary(const RunState &, JsonObject *) { return PETSC_SUCCESS; }
 };
 
 struct CaseInfo {

@@ -2,7 +2,6 @@
 
 #include <cmath>
 
-#include "run/simulation.hpp"
 
 namespace rf {
 namespace {
@@ -42,7 +41,7 @@ double FilamentCase::ExactPeriod() const {
   return 2 * kPi / (kBeta1 * kBeta1 * std::sqrt(opt_.gamma));
 }
 
-PetscErrorCode FilamentCase::Build(Simulation &sim) {
+PetscErrorCode FilamentCase::Build(const BuildContext &ctx, CaseBodies *bodies) {
   PetscFunctionBeginUser;
   const PetscInt n = opt_.points;
   const double ds = 1.0 / (n - 1);
@@ -64,15 +63,16 @@ PetscErrorCode FilamentCase::Build(Simulation &sim) {
   }
   auto sys = std::make_unique<FilamentSystem>();
   sys->flaps.resize(1);
-  PetscCall(sys->flaps[0].Init(sim.comm, "left", X, opt_.gamma, chain_ ? BaseCondition::Hinged : BaseCondition::Clamped,
+  PetscCall(sys->flaps[0].Init(ctx.comm, "left", X, opt_.gamma, chain_ ? BaseCondition::Hinged : BaseCondition::Clamped,
                                Eigen::Vector2d(1, 0)));
   sys->flaps[0].bending_damping = opt_.bending_damping;
-  FlapDrive drive;
+  FlapDrive &drive = bodies->flap_drive;
+  drive = FlapDrive();
   drive.fluid = false;
   drive.gravity = opt_.gravity;
   drive.damping = opt_.damping;
   drive.length_error_max = opt_.length_error_max;
-  PetscCall(sim.CreateFlaps(std::move(sys), drive));
+  bodies->flaps = std::move(sys);
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -86,10 +86,10 @@ JsonObject FilamentCase::Parameters() const {
   return o;
 }
 
-PetscErrorCode FilamentCase::AfterStep(Simulation &sim) {
+PetscErrorCode FilamentCase::AfterStep(const RunState &run) {
   PetscFunctionBeginUser;
-  const Filament &f = sim.flaps->flaps[0];
-  t_.push_back(sim.t);
+  const Filament &f = run.flaps->flaps[0];
+  t_.push_back(run.t);
   if (chain_) {
     // Centre of mass x: it weights the first mode about 3.5 times more than the
     // second (by 2 J1(j_n) / j_n), where the tip weights all modes equally.
@@ -103,7 +103,7 @@ PetscErrorCode FilamentCase::AfterStep(Simulation &sim) {
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-PetscErrorCode FilamentCase::AddSummary(Simulation &sim, JsonObject *summary) {
+PetscErrorCode FilamentCase::AddSummary(const RunState &run, JsonObject *summary) {
   PetscFunctionBeginUser;
   JsonObject o;
   // Upward crossings of the signal about its mean over the record.
@@ -126,7 +126,7 @@ PetscErrorCode FilamentCase::AddSummary(Simulation &sim, JsonObject *summary) {
   }
   if (!chain_) {
     const double q = -opt_.gravity[1];
-    const double tip = sim.flaps->flaps[0].Tip()[1];
+    const double tip = run.flaps->flaps[0].Tip()[1];
     o.Add("tip_deflection_final", -tip);
     if (q != 0) {
       const double exact_static = q / (8 * opt_.gamma);

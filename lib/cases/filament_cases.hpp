@@ -37,11 +37,11 @@ class FilamentCase : public Case {
   bool HasFluid() const override { return false; }
   PetscReal Reynolds() const override { return 0; }
   PetscReal DefaultFinalTime() const override { return 5 * ExactPeriod(); }
-  PetscErrorCode Build(Simulation &sim) override;
+  PetscErrorCode Build(const BuildContext &ctx, CaseBodies *bodies) override;
   JsonObject Parameters() const override;
-  PetscErrorCode SetInitialCondition(Simulation &) override { return PETSC_SUCCESS; }
-  PetscErrorCode AfterStep(Simulation &sim) override;
-  PetscErrorCode AddSummary(Simulation &sim, JsonObject *summary) override;
+  PetscErrorCode SetInitialCondition(const InitialState &) override { return PETSC_SUCCESS; }
+  PetscErrorCode AfterStep(const RunState &run) override;
+  PetscErrorCode AddSummary(const RunState &run, JsonObject *summary) override;
   void SaveState(StateBag *bag) const override {
     bag->Put("filament_case.t", t_);
     bag->Put("filament_case.signal", signal_);

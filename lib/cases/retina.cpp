@@ -2,8 +2,6 @@
 
 #include <cmath>
 
-#include "run/simulation.hpp"
-
 namespace rf {
 namespace {
 constexpr double kPi = 3.14159265358979323846;
@@ -61,10 +59,12 @@ PetscErrorCode RetinaCase::SetFromOptions(MPI_Comm comm) {
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-PetscErrorCode RetinaCase::Build(Simulation &sim) {
+PetscErrorCode RetinaCase::Build(const BuildContext &ctx, CaseBodies *bodies) {
   PetscFunctionBeginUser;
-  PetscCall(sim.CreateWall(wall_opt_, phys_));
-  const Wall &w = *sim.wall;
+  PetscCheck(ctx.grid, ctx.comm, PETSC_ERR_ORDER, "the retina case's wall needs the flow's grid");
+  bodies->wall = std::make_unique<Wall>();
+  PetscCall(bodies->wall->Create(ctx.comm, wall_opt_, phys_, *ctx.grid, ctx.kernel_half_width));
+  const Wall &w = *bodies->wall;
   const double th = angle_deg_ * kPi / 180, c = std::cos(th), s = std::sin(th);
   // With the wall as the boundary, ds about 2 dx: 31 points on the paper's
   // grid, scaled with -grid_refine unless -flap_points is given. With ds about
@@ -74,15 +74,15 @@ PetscErrorCode RetinaCase::Build(Simulation &sim) {
   // alternating forces of several hundred at the clamps (docs/VERIFICATION.md).
   const bool in_wall_frame = w.InWallFrame();
   const PetscInt n = (in_wall_frame && !flap_opt_.points_set)
-                         ? std::max<PetscInt>(10, (PetscInt)std::lround(30 * sim.grid->refine) + 1)
+                         ? std::max<PetscInt>(10, (PetscInt)std::lround(30 * ctx.grid->refine) + 1)
                          : flap_opt_.points;
   points_ = n;
   const double ds = 1.0 / (n - 1);
   const double xl = w.x_c - (0.5 * gap_ + c), xr = w.x_c + (0.5 * gap_ + c);
-  PetscCheck(xl >= 0 && xr <= sim.grid->lx, sim.comm, kErrInput,
+  PetscCheck(xl >= 0 && xr <= ctx.grid->lx, ctx.comm, kErrInput,
              "the flaps' clamps (x = %g and %g) lie outside the domain [0, %g]: change -flap_tip_gap, -flap_angle_deg "
              "or -buckle_center",
-             xl, xr, (double)sim.grid->lx);
+             xl, xr, (double)ctx.grid->lx);
   auto sys = std::make_unique<FilamentSystem>();
   sys->flaps.resize(2);
   const char *names[2] = {"left", "right"};
@@ -94,20 +94,21 @@ PetscErrorCode RetinaCase::Build(Simulation &sim) {
       X[2 * k] = base[0] + k * ds * tau[0];
       X[2 * k + 1] = base[1] + k * ds * tau[1];
       if (k > 0)
-        PetscCheck(X[2 * k + 1] > w.SurfaceHeight(X[2 * k], 0.0), sim.comm, kErrInput,
+        PetscCheck(X[2 * k + 1] > w.SurfaceHeight(X[2 * k], 0.0), ctx.comm, kErrInput,
                    "the %s flap would start inside the buckle (its point %d at (%g, %g) lies below the wall surface "
                    "%g): lower -buckle_height or raise -flap_angle_deg",
                    names[i], (int)k, X[2 * k], X[2 * k + 1], w.SurfaceHeight(X[2 * k], 0.0));
     }
-    PetscCall(sys->flaps[i].Init(sim.comm, names[i], X, phys_.gamma, BaseCondition::Clamped, tau));
+    PetscCall(sys->flaps[i].Init(ctx.comm, names[i], X, phys_.gamma, BaseCondition::Clamped, tau));
     sys->flaps[i].bending_damping = flap_opt_.bending_damping;
   }
-  PetscCheck(sys->flaps[0].Tip()[0] < sys->flaps[1].Tip()[0], sim.comm, kErrInput,
+  PetscCheck(sys->flaps[0].Tip()[0] < sys->flaps[1].Tip()[0], ctx.comm, kErrInput,
              "the flaps would cross each other (tips at x = %g and %g)", sys->flaps[0].Tip()[0], sys->flaps[1].Tip()[0]);
   sys->spring.enabled = true;
   sys->spring.rest = (sys->flaps[0].Tip() - sys->flaps[1].Tip()).norm();
   sys->spring.stiffness = spring_k_;
-  FlapDrive drive;
+  FlapDrive &drive = bodies->flap_drive;
+  drive = FlapDrive();
   drive.fluid = coupling_;
   drive.gains.beta1 = beta1_;
   drive.gains.beta2 = beta2_;
@@ -118,7 +119,7 @@ PetscErrorCode RetinaCase::Build(Simulation &sim) {
   drive.length_error_max = flap_opt_.length_error_max;
   drive.coupling_iterations = coupling_iterations_;
   drive.coupling_rtol = coupling_rtol_;
-  PetscCall(sim.CreateFlaps(std::move(sys), drive));
+  bodies->flaps = std::move(sys);
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -130,9 +131,9 @@ static std::vector<std::string> PeriodColumns() {
           "flap_slip_rms_mean"};
 }
 
-PetscErrorCode RetinaCase::OpenOutput(Simulation &sim) {
+PetscErrorCode RetinaCase::OpenOutput(const RunState &run) {
   PetscFunctionBeginUser;
-  PetscCall(periods_csv_.Open(sim.comm, sim.run.output_dir + "/periods.csv", PeriodColumns()));
+  PetscCall(periods_csv_.Open(run.comm, run.output_dir + "/periods.csv", PeriodColumns()));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -147,29 +148,29 @@ JsonObject RetinaCase::Parameters() const {
   return o;
 }
 
-double RetinaCase::MeanHeight(const Simulation &sim, int i) const {
-  const Filament &f = sim.flaps->flaps[i];
+double RetinaCase::MeanHeight(const FilamentSystem &flaps, const Wall &wall, double t, int i) {
+  const Filament &f = flaps.flaps[i];
   double h = 0;
-  for (PetscInt k = 0; k < f.Points(); ++k) h += f.X[2 * k + 1] - sim.wall->SurfaceHeight(f.X[2 * k], sim.t);
+  for (PetscInt k = 0; k < f.Points(); ++k) h += f.X[2 * k + 1] - wall.SurfaceHeight(f.X[2 * k], t);
   return h / f.Points();
 }
 
-PetscInt RetinaCase::StepsPerPeriod(const Simulation &sim) const {
-  return (PetscInt)std::lround(phys_.period / sim.run.dt);
+PetscInt RetinaCase::StepsPerPeriod(double dt_run) const {
+  return (PetscInt)std::lround(phys_.period / dt_run);
 }
 
-PetscErrorCode RetinaCase::SetInitialCondition(Simulation &sim) {
+PetscErrorCode RetinaCase::SetInitialCondition(const InitialState &init) {
   PetscFunctionBeginUser;
   // Fluid and flaps at rest in the lab frame; the wall starts at full speed U_w(0).
   // In the wall's frame that is u' = -U_w(0) and, but at the clamps, X_t = -U_w(0) e_x.
-  const double u0 = -sim.wall->FrameVelocity(0.0);
-  PetscCall(VecSet(sim.fluid->u, u0));
-  for (Filament &f : sim.flaps->flaps)
+  const double u0 = -init.wall->FrameVelocity(0.0);
+  PetscCall(VecSet(init.u, u0));
+  for (Filament &f : init.flaps->flaps)
     for (PetscInt k = 1; k < f.Points(); ++k) f.V[2 * k] = u0;
-  PetscCall(VecSet(sim.fluid->v, 0));
-  PetscCall(VecSet(sim.fluid->p, 0));
-  for (int i = 0; i < 2; ++i) hbar0_[i] = hbar_[i] = MeanHeight(sim, i);
-  period_steps_ = StepsPerPeriod(sim);
+  PetscCall(VecSet(init.v, 0));
+  PetscCall(VecSet(init.p, 0));
+  for (int i = 0; i < 2; ++i) hbar0_[i] = hbar_[i] = MeanHeight(*init.flaps, *init.wall, 0.0, i);
+  period_steps_ = StepsPerPeriod(init.dt_run);
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -177,25 +178,25 @@ std::vector<std::string> RetinaCase::Columns() const {
   return {"hbar_left", "hbar_right", "hbar_left_norm", "hbar_right_norm"};
 }
 
-PetscErrorCode RetinaCase::ColumnValues(Simulation &sim, std::vector<double> *values) {
+PetscErrorCode RetinaCase::ColumnValues(const RunState &, std::vector<double> *values) {
   PetscFunctionBeginUser;
   for (int i = 0; i < 2; ++i) values->push_back(hbar_[i]);
   for (int i = 0; i < 2; ++i) values->push_back(hbar_[i] / hbar0_[i]);
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-PetscErrorCode RetinaCase::AfterStep(Simulation &sim) {
+PetscErrorCode RetinaCase::AfterStep(const RunState &run) {
   PetscFunctionBeginUser;
   for (int i = 0; i < 2; ++i) {
-    const double h = MeanHeight(sim, i);
-    integral_[i] += 0.5 * sim.dt * (hbar_[i] + h);
+    const double h = MeanHeight(*run.flaps, *run.wall, run.t, i);
+    integral_[i] += 0.5 * run.dt * (hbar_[i] + h);
     hbar_[i] = h;
   }
-  const SlipReport slip = sim.coupling->FlapSlip();
+  const SlipReport slip = run.coupling->FlapSlip();
   period_slip_ = std::fmax(period_slip_, slip.max);
   period_slip_sum_ += slip.max;
   period_slip_rms_sum_ += slip.rms;
-  period_excess_ = std::fmax(period_excess_, sim.flaps->spring.last_excess);
+  period_excess_ = std::fmax(period_excess_, run.flaps->spring.last_excess);
   if (++steps_in_period_ < period_steps_) PetscFunctionReturn(PETSC_SUCCESS);
   // A period is complete.
   PeriodResult r;
@@ -216,10 +217,10 @@ PetscErrorCode RetinaCase::AfterStep(Simulation &sim) {
   steps_in_period_ = 0;
   period_slip_ = period_excess_ = period_slip_sum_ = period_slip_rms_sum_ = 0;
   const double hh = 0.5 * (r.hhat[0] + r.hhat[1]);
-  PetscCall(periods_csv_.Row({(double)periods_.size(), (double)sim.t, r.hhat[0], r.hhat[1], hh, r.hhat[0] / hbar0_[0],
+  PetscCall(periods_csv_.Row({(double)periods_.size(), (double)run.t, r.hhat[0], r.hhat[1], hh, r.hhat[0] / hbar0_[0],
                               r.hhat[1] / hbar0_[1], r.change[0], r.change[1], r.periodic ? 1.0 : 0.0, r.slip_max,
                               r.excess_max, r.slip_mean, r.slip_rms_mean}));
-  PetscCall(PetscPrintf(sim.comm,
+  PetscCall(PetscPrintf(run.comm,
                         "period %d: hhat_left %.6f  hhat_right %.6f  (normalised %.5f, %.5f; change %.2e, %.2e)%s  "
                         "flap slip max %.2e mean %.2e rms %.2e\n",
                         (int)periods_.size(), r.hhat[0], r.hhat[1], r.hhat[0] / hbar0_[0], r.hhat[1] / hbar0_[1],
@@ -269,34 +270,34 @@ PetscErrorCode RetinaCase::LoadState(MPI_Comm comm, const StateBag &bag) {
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-PetscErrorCode RetinaCase::Resume(Simulation &sim) {
+PetscErrorCode RetinaCase::Resume(const RunState &run) {
   PetscFunctionBeginUser;
   // A period is a whole number of steps: a restart may change -dt only where
   // a period begins, and the periods then count the new steps.
-  const PetscInt steps = StepsPerPeriod(sim);
+  const PetscInt steps = StepsPerPeriod(run.dt_run);
   if (steps != period_steps_) {
-    PetscCheck(steps_in_period_ == 0, sim.comm, kErrInput,
+    PetscCheck(steps_in_period_ == 0, run.comm, kErrInput,
                "-restart: -dt %g differs from the checkpoint's (%g, %" PetscInt_FMT " steps per period) and the "
                "checkpoint lies %" PetscInt_FMT " steps into period %d; -dt may change only at a checkpoint that ends "
                "a period (use the checkpoint of the end of a period, or the run's -dt)",
-               (double)sim.run.dt, (double)(phys_.period / period_steps_), period_steps_, steps_in_period_,
+               (double)run.dt_run, (double)(phys_.period / period_steps_), period_steps_, steps_in_period_,
                (int)periods_.size() + 1);
-    PetscCall(PetscPrintf(sim.comm, "restart: -dt %g, %" PetscInt_FMT " steps per period from period %d on (%" PetscInt_FMT
-                          " before)\n", (double)sim.run.dt, steps, (int)periods_.size() + 1, period_steps_));
+    PetscCall(PetscPrintf(run.comm, "restart: -dt %g, %" PetscInt_FMT " steps per period from period %d on (%" PetscInt_FMT
+                          " before)\n", (double)run.dt_run, steps, (int)periods_.size() + 1, period_steps_));
     period_steps_ = steps;
   }
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-PetscErrorCode RetinaCase::ReopenOutput(Simulation &sim, const StateBag &bag) {
+PetscErrorCode RetinaCase::ReopenOutput(const RunState &run, const StateBag &bag) {
   PetscFunctionBeginUser;
   double bytes;
-  PetscCall(bag.Get(sim.comm, "retina.periods_csv_bytes", &bytes));
-  PetscCall(periods_csv_.Reopen(sim.comm, sim.run.output_dir + "/periods.csv", PeriodColumns(), bytes));
+  PetscCall(bag.Get(run.comm, "retina.periods_csv_bytes", &bytes));
+  PetscCall(periods_csv_.Reopen(run.comm, run.output_dir + "/periods.csv", PeriodColumns(), bytes));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-PetscErrorCode RetinaCase::AddSummary(Simulation &sim, JsonObject *s) {
+PetscErrorCode RetinaCase::AddSummary(const RunState &, JsonObject *s) {
   PetscFunctionBeginUser;
   if (!periods_.empty()) {
     const PeriodResult &r = periods_.back();

@@ -69,23 +69,23 @@ class RetinaCase : public Case {
   // stopped at its periodic state continues when extended without
   // -run_until_periodic.
   bool RequestsStop() const override { return until_periodic_ && !periods_.empty() && periods_.back().periodic; }
-  PetscErrorCode Build(Simulation &sim) override;
-  PetscErrorCode OpenOutput(Simulation &sim) override;
+  PetscErrorCode Build(const BuildContext &ctx, CaseBodies *bodies) override;
+  PetscErrorCode OpenOutput(const RunState &run) override;
   JsonObject Parameters() const override;
-  PetscErrorCode SetInitialCondition(Simulation &sim) override;
+  PetscErrorCode SetInitialCondition(const InitialState &init) override;
   std::vector<std::string> Columns() const override;
-  PetscErrorCode ColumnValues(Simulation &sim, std::vector<double> *values) override;
-  PetscErrorCode AfterStep(Simulation &sim) override;
-  PetscErrorCode AddSummary(Simulation &sim, JsonObject *summary) override;
+  PetscErrorCode ColumnValues(const RunState &run, std::vector<double> *values) override;
+  PetscErrorCode AfterStep(const RunState &run) override;
+  PetscErrorCode AddSummary(const RunState &run, JsonObject *summary) override;
   void SaveState(StateBag *bag) const override;
   PetscErrorCode LoadState(MPI_Comm comm, const StateBag &bag) override;
-  PetscErrorCode Resume(Simulation &sim) override;
-  PetscErrorCode ReopenOutput(Simulation &sim, const StateBag &bag) override;
+  PetscErrorCode Resume(const RunState &run) override;
+  PetscErrorCode ReopenOutput(const RunState &run, const StateBag &bag) override;
 
   // Mean height of flap i above the wall beneath it at time t.
-  double MeanHeight(const Simulation &sim, int i) const;
-  // Steps per period at the run's -dt (adjusted by the Simulation to T / n).
-  PetscInt StepsPerPeriod(const Simulation &sim) const;
+  static double MeanHeight(const FilamentSystem &flaps, const Wall &wall, double t, int i);
+  // Steps per period at the run's step dt_run (adjusted by the simulation to T / n).
+  PetscInt StepsPerPeriod(double dt_run) const;
 
  private:
   PhysicalParameters phys_;

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 
-#include "run/simulation.hpp"
 
 namespace rf {
 namespace {
@@ -26,11 +25,13 @@ PetscErrorCode StokesLayerCase::SetFromOptions(MPI_Comm comm) {
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-PetscErrorCode StokesLayerCase::Build(Simulation &sim) {
+PetscErrorCode StokesLayerCase::Build(const BuildContext &ctx, CaseBodies *bodies) {
   PetscFunctionBeginUser;
-  PetscCall(sim.CreateWall(wall_opt_, phys_));
-  const double top = sim.wall->options.y_wall + heights_.back();
-  PetscCheck(top + 2 * sim.grid->dy < sim.grid->y_uniform, sim.comm, kErrInput,
+  PetscCheck(ctx.grid, ctx.comm, PETSC_ERR_ORDER, "the Stokes layer's wall needs the flow's grid");
+  bodies->wall = std::make_unique<Wall>();
+  PetscCall(bodies->wall->Create(ctx.comm, wall_opt_, phys_, *ctx.grid, ctx.kernel_half_width));
+  const double top = bodies->wall->options.y_wall + heights_.back();
+  PetscCheck(top + 2 * ctx.grid->dy < ctx.grid->y_uniform, ctx.comm, kErrInput,
              "the highest sample (y = %g) is too close to the top of the uniform band", top);
   PetscFunctionReturn(PETSC_SUCCESS);
 }
@@ -43,26 +44,26 @@ JsonObject StokesLayerCase::Parameters() const {
   return o;
 }
 
-PetscErrorCode StokesLayerCase::SetInitialCondition(Simulation &sim) {
+PetscErrorCode StokesLayerCase::SetInitialCondition(const InitialState &init) {
   PetscFunctionBeginUser;
   // Fluid at rest in the lab frame (u' = -U_w(0) in the wall's); the wall starts at full speed.
-  PetscCall(VecSet(sim.fluid->u, -sim.wall->FrameVelocity(0.0)));
-  PetscCall(VecSet(sim.fluid->v, 0));
-  PetscCall(VecSet(sim.fluid->p, 0));
+  PetscCall(VecSet(init.u, -init.wall->FrameVelocity(0.0)));
+  PetscCall(VecSet(init.v, 0));
+  PetscCall(VecSet(init.p, 0));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
 // x-averaged lab-frame u at the sample heights: cubic Lagrange interpolation
 // in y on the u-nodes (uniform band; the lowest four rows near the bottom),
 // then the average over i, plus the frame's velocity.
-PetscErrorCode StokesLayerCase::SampleProfile(Simulation &sim, std::vector<double> *u) const {
+PetscErrorCode StokesLayerCase::SampleProfile(const RunState &run, std::vector<double> *u) const {
   PetscFunctionBeginUser;
-  const StaggeredGrid &g = *sim.grid;
+  const StaggeredGrid &g = *run.grid;
   std::vector<double> part(heights_.size(), 0.0);
   const PetscScalar **a;
-  PetscCall(DMDAVecGetArrayRead(g.da, sim.fluid->u, &a));
+  PetscCall(DMDAVecGetArrayRead(g.da, run.fluid->u, &a));
   for (size_t m = 0; m < heights_.size(); ++m) {
-    const double y = sim.wall->options.y_wall + heights_[m];
+    const double y = run.wall->options.y_wall + heights_[m];
     // nodes j0 .. j0 + 3 around y
     const PetscInt j0 = std::max<PetscInt>(0, (PetscInt)std::floor(y / g.dy - 0.5) - 1);
     for (int q = 0; q < 4; ++q) {
@@ -74,10 +75,10 @@ PetscErrorCode StokesLayerCase::SampleProfile(Simulation &sim, std::vector<doubl
       for (PetscInt i = g.xs; i < g.xs + g.xm; ++i) part[m] += w * PetscRealPart(a[j][i]) / g.nx;
     }
   }
-  PetscCall(DMDAVecRestoreArrayRead(g.da, sim.fluid->u, &a));
+  PetscCall(DMDAVecRestoreArrayRead(g.da, run.fluid->u, &a));
   u->assign(heights_.size(), 0.0);
   PetscCallMPI(MPI_Allreduce(part.data(), u->data(), (int)part.size(), MPI_DOUBLE, MPI_SUM, g.comm));
-  const double du = sim.wall->FrameVelocity(sim.t);
+  const double du = run.wall->FrameVelocity(run.t);
   for (double &x : *u) x += du;
   PetscFunctionReturn(PETSC_SUCCESS);
 }
@@ -86,22 +87,22 @@ std::vector<std::string> StokesLayerCase::Columns() const {
   return {"u_half_k", "u_one_k", "u_two_k", "u_exact_half_k", "u_exact_one_k", "u_exact_two_k"};
 }
 
-PetscErrorCode StokesLayerCase::ColumnValues(Simulation &sim, std::vector<double> *values) {
+PetscErrorCode StokesLayerCase::ColumnValues(const RunState &run, std::vector<double> *values) {
   PetscFunctionBeginUser;
   std::vector<double> u;
-  PetscCall(SampleProfile(sim, &u));
+  PetscCall(SampleProfile(run, &u));
   for (double x : u) values->push_back(x);
-  for (double h : heights_) values->push_back(std::exp(-k_ * h) * std::cos(omega_ * sim.t - k_ * h));
+  for (double h : heights_) values->push_back(std::exp(-k_ * h) * std::cos(omega_ * run.t - k_ * h));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-PetscErrorCode StokesLayerCase::AfterStep(Simulation &sim) {
+PetscErrorCode StokesLayerCase::AfterStep(const RunState &run) {
   PetscFunctionBeginUser;
   Sample s;
-  s.t = sim.t;
-  PetscCall(SampleProfile(sim, &s.u));
+  s.t = run.t;
+  PetscCall(SampleProfile(run, &s.u));
   samples_.push_back(s);
-  while (samples_.size() > 2 && samples_[1].t < sim.t - 1.05 * phys_.period) samples_.pop_front();
+  while (samples_.size() > 2 && samples_[1].t < run.t - 1.05 * phys_.period) samples_.pop_front();
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -125,10 +126,10 @@ PetscErrorCode StokesLayerCase::LoadState(MPI_Comm comm, const StateBag &bag) {
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-PetscErrorCode StokesLayerCase::AddSummary(Simulation &sim, JsonObject *summary) {
+PetscErrorCode StokesLayerCase::AddSummary(const RunState &run, JsonObject *summary) {
   PetscFunctionBeginUser;
   JsonObject o;
-  const double T = phys_.period, t1 = sim.t, t0 = t1 - T;
+  const double T = phys_.period, t1 = run.t, t0 = t1 - T;
   const bool full = !samples_.empty() && samples_.front().t <= t0 + 1e-12 && wall_opt_.buckle_height == 0;
   o.Add("analysed_period_complete", full);
   if (wall_opt_.buckle_height > 0) o.Add("note", "the exact solution holds for the flat wall only: no analysis");

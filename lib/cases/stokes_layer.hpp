@@ -43,18 +43,18 @@ class StokesLayerCase : public Case {
   PetscReal Reynolds() const override { return phys_.reynolds; }
   PetscReal DefaultFinalTime() const override { return 4 * phys_.period; }
   PetscReal Period() const override { return phys_.period; }
-  PetscErrorCode Build(Simulation &sim) override;
+  PetscErrorCode Build(const BuildContext &ctx, CaseBodies *bodies) override;
   JsonObject Parameters() const override;
-  PetscErrorCode SetInitialCondition(Simulation &sim) override;
+  PetscErrorCode SetInitialCondition(const InitialState &init) override;
   std::vector<std::string> Columns() const override;
-  PetscErrorCode ColumnValues(Simulation &sim, std::vector<double> *values) override;
-  PetscErrorCode AfterStep(Simulation &sim) override;
-  PetscErrorCode AddSummary(Simulation &sim, JsonObject *summary) override;
+  PetscErrorCode ColumnValues(const RunState &run, std::vector<double> *values) override;
+  PetscErrorCode AfterStep(const RunState &run) override;
+  PetscErrorCode AddSummary(const RunState &run, JsonObject *summary) override;
   void SaveState(StateBag *bag) const override;
   PetscErrorCode LoadState(MPI_Comm comm, const StateBag &bag) override;
 
  private:
-  PetscErrorCode SampleProfile(Simulation &sim, std::vector<double> *u) const;
+  PetscErrorCode SampleProfile(const RunState &run, std::vector<double> *u) const;
   PhysicalParameters phys_;
   WallOptions wall_opt_;
   double k_ = 0, omega_ = 0;

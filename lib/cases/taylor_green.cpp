@@ -2,7 +2,6 @@
 
 #include <cmath>
 
-#include "run/simulation.hpp"
 
 namespace rf {
 namespace {
@@ -34,46 +33,46 @@ JsonObject TaylorGreenCase::Parameters() const {
   return o;
 }
 
-PetscErrorCode TaylorGreenCase::Build(Simulation &sim) {
+PetscErrorCode TaylorGreenCase::Build(const BuildContext &ctx, CaseBodies *bodies) {
   PetscFunctionBeginUser;
-  k_ = 2 * kPi / sim.grid->lx;
-  l_ = kPi / sim.grid->ly;
+  k_ = 2 * kPi / ctx.grid->lx;
+  l_ = kPi / ctx.grid->ly;
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-PetscErrorCode TaylorGreenCase::SetInitialCondition(Simulation &sim) {
+PetscErrorCode TaylorGreenCase::SetInitialCondition(const InitialState &init) {
   PetscFunctionBeginUser;
-  const StaggeredGrid &g = *sim.grid;
+  const StaggeredGrid &g = *init.grid;
   const PetscReal b = k_ / l_;
   PetscScalar **u, **v, **p;
-  PetscCall(DMDAVecGetArray(g.da, sim.fluid->u, &u));
-  PetscCall(DMDAVecGetArray(g.da, sim.fluid->v, &v));
-  PetscCall(DMDAVecGetArray(g.da, sim.fluid->p, &p));
+  PetscCall(DMDAVecGetArray(g.da, init.u, &u));
+  PetscCall(DMDAVecGetArray(g.da, init.v, &v));
+  PetscCall(DMDAVecGetArray(g.da, init.p, &p));
   for (PetscInt j = g.ys; j < g.ys + g.ym; ++j)
     for (PetscInt i = g.xs; i < g.xs + g.xm; ++i) {
       u[j][i] = std::sin(k_ * g.xf[i]) * std::cos(l_ * g.yc[j]);
       v[j][i] = -b * std::cos(k_ * g.xc[i]) * std::sin(l_ * g.yf[j]);
       p[j][i] = 0.25 * (std::cos(2 * k_ * g.xc[i]) + b * b * std::cos(2 * l_ * g.yc[j]));
     }
-  PetscCall(DMDAVecRestoreArray(g.da, sim.fluid->u, &u));
-  PetscCall(DMDAVecRestoreArray(g.da, sim.fluid->v, &v));
-  PetscCall(DMDAVecRestoreArray(g.da, sim.fluid->p, &p));
+  PetscCall(DMDAVecRestoreArray(g.da, init.u, &u));
+  PetscCall(DMDAVecRestoreArray(g.da, init.v, &v));
+  PetscCall(DMDAVecRestoreArray(g.da, init.p, &p));
   FlowNorms n;
-  PetscCall(ComputeFlowNorms(g, sim.fluid->u, sim.fluid->v, &n));
+  PetscCall(ComputeFlowNorms(g, init.u, init.v, &n));
   ke0_ = n.kinetic_energy;
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-PetscErrorCode TaylorGreenCase::ComputeErrors(Simulation &sim, PetscReal t, Errors *e) const {
+PetscErrorCode TaylorGreenCase::ComputeErrors(const RunState &run, PetscReal t, Errors *e) const {
   PetscFunctionBeginUser;
-  const StaggeredGrid &g = *sim.grid;
+  const StaggeredGrid &g = *run.grid;
   const PetscReal F = std::exp(-DecayRate() * t), b = k_ / l_;
   // The pressure of the projection step lives at t - dt/2.
-  const PetscReal tp = t - 0.5 * sim.dt, Fp = std::exp(-DecayRate() * tp);
+  const PetscReal tp = t - 0.5 * run.dt, Fp = std::exp(-DecayRate() * tp);
   const PetscScalar **u, **v, **p;
-  PetscCall(DMDAVecGetArrayRead(g.da, sim.fluid->u, &u));
-  PetscCall(DMDAVecGetArrayRead(g.da, sim.fluid->v, &v));
-  PetscCall(DMDAVecGetArrayRead(g.da, sim.fluid->p, &p));
+  PetscCall(DMDAVecGetArrayRead(g.da, run.fluid->u, &u));
+  PetscCall(DMDAVecGetArrayRead(g.da, run.fluid->v, &v));
+  PetscCall(DMDAVecGetArrayRead(g.da, run.fluid->p, &p));
   PetscReal mx[3] = {0, 0, 0}, l2[2] = {0, 0};
   // The mean pressure is arbitrary (zero-mean solution); the exact one has zero mean too.
   for (PetscInt j = g.ys; j < g.ys + g.ym; ++j)
@@ -89,9 +88,9 @@ PetscErrorCode TaylorGreenCase::ComputeErrors(Simulation &sim, PetscReal t, Erro
       const PetscReal ep = p[j][i] - 0.25 * (std::cos(2 * k_ * g.xc[i]) + b * b * std::cos(2 * l_ * g.yc[j])) * Fp * Fp;
       mx[2] = PetscMax(mx[2], PetscAbsReal(ep));
     }
-  PetscCall(DMDAVecRestoreArrayRead(g.da, sim.fluid->u, &u));
-  PetscCall(DMDAVecRestoreArrayRead(g.da, sim.fluid->v, &v));
-  PetscCall(DMDAVecRestoreArrayRead(g.da, sim.fluid->p, &p));
+  PetscCall(DMDAVecRestoreArrayRead(g.da, run.fluid->u, &u));
+  PetscCall(DMDAVecRestoreArrayRead(g.da, run.fluid->v, &v));
+  PetscCall(DMDAVecRestoreArrayRead(g.da, run.fluid->p, &p));
   PetscReal gmx[3], gl2[2];
   PetscCallMPI(MPI_Allreduce(mx, gmx, 3, MPIU_REAL, MPIU_MAX, g.comm));
   PetscCallMPI(MPI_Allreduce(l2, gl2, 2, MPIU_REAL, MPIU_SUM, g.comm));
@@ -106,25 +105,25 @@ PetscErrorCode TaylorGreenCase::ComputeErrors(Simulation &sim, PetscReal t, Erro
 
 std::vector<std::string> TaylorGreenCase::Columns() const { return {"ke_exact", "err_u_max", "err_v_max"}; }
 
-PetscErrorCode TaylorGreenCase::ColumnValues(Simulation &sim, std::vector<double> *values) {
+PetscErrorCode TaylorGreenCase::ColumnValues(const RunState &run, std::vector<double> *values) {
   PetscFunctionBeginUser;
   Errors e;
-  PetscCall(ComputeErrors(sim, sim.t, &e));
-  values->push_back(ke0_ * std::exp(-2 * DecayRate() * sim.t));
+  PetscCall(ComputeErrors(run, run.t, &e));
+  values->push_back(ke0_ * std::exp(-2 * DecayRate() * run.t));
   values->push_back(e.u_max);
   values->push_back(e.v_max);
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-PetscErrorCode TaylorGreenCase::AddSummary(Simulation &sim, JsonObject *s) {
+PetscErrorCode TaylorGreenCase::AddSummary(const RunState &run, JsonObject *s) {
   PetscFunctionBeginUser;
   Errors e;
-  PetscCall(ComputeErrors(sim, sim.t, &e));
-  const PetscReal rate = sim.t > 0 ? std::log(ke0_ / sim.norms.kinetic_energy) / sim.t : 0;
+  PetscCall(ComputeErrors(run, run.t, &e));
+  const PetscReal rate = run.t > 0 ? std::log(ke0_ / run.norms.kinetic_energy) / run.t : 0;
   JsonObject o;
   o.Add("err_u_max", (double)e.u_max).Add("err_v_max", (double)e.v_max).Add("err_vel_max", (double)PetscMax(e.u_max, e.v_max));
   o.Add("err_u_l2", (double)e.u_l2).Add("err_v_l2", (double)e.v_l2).Add("err_p_max", (double)e.p_max);
-  o.Add("ke_initial", (double)ke0_).Add("ke_final", (double)sim.norms.kinetic_energy);
+  o.Add("ke_initial", (double)ke0_).Add("ke_final", (double)run.norms.kinetic_energy);
   const PetscReal exact = 2 * DecayRate();
   o.Add("ke_decay_rate", (double)rate).Add("ke_decay_rate_exact", (double)exact);
   o.Add("ke_decay_rate_rel_error", (double)((rate - exact) / exact));

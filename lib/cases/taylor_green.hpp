@@ -32,12 +32,12 @@ class TaylorGreenCase : public Case {
   PetscErrorCode SetFromOptions(MPI_Comm comm) override;
   PetscReal Reynolds() const override { return re_; }
   PetscReal DefaultFinalTime() const override { return 1.0; }
-  PetscErrorCode Build(Simulation &sim) override;
+  PetscErrorCode Build(const BuildContext &ctx, CaseBodies *bodies) override;
   JsonObject Parameters() const override;
-  PetscErrorCode SetInitialCondition(Simulation &sim) override;
+  PetscErrorCode SetInitialCondition(const InitialState &init) override;
   std::vector<std::string> Columns() const override;
-  PetscErrorCode ColumnValues(Simulation &sim, std::vector<double> *values) override;
-  PetscErrorCode AddSummary(Simulation &sim, JsonObject *summary) override;
+  PetscErrorCode ColumnValues(const RunState &run, std::vector<double> *values) override;
+  PetscErrorCode AddSummary(const RunState &run, JsonObject *summary) override;
   void SaveState(StateBag *bag) const override { bag->Put("taylor_green.ke0", ke0_); }
   PetscErrorCode LoadState(MPI_Comm comm, const StateBag &bag) override {
     return bag.Get(comm, "taylor_green.ke0", &ke0_);
@@ -47,7 +47,7 @@ class TaylorGreenCase : public Case {
   struct Errors {
     PetscReal u_max = 0, v_max = 0, u_l2 = 0, v_l2 = 0, p_max = 0;
   };
-  PetscErrorCode ComputeErrors(Simulation &sim, PetscReal t, Errors *e) const;
+  PetscErrorCode ComputeErrors(const RunState &run, PetscReal t, Errors *e) const;
 
  private:
   PetscReal re_ = 100.0;

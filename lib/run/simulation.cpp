@@ -125,7 +125,11 @@ PetscErrorCode Simulation::Setup() {
                (double)limit);
   }
   if (fluid) PetscCall(probes.SetFromOptions(comm, *grid));
-  PetscCall(problem->Build(*this));
+  {
+    CaseBodies bodies;
+    PetscCall(problem->Build({comm, grid.get(), kernel.HalfWidth()}, &bodies));
+    PetscCall(InstallBodies(std::move(bodies)));
+  }
   if (fluid) {  // the coupling of the flow and the case's bodies, chosen once
     PetscCall(CreateCoupling(comm, wall ? &wall->options : nullptr, &coupling));
     PetscCall(coupling->Setup({comm, grid.get(), fluid.get(), kernel, wall.get(), flaps.get(), &flap_drive}));
@@ -241,7 +245,7 @@ PetscErrorCode Simulation::Setup() {
   } else {
     PetscCall(timeseries_.Open(comm, run.output_dir + "/timeseries.csv", cols));
     if (!probes.Empty()) PetscCall(probes.Open(run.output_dir + "/probes.csv"));
-    PetscCall(problem->OpenOutput(*this));
+    PetscCall(problem->OpenOutput(State()));
   }
   PetscCall(PrintSetup());
   PetscFunctionReturn(PETSC_SUCCESS);
@@ -353,21 +357,33 @@ PetscErrorCode Simulation::ChooseTimeStep(PetscReal *dtn) {
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-PetscErrorCode Simulation::CreateWall(const WallOptions &opt, const PhysicalParameters &phys) {
+PetscErrorCode Simulation::InstallBodies(CaseBodies bodies) {
   PetscFunctionBeginUser;
-  PetscCheck(grid && fluid, comm, PETSC_ERR_ORDER, "the wall needs the flow solver");
-  wall = std::make_unique<Wall>();
-  PetscCall(wall->Create(comm, opt, phys, *grid, kernel.HalfWidth()));
+  PetscCheck(!bodies.wall || (grid && fluid), comm, PETSC_ERR_ORDER, "the case's wall needs the flow solver");
+  wall = std::move(bodies.wall);
+  flaps = std::move(bodies.flaps);
+  flap_drive = bodies.flap_drive;
+  flap_bases0_.clear();
+  if (flaps)
+    for (const Filament &f : flaps->flaps) flap_bases0_.push_back(f.Node(f.X, 0));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-PetscErrorCode Simulation::CreateFlaps(std::unique_ptr<FilamentSystem> system, const FlapDrive &drive) {
-  PetscFunctionBeginUser;
-  flaps = std::move(system);
-  flap_drive = drive;
-  flap_bases0_.clear();
-  for (const Filament &f : flaps->flaps) flap_bases0_.push_back(f.Node(f.X, 0));
-  PetscFunctionReturn(PETSC_SUCCESS);
+RunState Simulation::State() const {
+  RunState s;
+  s.comm = comm;
+  s.t = t;
+  s.dt = dt;
+  s.step = step;
+  s.dt_run = run.dt;
+  s.output_dir = run.output_dir;
+  s.grid = grid.get();
+  s.fluid = fluid.get();
+  s.wall = wall.get();
+  s.flaps = flaps.get();
+  s.coupling = coupling.get();
+  s.norms = norms;
+  return s;
 }
 
 // One time step of a case with a flow, its sub-steps in the coupling's order
@@ -594,7 +610,7 @@ PetscErrorCode Simulation::WriteTimeSeriesRow() {
     row.push_back(wall->slip_last);
   }
   if (coupling) coupling->ColumnValues(&row);
-  PetscCall(problem->ColumnValues(*this, &row));
+  PetscCall(problem->ColumnValues(State(), &row));
   PetscCall(timeseries_.Row(row));
   PetscCall(PetscLogEventEnd(Events().diagnostics, 0, 0, 0, 0));
   PetscFunctionReturn(PETSC_SUCCESS);
@@ -736,7 +752,7 @@ PetscErrorCode Simulation::WriteSummary(const std::string &status) {
     fo2.Add("tips_final", tips);
     s.Add("flaps", fo2);
   }
-  PetscCall(problem->AddSummary(*this, &s));
+  PetscCall(problem->AddSummary(State(), &s));
   PetscCall(WriteTextFileAtomic(comm, run.output_dir + "/summary.json", s.Dump() + "\n"));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
@@ -991,7 +1007,7 @@ PetscErrorCode Simulation::RestartFromCheckpoint() {
   if (wall) PetscCall(wall->LoadState(comm, bag));
   if (coupling) PetscCall(coupling->LoadState(comm, bag));  // after the bodies' own state
   PetscCall(problem->LoadState(comm, bag));
-  PetscCall(problem->Resume(*this));
+  PetscCall(problem->Resume(State()));
   // timeseries.csv first: it refuses options that write other columns before
   // anything else (the snapshots' index) is rewritten.
   double bytes;
@@ -1002,7 +1018,7 @@ PetscErrorCode Simulation::RestartFromCheckpoint() {
     PetscCall(bag.Get(comm, "probes_bytes", &bytes));
     PetscCall(probes.Reopen(run.output_dir + "/probes.csv", bytes));
   }
-  PetscCall(problem->ReopenOutput(*this, bag));
+  PetscCall(problem->ReopenOutput(State(), bag));
   PetscCall(SetAsideNewerCheckpoints());
   PetscCall(UpdateDiagnostics());
   PetscCall(PetscPrintf(comm, "restart: continuing from %s at step %" PetscInt_FMT ", t = %g\n", run.restart.c_str(), step,
@@ -1081,7 +1097,18 @@ PetscErrorCode Simulation::Run() {
 PetscErrorCode Simulation::RunLoop() {
   PetscFunctionBeginUser;
   if (!restarted_) {
-    PetscCall(problem->SetInitialCondition(*this));
+    InitialState init;
+    init.comm = comm;
+    init.dt_run = run.dt;
+    init.grid = grid.get();
+    init.wall = wall.get();
+    if (fluid) {
+      init.u = fluid->u;
+      init.v = fluid->v;
+      init.p = fluid->p;
+    }
+    init.flaps = flaps.get();
+    PetscCall(problem->SetInitialCondition(init));
     PetscCall(UpdateDiagnostics());
     PetscCall(WriteTimeSeriesRow());
     if (!probes.Empty()) PetscCall(probes.Write(t, fluid->u, fluid->v, Frame()));
@@ -1111,7 +1138,7 @@ PetscErrorCode Simulation::RunLoop() {
     PetscCall(UpdateDiagnostics());
     ierr = CheckHealth();
     if (ierr) break;
-    PetscCall(problem->AfterStep(*this));
+    PetscCall(problem->AfterStep(State()));
     if (!probes.Empty()) PetscCall(probes.Write(t, fluid->u, fluid->v, Frame()));
     const bool last = Finished();
     if (step % run.timeseries_interval == 0 || last) PetscCall(WriteTimeSeriesRow());

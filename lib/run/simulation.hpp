@@ -41,13 +41,6 @@ class Simulation {
   // -help: queries every module's options (of every case) so that PETSc lists them.
   static PetscErrorCode PrintAllOptions(MPI_Comm comm);
 
-  // Builds the moving wall (for a case's Build()): its shape and points; the
-  // coupling makes its forcing.
-  PetscErrorCode CreateWall(const WallOptions &opt, const PhysicalParameters &phys);
-  // Installs the flaps (for a case's Build()); their bases are the first nodes
-  // of their initial positions.
-  PetscErrorCode CreateFlaps(std::unique_ptr<FilamentSystem> system, const FlapDrive &drive);
-
   MPI_Comm comm;
   RunOptions run;
   std::unique_ptr<Case> problem;
@@ -74,6 +67,11 @@ class Simulation {
   PetscReal max_div = 0; // of the current velocity
 
  private:
+  // Takes the case's bodies (Case::Build); the flaps' bases are the first
+  // nodes of their initial positions.
+  PetscErrorCode InstallBodies(CaseBodies bodies);
+  // The run as the case's hooks see it (Case: RunState).
+  RunState State() const;
   PetscErrorCode Advance(PetscReal dt);           // a case with a flow
   PetscErrorCode StepFlow(PetscReal t0, PetscReal dt);  // one step of it (Advance: the start-up's sub-steps)
   // StepFlow, retried: a step whose coupling solve fails (Coupling::Failure)

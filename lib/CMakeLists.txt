@@ -15,6 +15,10 @@ add_library(retinaflaps_lib STATIC
   io/field_writer.cpp
   run/run_options.cpp
   run/simulation.cpp
+  run/setup.cpp
+  run/output.cpp
+  run/summary.cpp
+  run/checkpointing.cpp
   coupling/constraint.cpp
   cases/case.cpp
   cases/taylor_green.cpp

@@ -2,6 +2,11 @@
 // and runs the time loop (one Advance() per step, then diagnostics, guards and
 // output). The order of the sub-steps of a time step lives in Advance() and
 // the coupling it calls (coupling/coupling.hpp), chosen once in Setup().
+// Its members are defined by concern: the time loop in run/simulation.cpp,
+// the set-up in run/setup.cpp, the output policy in run/output.cpp, the
+// summary in run/summary.cpp, checkpoints and restarts in
+// run/checkpointing.cpp. The case's bodies come from Case::Build (one way:
+// the case never sees the Simulation; cases/case.hpp).
 #pragma once
 
 #include <memory>
@@ -41,6 +46,8 @@ class Simulation {
   // -help: queries every module's options (of every case) so that PETSc lists them.
   static PetscErrorCode PrintAllOptions(MPI_Comm comm);
 
+ private:
+  // Everything the run owns; a case sees it through State() only.
   MPI_Comm comm;
   RunOptions run;
   std::unique_ptr<Case> problem;
@@ -66,7 +73,6 @@ class Simulation {
   FlowNorms norms;       // of the current velocity
   PetscReal max_div = 0; // of the current velocity
 
- private:
   // Takes the case's bodies (Case::Build); the flaps' bases are the first
   // nodes of their initial positions.
   PetscErrorCode InstallBodies(CaseBodies bodies);

@@ -1,19 +1,18 @@
 #!/usr/bin/env bash
 # The H x alpha sweep on one machine: the 15 cases of petsc-options/sweep/cases.txt
-# two at a time on 1 MPI rank each (the default: 75 min on this 2-core machine at
-# the study's dt of 1.25e-4; at 2.5e-4 it took 34 min so, 55 min one case at a
-# time on 2 ranks; docs/PERFORMANCE.md),
-# or one after another on 2 ranks with RF_SWEEP_PAIRS=0; skipping finished cases and
+# two at a time on 1 MPI rank each (the default; RF_SWEEP_SLOTS=1 runs one at a
+# time on 1 rank, beside other work), or one after another on 2 ranks with
+# RF_SWEEP_PAIRS=0 (times: docs/RESULTS.md); skipping finished cases and
 # continuing interrupted ones (run it again after a stop), with overall progress;
 # then results.csv, results.md and the figures (jobs/postprocess.py). SIGTERM,
 # SIGUSR1 or Ctrl-C make the running cases checkpoint and stop (exit status 3).
 #
 #   jobs/sweep_local.sh [output_dir] [extra options for every case...]
 #
-# Default output_dir: output/sweep. The study's settings: 10 periods per case,
-# means over the last 6, snapshots in the last two periods. Add -pressure_fft for
-# the exact FFT Poisson solver (same answers to the solver tolerance, about 2x
-# faster here at the study's time step; docs/PERFORMANCE.md).
+# Default output_dir: output/sweep. The study's settings (jobs/study_settings.sh):
+# dt = 5.2e-4, 15 periods per case, means over the last 10, snapshots in the last
+# two periods. The case files choose the exact FFT Poisson solver (BoomerAMG's
+# answers to its tolerance, faster here; docs/PERFORMANCE.md).
 set -uo pipefail
 cd "$(dirname "$0")/.."
 source jobs/study_settings.sh
@@ -24,7 +23,7 @@ mkdir -p "$out"
 scripts/build.sh >/dev/null || { echo "sweep: the build failed" >&2; exit 1; }
 pairs=${RF_SWEEP_PAIRS:-1}
 if [ "$pairs" = 1 ]; then
-  ranks=1; slots=2
+  ranks=1; slots=${RF_SWEEP_SLOTS:-2}
   # Two separate mpirun calls would each bind their rank to the first core.
   export RF_LAUNCHER=${RF_LAUNCHER:-mpirun --bind-to none -n 1}
   # A stop signal reaches the rank through mpirun, which kills it this long

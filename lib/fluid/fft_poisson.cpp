@@ -2,6 +2,7 @@
 
 #include <unsupported/Eigen/FFT>
 
+#include <algorithm>
 #include <cmath>
 
 namespace rf {
@@ -12,12 +13,13 @@ struct FFTPoisson::Impl {
   VecScatter scatter = nullptr;
   Vec all = nullptr;                 // the whole vector on every rank (PETSc ordering)
   std::vector<PetscInt> natural;     // natural index j*nx + i -> position in 'all'
-  std::vector<double> cp, den;       // Thomas factors per mode: nk x ny
-  std::vector<double> lo, up;        // off-diagonals (shared by the modes), ny
+  // Thomas factors of every mode, row by row (ny x nk, the modes contiguous:
+  // the elimination runs over all modes at once, row after row).
+  std::vector<double> cp, rden, lo;  // c'_j, 1 / d'_j, and the sub-diagonal as used
   Eigen::FFT<double> fft;
   std::vector<double> row;
   std::vector<std::complex<double>> spec;
-  std::vector<std::complex<double>> hat;  // nk x ny spectra
+  std::vector<std::complex<double>> hat;  // ny x nk spectra (each row's half spectrum)
 };
 
 FFTPoisson::FFTPoisson() : impl_(new Impl) {}
@@ -55,28 +57,28 @@ PetscErrorCode FFTPoisson::Create(const StaggeredGrid &g, Vec model) {
     y0 += ly[rj];
   }
   // Tridiagonal factors per mode.
-  m.lo.assign(m.ny, 0.0);
-  m.up.assign(m.ny, 0.0);
+  std::vector<double> lo(m.ny, 0.0), up(m.ny, 0.0);
   for (PetscInt j = 0; j < m.ny; ++j) {
-    if (j > 0) m.lo[j] = -g.dx / g.hyc[j];
-    if (j < m.ny - 1) m.up[j] = -g.dx / g.hyc[j + 1];
+    if (j > 0) lo[j] = -g.dx / g.hyc[j];
+    if (j < m.ny - 1) up[j] = -g.dx / g.hyc[j + 1];
   }
   m.cp.assign(m.nk * m.ny, 0.0);
-  m.den.assign(m.nk * m.ny, 0.0);
+  m.rden.assign(m.nk * m.ny, 0.0);
+  m.lo.assign(m.nk * m.ny, 0.0);
   for (PetscInt k = 0; k < m.nk; ++k) {
     const double s = 2.0 - 2.0 * std::cos(2.0 * M_PI * k / m.nx);
-    double *cp = &m.cp[k * m.ny], *den = &m.den[k * m.ny];
     for (PetscInt j = 0; j < m.ny; ++j) {
-      double diag = g.hy[j] * s / g.dx - m.lo[j] - m.up[j];
-      double lo = m.lo[j], up = m.up[j];
+      double diag = g.hy[j] * s / g.dx - lo[j] - up[j];
+      double l = lo[j], u = up[j];
       if (k == 0 && j == 0) {  // pin the constant: phi_0 = 0 for the mean mode
         diag = 1.0;
-        up = 0.0;
+        u = 0.0;
       }
-      if (k == 0 && j == 1) lo = 0.0;
-      const double d = diag - (j > 0 ? lo * cp[j - 1] : 0.0);
-      den[j] = d;
-      cp[j] = up / d;
+      if (k == 0 && j == 1) l = 0.0;
+      const double d = diag - (j > 0 ? l * m.cp[(j - 1) * m.nk + k] : 0.0);
+      m.lo[j * m.nk + k] = l;
+      m.rden[j * m.nk + k] = 1.0 / d;
+      m.cp[j * m.nk + k] = u / d;
     }
   }
   m.row.assign(m.nx, 0.0);
@@ -97,26 +99,42 @@ PetscErrorCode FFTPoisson::Solve(Vec b, Vec x) {
   for (PetscInt j = 0; j < m.ny; ++j) {
     for (PetscInt i = 0; i < m.nx; ++i) m.row[i] = PetscRealPart(a[m.natural[j * m.nx + i]]);
     m.fft.fwd(m.spec, m.row);
-    for (PetscInt k = 0; k < m.nk; ++k) m.hat[k * m.ny + j] = m.spec[k];
+    std::copy(m.spec.begin(), m.spec.begin() + m.nk, m.hat.begin() + j * m.nk);
   }
   PetscCall(VecRestoreArrayRead(m.all, &a));
-  // One tridiagonal solve per mode (real coefficients, complex data).
-  for (PetscInt k = 0; k < m.nk; ++k) {
-    std::complex<double> *h = &m.hat[k * m.ny];
-    const double *cp = &m.cp[k * m.ny], *den = &m.den[k * m.ny];
-    if (k == 0) h[0] = 0.0;
-    for (PetscInt j = 0; j < m.ny; ++j) {
-      const double lo = (k == 0 && j == 1) ? 0.0 : m.lo[j];
-      h[j] = (h[j] - (j > 0 ? lo * h[j - 1] : 0.0)) / den[j];
-    }
-    for (PetscInt j = m.ny - 1; j-- > 0;) h[j] -= cp[j] * h[j + 1];
+  // One tridiagonal solve per mode (real coefficients, complex data), all
+  // modes together row by row.
+  const PetscInt nk = m.nk;
+  // The right side made consistent (its mean removed: the range of A is
+  // orthogonal to the constants), in the mean mode: each row's coefficient
+  // is that row's sum.
+  double sum = 0;
+  for (PetscInt j = 0; j < m.ny; ++j) sum += m.hat[j * nk].real();
+  for (PetscInt j = 0; j < m.ny; ++j) m.hat[j * nk] -= sum / m.ny;
+  m.hat[0] = 0.0;  // the mean mode's pinned value
+  for (PetscInt k = 0; k < nk; ++k) m.hat[k] *= m.rden[k];
+  for (PetscInt j = 1; j < m.ny; ++j) {
+    std::complex<double> *h = &m.hat[j * nk];
+    const std::complex<double> *hp = h - nk;
+    const double *l = &m.lo[j * nk], *r = &m.rden[j * nk];
+    for (PetscInt k = 0; k < nk; ++k) h[k] = (h[k] - l[k] * hp[k]) * r[k];
   }
+  for (PetscInt j = m.ny - 1; j-- > 0;) {
+    std::complex<double> *h = &m.hat[j * nk];
+    const std::complex<double> *hn = h + nk;
+    const double *c = &m.cp[j * nk];
+    for (PetscInt k = 0; k < nk; ++k) h[k] -= c[k] * hn[k];
+  }
+  // The solution's mean removed (the free constant), in the mean mode too.
+  sum = 0;
+  for (PetscInt j = 0; j < m.ny; ++j) sum += m.hat[j * nk].real();
+  for (PetscInt j = 0; j < m.ny; ++j) m.hat[j * nk] -= sum / m.ny;
   // Back to the rows; keep the owned part.
   PetscScalar **xa;
   PetscCall(DMDAVecGetArray(g.da, x, &xa));
   m.spec.resize(m.nk);
   for (PetscInt j = g.ys; j < g.ys + g.ym; ++j) {
-    for (PetscInt k = 0; k < m.nk; ++k) m.spec[k] = m.hat[k * m.ny + j];
+    std::copy(m.hat.begin() + j * m.nk, m.hat.begin() + (j + 1) * m.nk, m.spec.begin());
     m.fft.inv(m.row, m.spec, m.nx);
     for (PetscInt i = g.xs; i < g.xs + g.xm; ++i) xa[j][i] = m.row[i];
   }

@@ -4,9 +4,11 @@
 // A = -V D G, with eigenvalues (hy_j / dx) (2 - 2 cos(2 pi k / nx)); each mode
 // leaves a tridiagonal system in y (the stretched grid's coefficients),
 //     (hy_j s_k / dx + dx/hyc_j + dx/hyc_{j+1}) phi_j - dx/hyc_j phi_{j-1} - dx/hyc_{j+1} phi_{j+1} = b_j,
-// factored once per mode. The k = 0 mode is singular (the constants); its first
-// unknown is pinned, and the caller removes the mean. Real FFTs of the rows by
-// Eigen's FFT (kissfft).
+// factored once per mode, and solved for all modes together row by row. The
+// k = 0 mode is singular (the constants): the right side's mean is removed
+// and the first unknown pinned, then the solution's mean removed, both in
+// that mode's coefficients (each row's sum). Real FFTs of the rows by Eigen's
+// FFT (kissfft).
 //
 // Parallel layout: the right-hand side is gathered onto every rank (one
 // scatter of the whole vector) and solved there whole, then each rank keeps
@@ -31,7 +33,7 @@ class FFTPoisson {
   FFTPoisson &operator=(const FFTPoisson &) = delete;
 
   PetscErrorCode Create(const StaggeredGrid &g, Vec model);
-  // x = A^{-1} b (up to a constant). b, x: global vectors of g.da.
+  // x = A^{-1} (b - mean(b)) with mean(x) = 0. b, x: global vectors of g.da.
   PetscErrorCode Solve(Vec b, Vec x);
 
  private:

@@ -140,9 +140,7 @@ PetscErrorCode PressureSolver::Solve(Vec b, Vec x, PetscInt step) {
 
 PetscErrorCode PressureSolver::SolveExact(Vec b, Vec x) {
   PetscFunctionBeginUser;
-  PetscCall(MatNullSpaceRemove(nullspace, b));
-  PetscCall(fft_->Solve(b, x));
-  PetscCall(MatNullSpaceRemove(nullspace, x));
+  PetscCall(fft_->Solve(b, x));  // b's and x's means removed by the solver
   ++exact_solves;
   PetscFunctionReturn(PETSC_SUCCESS);
 }

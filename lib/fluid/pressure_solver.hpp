@@ -38,8 +38,9 @@ class PressureSolver {
   PetscErrorCode Solve(Vec b, Vec x, PetscInt step);
   // x = A^{-1} b by the exact FFT-tridiagonal solver of fluid/fft_poisson.hpp
   // (the grid is periodic and uniform in x), whatever the KSP: the constraint
-  // coupling's projected increments (FluidSolver::ProjectField). b is made
-  // consistent, x has zero mean. Counted in exact_solves, not in solves.
+  // coupling's projected increments (FluidSolver::ProjectField). Of b its
+  // consistent part (mean removed) is solved for; x has zero mean; b is not
+  // changed. Counted in exact_solves, not in solves.
   PetscErrorCode SolveExact(Vec b, Vec x);
 
   Mat A = nullptr;

@@ -1,9 +1,13 @@
 // The pressure Poisson problem on the stretched grid (VALIDATION.md section 1):
 // p = cos(2 pi x / Lx) cos(pi y / Ly), periodic in x, homogeneous Neumann in y,
 // solved with the application's KSP (CG + hypre BoomerAMG by default) on the
-// paper's grid family; the max-norm error must fall at second order.
+// paper's grid family; the max-norm error must fall at second order. And the
+// exact FFT-tridiagonal solver (fluid/fft_poisson.hpp) against the assembled
+// matrix: x = A^{-1} (A x0 + c) returns a random zero-mean x0 to round-off
+// (the constant c, outside A's range, removed by the solver).
 #include <cmath>
 
+#include "fluid/fft_poisson.hpp"
 #include "fluid/pressure_solver.hpp"
 #include "testing.hpp"
 
@@ -49,8 +53,48 @@ static PetscErrorCode SolveOnce(double refine, double *err, PetscInt *its) {
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
+static PetscErrorCode FFTRoundTrip(double refine, double *err) {
+  PetscFunctionBeginUser;
+  GridSpec spec;
+  spec.refine = refine;
+  StaggeredGrid g;
+  PetscCall(g.Create(PETSC_COMM_WORLD, spec));
+  PressureSolver ps;
+  PetscCall(ps.Create(g));
+  FFTPoisson fft;
+  Vec x0, b, x;
+  PetscCall(DMCreateGlobalVector(g.da, &x0));
+  PetscCall(VecDuplicate(x0, &b));
+  PetscCall(VecDuplicate(x0, &x));
+  PetscScalar **a;
+  PetscCall(DMDAVecGetArray(g.da, x0, &a));
+  for (PetscInt j = g.ys; j < g.ys + g.ym; ++j)  // a rank-independent pseudo-random field
+    for (PetscInt i = g.xs; i < g.xs + g.xm; ++i) a[j][i] = std::sin(12.9898 * i + 78.233 * j + 0.5 * i * j);
+  PetscCall(DMDAVecRestoreArray(g.da, x0, &a));
+  PetscCall(MatNullSpaceRemove(ps.nullspace, x0));
+  PetscCall(MatMult(ps.A, x0, b));
+  PetscCall(VecShift(b, 3.0));  // an inconsistent constant: the solver removes it
+  PetscCall(fft.Create(g, b));
+  PetscCall(fft.Solve(b, x));   // zero mean, as x0
+  PetscCall(VecAXPY(x, -1.0, x0));
+  PetscReal e, n0;
+  PetscCall(VecNorm(x, NORM_INFINITY, &e));
+  PetscCall(VecNorm(x0, NORM_INFINITY, &n0));
+  *err = e / n0;
+  PetscCall(VecDestroy(&x0));
+  PetscCall(VecDestroy(&b));
+  PetscCall(VecDestroy(&x));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
 static PetscErrorCode TestPoisson() {
   PetscFunctionBeginUser;
+  for (double r : {1.0, 1.5}) {
+    double e;
+    PetscCall(FFTRoundTrip(r, &e));
+    PetscCall(PetscPrintf(PETSC_COMM_WORLD, "FFT solver, refine %g: |A^-1 (A x0 + c) - x0| / |x0| = %.2e\n", r, e));
+    RF_CHECK(e < 1e-10);
+  }
   std::vector<double> err;
   // The paper's grid and three refinements by its factor 1.5.
   for (double r : {1.0, 1.5, 2.25, 3.375}) {

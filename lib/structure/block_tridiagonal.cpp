@@ -40,7 +40,9 @@ bool BlockTridiagonal::Factor() {
     if (b > 0) S = di_[b] - lo_[b] * w_[b - 1];
     if (!S.allFinite()) return false;
     lu_[b].compute(S);
-    if (!(lu_[b].rcond() > 1e-14)) return false;
+    // Singular: a pivot of U negligible against the block's largest entry.
+    const double pivot = lu_[b].matrixLU().diagonal().cwiseAbs().minCoeff();
+    if (!(pivot > 1e-14 * S.cwiseAbs().maxCoeff())) return false;
     if (b + 1 < n) w_[b] = lu_[b].solve(up_[b]);
   }
   return true;

@@ -30,8 +30,8 @@ class BlockTridiagonal {
   // blocks (a programming error otherwise: PETSc's error handler is not used
   // here, the matrix is a plain container).
   void Add(int row, int col, double v);
-  // Factors in place; false where a diagonal Schur block is singular (its
-  // reciprocal condition number below 1e-14) or not finite.
+  // Factors in place; false where a diagonal Schur block is singular (a pivot
+  // below 1e-14 of its largest entry) or not finite.
   bool Factor();
   // Solves A x = b in place (after Factor()).
   void Solve(Eigen::VectorXd *b) const;

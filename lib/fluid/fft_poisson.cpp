@@ -9,63 +9,83 @@ namespace rf {
 
 struct FFTPoisson::Impl {
   const StaggeredGrid *g = nullptr;
+  MPI_Comm comm = MPI_COMM_NULL;
+  int size = 1, rank = 0;
   PetscInt nx = 0, ny = 0, nk = 0;
-  VecScatter scatter = nullptr;
-  Vec all = nullptr;                 // the whole vector on every rank (PETSc ordering)
-  std::vector<PetscInt> natural;     // natural index j*nx + i -> position in 'all'
-  // Thomas factors of every mode, row by row (ny x nk, the modes contiguous:
-  // the elimination runs over all modes at once, row after row).
+  // The ranks' rows (the DMDA's: whole rows, px = 1) and modes.
+  std::vector<PetscInt> row0, rows, mode0, modes;
+  PetscInt my_modes = 0;
+  // Thomas factors of this rank's modes, row by row (ny x my_modes, the modes
+  // contiguous: the elimination runs over them at once, row after row).
   std::vector<double> cp, rden, lo;  // c'_j, 1 / d'_j, and the sub-diagonal as used
   Eigen::FFT<double> fft;
   std::vector<double> row;
   std::vector<std::complex<double>> spec;
-  std::vector<std::complex<double>> hat;  // ny x nk spectra (each row's half spectrum)
+  std::vector<std::complex<double>> mine;  // own rows x all modes (each row's half spectrum)
+  std::vector<std::complex<double>> hat;   // all rows x own modes
+  std::vector<std::complex<double>> send, recv;
+  std::vector<int> count_rm, displ_rm, count_mr, displ_mr;  // in doubles: rows->modes and back
 };
 
 FFTPoisson::FFTPoisson() : impl_(new Impl) {}
 
-FFTPoisson::~FFTPoisson() {
-  (void)VecScatterDestroy(&impl_->scatter);
-  (void)VecDestroy(&impl_->all);
-}
+FFTPoisson::~FFTPoisson() = default;
 
 PetscErrorCode FFTPoisson::Create(const StaggeredGrid &g, Vec model) {
   PetscFunctionBeginUser;
+  (void)model;
   Impl &m = *impl_;
   m.g = &g;
+  m.comm = g.comm;
+  PetscCallMPI(MPI_Comm_size(m.comm, &m.size));
+  PetscCallMPI(MPI_Comm_rank(m.comm, &m.rank));
   m.nx = g.nx;
   m.ny = g.ny;
   m.nk = g.nx / 2 + 1;
-  PetscCall(VecScatterCreateToAll(model, &m.scatter, &m.all));
-  // Where each natural (i, j) sits in the PETSc ordering of the gathered vector:
-  // rank blocks one after the other, each in its own (i fastest) order.
-  const PetscInt *lx, *ly;
   PetscInt px, py;
   PetscCall(DMDAGetInfo(g.da, nullptr, nullptr, nullptr, nullptr, &px, &py, nullptr, nullptr, nullptr, nullptr,
                         nullptr, nullptr, nullptr));
-  PetscCall(DMDAGetOwnershipRanges(g.da, &lx, &ly, nullptr));
-  m.natural.assign(m.nx * m.ny, -1);
-  PetscInt offset = 0, y0 = 0;
-  for (PetscInt rj = 0; rj < py; ++rj) {
-    PetscInt x0 = 0;
-    for (PetscInt ri = 0; ri < px; ++ri) {
-      for (PetscInt j = 0; j < ly[rj]; ++j)
-        for (PetscInt i = 0; i < lx[ri]; ++i) m.natural[(y0 + j) * m.nx + x0 + i] = offset + j * lx[ri] + i;
-      offset += lx[ri] * ly[rj];
-      x0 += lx[ri];
-    }
-    y0 += ly[rj];
+  PetscCheck(px == 1, m.comm, PETSC_ERR_SUP,
+             "the FFT Poisson solver needs whole rows on every rank (the grid's DMDA split in y only)");
+  const PetscInt *ly;
+  PetscCall(DMDAGetOwnershipRanges(g.da, nullptr, &ly, nullptr));
+  m.row0.assign(m.size, 0);
+  m.rows.assign(m.size, 0);
+  m.mode0.assign(m.size, 0);
+  m.modes.assign(m.size, 0);
+  for (int r = 0; r < m.size; ++r) {
+    m.rows[r] = ly[r];
+    if (r > 0) m.row0[r] = m.row0[r - 1] + m.rows[r - 1];
+    m.modes[r] = m.nk / m.size + (r < m.nk % m.size ? 1 : 0);
+    if (r > 0) m.mode0[r] = m.mode0[r - 1] + m.modes[r - 1];
   }
-  // Tridiagonal factors per mode.
+  m.my_modes = m.modes[m.rank];
+  const PetscInt own = m.rows[m.rank], k0 = m.mode0[m.rank], nm = m.my_modes;
+  // Alltoallv counts in doubles (2 per complex value): this rank's rows of
+  // rank r's modes go to r, and back.
+  m.count_rm.assign(m.size, 0);
+  m.displ_rm.assign(m.size, 0);
+  m.count_mr.assign(m.size, 0);
+  m.displ_mr.assign(m.size, 0);
+  for (int r = 0; r < m.size; ++r) {
+    m.count_rm[r] = (int)(2 * own * m.modes[r]);  // sent rows -> modes (received back modes -> rows)
+    m.count_mr[r] = (int)(2 * m.rows[r] * nm);    // received rows -> modes (sent back)
+    if (r > 0) {
+      m.displ_rm[r] = m.displ_rm[r - 1] + m.count_rm[r - 1];
+      m.displ_mr[r] = m.displ_mr[r - 1] + m.count_mr[r - 1];
+    }
+  }
+  // Tridiagonal factors of this rank's modes.
   std::vector<double> lo(m.ny, 0.0), up(m.ny, 0.0);
   for (PetscInt j = 0; j < m.ny; ++j) {
     if (j > 0) lo[j] = -g.dx / g.hyc[j];
     if (j < m.ny - 1) up[j] = -g.dx / g.hyc[j + 1];
   }
-  m.cp.assign(m.nk * m.ny, 0.0);
-  m.rden.assign(m.nk * m.ny, 0.0);
-  m.lo.assign(m.nk * m.ny, 0.0);
-  for (PetscInt k = 0; k < m.nk; ++k) {
+  m.cp.assign(nm * m.ny, 0.0);
+  m.rden.assign(nm * m.ny, 0.0);
+  m.lo.assign(nm * m.ny, 0.0);
+  for (PetscInt kk = 0; kk < nm; ++kk) {
+    const PetscInt k = k0 + kk;
     const double s = 2.0 - 2.0 * std::cos(2.0 * M_PI * k / m.nx);
     for (PetscInt j = 0; j < m.ny; ++j) {
       double diag = g.hy[j] * s / g.dx - lo[j] - up[j];
@@ -75,14 +95,18 @@ PetscErrorCode FFTPoisson::Create(const StaggeredGrid &g, Vec model) {
         u = 0.0;
       }
       if (k == 0 && j == 1) l = 0.0;
-      const double d = diag - (j > 0 ? l * m.cp[(j - 1) * m.nk + k] : 0.0);
-      m.lo[j * m.nk + k] = l;
-      m.rden[j * m.nk + k] = 1.0 / d;
-      m.cp[j * m.nk + k] = u / d;
+      const double d = diag - (j > 0 ? l * m.cp[(j - 1) * nm + kk] : 0.0);
+      m.lo[j * nm + kk] = l;
+      m.rden[j * nm + kk] = 1.0 / d;
+      m.cp[j * nm + kk] = u / d;
     }
   }
   m.row.assign(m.nx, 0.0);
-  m.hat.assign(m.nk * m.ny, 0.0);
+  m.spec.assign(m.nk, 0.0);
+  m.mine.assign(own * m.nk, 0.0);
+  m.hat.assign(m.ny * nm, 0.0);
+  m.send.assign(std::max(own * m.nk, m.ny * nm), 0.0);
+  m.recv.assign(std::max(own * m.nk, m.ny * nm), 0.0);
   m.fft.SetFlag(Eigen::FFT<double>::HalfSpectrum);
   PetscFunctionReturn(PETSC_SUCCESS);
 }
@@ -91,54 +115,84 @@ PetscErrorCode FFTPoisson::Solve(Vec b, Vec x) {
   PetscFunctionBeginUser;
   Impl &m = *impl_;
   const StaggeredGrid &g = *m.g;
-  PetscCall(VecScatterBegin(m.scatter, b, m.all, INSERT_VALUES, SCATTER_FORWARD));
-  PetscCall(VecScatterEnd(m.scatter, b, m.all, INSERT_VALUES, SCATTER_FORWARD));
+  const PetscInt own = m.rows[m.rank], nm = m.my_modes, nk = m.nk;
+  // The own rows to their half spectra.
   const PetscScalar *a;
-  PetscCall(VecGetArrayRead(m.all, &a));
-  // Rows to the half spectrum.
-  for (PetscInt j = 0; j < m.ny; ++j) {
-    for (PetscInt i = 0; i < m.nx; ++i) m.row[i] = PetscRealPart(a[m.natural[j * m.nx + i]]);
+  PetscCall(VecGetArrayRead(b, &a));
+  for (PetscInt jj = 0; jj < own; ++jj) {
+    for (PetscInt i = 0; i < m.nx; ++i) m.row[i] = PetscRealPart(a[jj * m.nx + i]);
     m.fft.fwd(m.spec, m.row);
-    std::copy(m.spec.begin(), m.spec.begin() + m.nk, m.hat.begin() + j * m.nk);
+    std::copy(m.spec.begin(), m.spec.begin() + nk, m.mine.begin() + jj * nk);
   }
-  PetscCall(VecRestoreArrayRead(m.all, &a));
-  // One tridiagonal solve per mode (real coefficients, complex data), all
-  // modes together row by row.
-  const PetscInt nk = m.nk;
-  // The right side made consistent (its mean removed: the range of A is
-  // orthogonal to the constants), in the mean mode: each row's coefficient
-  // is that row's sum.
-  double sum = 0;
-  for (PetscInt j = 0; j < m.ny; ++j) sum += m.hat[j * nk].real();
-  for (PetscInt j = 0; j < m.ny; ++j) m.hat[j * nk] -= sum / m.ny;
-  m.hat[0] = 0.0;  // the mean mode's pinned value
-  for (PetscInt k = 0; k < nk; ++k) m.hat[k] *= m.rden[k];
-  for (PetscInt j = 1; j < m.ny; ++j) {
-    std::complex<double> *h = &m.hat[j * nk];
-    const std::complex<double> *hp = h - nk;
-    const double *l = &m.lo[j * nk], *r = &m.rden[j * nk];
-    for (PetscInt k = 0; k < nk; ++k) h[k] = (h[k] - l[k] * hp[k]) * r[k];
+  PetscCall(VecRestoreArrayRead(b, &a));
+  // Rows -> modes: to rank r its modes of the own rows; from rank r its rows
+  // of this rank's modes.
+  {
+    std::complex<double> *s = m.send.data();
+    for (int r = 0; r < m.size; ++r)
+      for (PetscInt jj = 0; jj < own; ++jj)
+        for (PetscInt k = m.mode0[r]; k < m.mode0[r] + m.modes[r]; ++k) *s++ = m.mine[jj * nk + k];
+    PetscCallMPI(MPI_Alltoallv(m.send.data(), m.count_rm.data(), m.displ_rm.data(), MPI_DOUBLE, m.recv.data(),
+                               m.count_mr.data(), m.displ_mr.data(), MPI_DOUBLE, m.comm));
+    const std::complex<double> *q = m.recv.data();
+    for (int r = 0; r < m.size; ++r)
+      for (PetscInt jj = 0; jj < m.rows[r]; ++jj)
+        for (PetscInt kk = 0; kk < nm; ++kk) m.hat[(m.row0[r] + jj) * nm + kk] = *q++;
   }
-  for (PetscInt j = m.ny - 1; j-- > 0;) {
-    std::complex<double> *h = &m.hat[j * nk];
-    const std::complex<double> *hn = h + nk;
-    const double *c = &m.cp[j * nk];
-    for (PetscInt k = 0; k < nk; ++k) h[k] -= c[k] * hn[k];
+  // One tridiagonal solve per mode (real coefficients, complex data), this
+  // rank's modes together row by row. The mean mode (rank 0's first):
+  // the right side made consistent (its mean removed: the range of A is
+  // orthogonal to the constants) in its coefficients, each row's sum; its
+  // first unknown pinned; the solution's mean removed the same way.
+  const bool mean_mode = m.mode0[m.rank] == 0 && nm > 0;
+  auto remove_mean = [&]() {
+    double sum = 0;
+    for (PetscInt j = 0; j < m.ny; ++j) sum += m.hat[j * nm].real();
+    for (PetscInt j = 0; j < m.ny; ++j) m.hat[j * nm] -= sum / m.ny;
+  };
+  if (mean_mode) {
+    remove_mean();
+    m.hat[0] = 0.0;
   }
-  // The solution's mean removed (the free constant), in the mean mode too.
-  sum = 0;
-  for (PetscInt j = 0; j < m.ny; ++j) sum += m.hat[j * nk].real();
-  for (PetscInt j = 0; j < m.ny; ++j) m.hat[j * nk] -= sum / m.ny;
-  // Back to the rows; keep the owned part.
-  PetscScalar **xa;
-  PetscCall(DMDAVecGetArray(g.da, x, &xa));
-  m.spec.resize(m.nk);
-  for (PetscInt j = g.ys; j < g.ys + g.ym; ++j) {
-    std::copy(m.hat.begin() + j * m.nk, m.hat.begin() + (j + 1) * m.nk, m.spec.begin());
+  if (nm > 0) {
+    for (PetscInt kk = 0; kk < nm; ++kk) m.hat[kk] *= m.rden[kk];
+    for (PetscInt j = 1; j < m.ny; ++j) {
+      std::complex<double> *h = &m.hat[j * nm];
+      const std::complex<double> *hp = h - nm;
+      const double *l = &m.lo[j * nm], *r = &m.rden[j * nm];
+      for (PetscInt kk = 0; kk < nm; ++kk) h[kk] = (h[kk] - l[kk] * hp[kk]) * r[kk];
+    }
+    for (PetscInt j = m.ny - 1; j-- > 0;) {
+      std::complex<double> *h = &m.hat[j * nm];
+      const std::complex<double> *hn = h + nm;
+      const double *c = &m.cp[j * nm];
+      for (PetscInt kk = 0; kk < nm; ++kk) h[kk] -= c[kk] * hn[kk];
+    }
+  }
+  if (mean_mode) remove_mean();
+  // Modes -> rows, the reverse exchange.
+  {
+    std::complex<double> *s = m.send.data();
+    for (int r = 0; r < m.size; ++r)
+      for (PetscInt jj = 0; jj < m.rows[r]; ++jj)
+        for (PetscInt kk = 0; kk < nm; ++kk) *s++ = m.hat[(m.row0[r] + jj) * nm + kk];
+    PetscCallMPI(MPI_Alltoallv(m.send.data(), m.count_mr.data(), m.displ_mr.data(), MPI_DOUBLE, m.recv.data(),
+                               m.count_rm.data(), m.displ_rm.data(), MPI_DOUBLE, m.comm));
+    const std::complex<double> *q = m.recv.data();
+    for (int r = 0; r < m.size; ++r)
+      for (PetscInt jj = 0; jj < own; ++jj)
+        for (PetscInt k = m.mode0[r]; k < m.mode0[r] + m.modes[r]; ++k) m.mine[jj * nk + k] = *q++;
+  }
+  // Back to the own rows.
+  PetscScalar *xa;
+  PetscCall(VecGetArray(x, &xa));
+  for (PetscInt jj = 0; jj < own; ++jj) {
+    std::copy(m.mine.begin() + jj * nk, m.mine.begin() + (jj + 1) * nk, m.spec.begin());
     m.fft.inv(m.row, m.spec, m.nx);
-    for (PetscInt i = g.xs; i < g.xs + g.xm; ++i) xa[j][i] = m.row[i];
+    for (PetscInt i = 0; i < m.nx; ++i) xa[jj * m.nx + i] = m.row[i];
   }
-  PetscCall(DMDAVecRestoreArray(g.da, x, &xa));
+  PetscCall(VecRestoreArray(x, &xa));
+  (void)g;
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 

@@ -10,11 +10,12 @@
 // that mode's coefficients (each row's sum). Real FFTs of the rows by Eigen's
 // FFT (kissfft).
 //
-// Parallel layout: the right-hand side is gathered onto every rank (one
-// scatter of the whole vector) and solved there whole, then each rank keeps
-// the part it owns. The work is thus not divided among ranks; for the problem
-// sizes of this application (3e4 to 2e5 cells) on a few ranks it is far
-// cheaper than the parallel AMG it replaces (docs/PERFORMANCE.md).
+// Parallel layout: every rank owns whole rows (the grid's DMDA is split in y
+// only: StaggeredGrid). Each rank transforms its own rows, one all-to-all
+// exchange gives each rank all rows of its share of the modes, which it
+// solves, and a second one returns the rows' spectra for the inverse
+// transforms: the work divides among the ranks, the data exchanged is the
+// field twice.
 #pragma once
 
 #include <complex>

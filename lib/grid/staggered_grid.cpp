@@ -141,8 +141,16 @@ PetscErrorCode StaggeredGrid::Create(MPI_Comm c, const GridSpec &spec) {
   for (PetscInt j = 1; j < ny; ++j) hyc[j] = yc[j] - yc[j - 1];
 
   PetscCall(DMDestroy(&da));
-  PetscCall(DMDACreate2d(comm, DM_BOUNDARY_PERIODIC, DM_BOUNDARY_GHOSTED, DMDA_STENCIL_BOX, nx, ny,
-                         PETSC_DECIDE, PETSC_DECIDE, 1, 1, nullptr, nullptr, &da));
+  // Split in y only (whole rows on every rank): the FFT Poisson solver
+  // transforms its own rows (fluid/fft_poisson.hpp).
+  PetscMPIInt size;
+  PetscCallMPI(MPI_Comm_size(comm, &size));
+  PetscCheck(ny >= size, comm, kErrInput,
+             "the grid has %" PetscInt_FMT " rows, fewer than the %d MPI ranks it is split over (in y): use fewer "
+             "ranks or a finer grid (-grid_ny_uniform, -grid_refine)",
+             ny, (int)size);
+  PetscCall(DMDACreate2d(comm, DM_BOUNDARY_PERIODIC, DM_BOUNDARY_GHOSTED, DMDA_STENCIL_BOX, nx, ny, 1,
+                         PETSC_DECIDE, 1, 1, nullptr, nullptr, &da));
   PetscCall(DMSetUp(da));
   PetscCall(DMDAGetCorners(da, &xs, &ys, nullptr, &xm, &ym, nullptr));
   PetscFunctionReturn(PETSC_SUCCESS);

@@ -77,13 +77,16 @@ input_errors = [
     ("periodic_without_dt", ["-case", "retina", "-run_cfl_target", "0.2"], r"follows the wall's period: give a fixed -dt"),
     ("periods_without_wall", TG + ["-dt", "0.1", "-periods", "2"], r"-periods needs a case with a wall motion"),
     ("periods_and_t_final", RE + ["-periods", "2", "-t_final", "3"], r"give -t_final or -periods, not both"),
+    # the grid is split in y among the ranks: 4 rows cannot go to 5 ranks
+    ("rows_fewer_than_ranks", TG + ["-dt", "0.1", "-grid_refine", "0.25"],
+     r"the grid has 4 rows, fewer than the 5 MPI ranks it is split over"),
 ]
 # Every input error on 1 rank; a selection also on 2 ranks (the checks are
 # identical on every rank: one error line, no hang).
 on_two_ranks = {"unknown_case", "bad_number", "unused_option", "unknown_amg_choice", "missing_options_file",
                 "buckle_above_band", "unknown_kernel"}
 for name, opts, pattern in input_errors:
-    for ranks in ((1, 2) if name in on_two_ranks else (1,)):
+    for ranks in ((1, 2) if name in on_two_ranks else (5,) if name == "rows_fewer_than_ranks" else (1,)):
         status, out, outdir = rftest.run(a, name, opts, ranks=ranks, expect_ok=False)
         msg = [ln for ln in out.splitlines() if ln.startswith("retinaflaps: error:")]
         F.check(status == 1, "%s (%d rank%s): exit status %d == 1" % (name, ranks, "s" if ranks > 1 else "", status))

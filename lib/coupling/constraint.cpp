@@ -171,7 +171,7 @@ PetscErrorCode ConstraintCoupling::Setup(const CouplingTargets &targets) {
     // The 2-norm over all points bounds the largest point's slip. The
     // absolute tolerance is set before each solve (AfterPredictor), from
     // -constraint_tol; -constraint_ksp_max_it and _rtol are the user's.
-    PetscCall(KSPSetTolerances(ksp_, 1e-12, 0.5 * options.tol, 1e10, 100));
+    PetscCall(KSPSetTolerances(ksp_, 1e-12, 0.8 * options.tol, 1e10, 100));
     PC pc;
     PetscCall(KSPGetPC(ksp_, &pc));
     PetscCall(PCSetType(pc, PCSHELL));
@@ -497,13 +497,16 @@ PetscErrorCode ConstraintCoupling::AfterPredictor(double t, double h) {
     PetscCall(VecRestoreArray(kb_, &b));
     PetscCall(VecSet(kx_, 0.0));
     kused_ = 0;
-    // GMRES's target: half -constraint_tol, the other half left to the flaps'
-    // nonlinearity (the linearised response's error, factor rho). Where one
+    // GMRES's target: 0.8 -constraint_tol, the rest left to the flaps'
+    // nonlinearity (the linearised response's error, factor rho; small since
+    // the response is the consistent step's exact derivative: with 0.5 the
+    // production case at dt 5.2e-4 took 4.31 GMRES iterations per step, with
+    // 0.8 3.75, Newton's iterations 1.03 in both). Where one
     // Newton iteration does not get there, a fixed target would stall Newton
-    // at 0.5 tol / (1 - rho) > tol when rho > 1/2 (measured: tensions of
+    // at 0.8 tol / (1 - rho) > tol when rho > 1/5 (measured with 0.5: tensions of
     // thousands on the grid 2.25 times finer, 20 iterations at 1.09e-5):
     // each further iteration asks GMRES for 5 times less.
-    gmres_target_ = 0.5 * options.tol * std::pow(0.2, (double)std::min<PetscInt>(newton, 6));
+    gmres_target_ = 0.8 * options.tol * std::pow(0.2, (double)std::min<PetscInt>(newton, 6));
     {
       PetscReal rtol, atol, dtol;
       PetscInt maxit;

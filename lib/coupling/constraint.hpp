@@ -37,7 +37,7 @@
 // the products' arguments, whose fields h P S z_k GMRES has computed and kept,
 // so u^{n+1} += sum c_k h P S z_k (FluidSolver::AddProjected; Reproject only
 // where that fit fails). GMRES stops when the 2-norm of its residual, or the
-// largest point's (computed from the same kept products), is at most half
+// largest point's (computed from the same kept products), is at most 0.8
 // -constraint_tol, 5 times less in each further Newton iteration of a step.
 // The flaps' step is taken again, until the largest slip |R| over every point
 // is at most -constraint_tol (velocity scale U). The flaps' step is the

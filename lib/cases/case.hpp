@@ -30,6 +30,14 @@ struct BuildContext {
   MPI_Comm comm = MPI_COMM_NULL;
   const StaggeredGrid *grid = nullptr;
   double kernel_half_width = 0;
+  // The case's wall on this grid (Wall::Create); an error without a grid.
+  PetscErrorCode CreateWall(const WallOptions &opt, const PhysicalParameters &phys, std::unique_ptr<Wall> *wall) const {
+    PetscFunctionBeginUser;
+    PetscCheck(grid, comm, PETSC_ERR_ORDER, "the case's wall needs the flow's grid");
+    *wall = std::make_unique<Wall>();
+    PetscCall((*wall)->Create(comm, opt, phys, *grid, kernel_half_width));
+    PetscFunctionReturn(PETSC_SUCCESS);
+  }
 };
 
 // What a case hands over to the simulation: its bodies, each optional.

@@ -61,9 +61,7 @@ PetscErrorCode RetinaCase::SetFromOptions(MPI_Comm comm) {
 
 PetscErrorCode RetinaCase::Build(const BuildContext &ctx, CaseBodies *bodies) {
   PetscFunctionBeginUser;
-  PetscCheck(ctx.grid, ctx.comm, PETSC_ERR_ORDER, "the retina case's wall needs the flow's grid");
-  bodies->wall = std::make_unique<Wall>();
-  PetscCall(bodies->wall->Create(ctx.comm, wall_opt_, phys_, *ctx.grid, ctx.kernel_half_width));
+  PetscCall(ctx.CreateWall(wall_opt_, phys_, &bodies->wall));
   const Wall &w = *bodies->wall;
   const double th = angle_deg_ * kPi / 180, c = std::cos(th), s = std::sin(th);
   // With the wall as the boundary, ds about 2 dx: 31 points on the paper's

@@ -27,9 +27,7 @@ PetscErrorCode StokesLayerCase::SetFromOptions(MPI_Comm comm) {
 
 PetscErrorCode StokesLayerCase::Build(const BuildContext &ctx, CaseBodies *bodies) {
   PetscFunctionBeginUser;
-  PetscCheck(ctx.grid, ctx.comm, PETSC_ERR_ORDER, "the Stokes layer's wall needs the flow's grid");
-  bodies->wall = std::make_unique<Wall>();
-  PetscCall(bodies->wall->Create(ctx.comm, wall_opt_, phys_, *ctx.grid, ctx.kernel_half_width));
+  PetscCall(ctx.CreateWall(wall_opt_, phys_, &bodies->wall));
   const double top = bodies->wall->options.y_wall + heights_.back();
   PetscCheck(top + 2 * ctx.grid->dy < ctx.grid->y_uniform, ctx.comm, kErrInput,
              "the highest sample (y = %g) is too close to the top of the uniform band", top);

@@ -8,7 +8,6 @@
 namespace rf {
 
 struct FFTPoisson::Impl {
-  const StaggeredGrid *g = nullptr;
   MPI_Comm comm = MPI_COMM_NULL;
   int size = 1, rank = 0;
   PetscInt nx = 0, ny = 0, nk = 0;
@@ -35,7 +34,6 @@ PetscErrorCode FFTPoisson::Create(const StaggeredGrid &g, Vec model) {
   PetscFunctionBeginUser;
   (void)model;
   Impl &m = *impl_;
-  m.g = &g;
   m.comm = g.comm;
   PetscCallMPI(MPI_Comm_size(m.comm, &m.size));
   PetscCallMPI(MPI_Comm_rank(m.comm, &m.rank));
@@ -114,7 +112,6 @@ PetscErrorCode FFTPoisson::Create(const StaggeredGrid &g, Vec model) {
 PetscErrorCode FFTPoisson::Solve(Vec b, Vec x) {
   PetscFunctionBeginUser;
   Impl &m = *impl_;
-  const StaggeredGrid &g = *m.g;
   const PetscInt own = m.rows[m.rank], nm = m.my_modes, nk = m.nk;
   // The own rows to their half spectra.
   const PetscScalar *a;
@@ -192,7 +189,6 @@ PetscErrorCode FFTPoisson::Solve(Vec b, Vec x) {
     for (PetscInt i = 0; i < m.nx; ++i) xa[jj * m.nx + i] = m.row[i];
   }
   PetscCall(VecRestoreArray(x, &xa));
-  (void)g;
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 

@@ -127,6 +127,8 @@ PetscErrorCode ConstraintCoupling::Setup(const CouplingTargets &targets) {
   PetscCall(options.SetFromOptions(tg_.comm));
   PetscCall(tg_.fluid->SeparateForcePressure());
   PetscCall(transfer_.Create(*tg_.grid, tg_.kernel));
+  PetscCall(spread_.Create(*tg_.grid, tg_.kernel));
+  second_order_ = tg_.flaps && !tg_.flaps->flaps.empty() && tg_.flaps->flaps[0].time_order == 2;
   nb_ = tg_.wall ? tg_.wall->Points() : 0;
   ds_.clear();
   if (tg_.wall) ds_ = tg_.wall->ds;
@@ -193,14 +195,27 @@ PetscErrorCode ConstraintCoupling::SetPoints() {
     tg_.wall->Positions(0.0, &xy_);  // at rest in the wall's frame
     groups.push_back({"buckle", 0, nb_});
   }
+  std::vector<double> xs(xy_);  // the points of S
   if (tg_.flaps) {
     for (size_t i = 0; i < tg_.flaps->flaps.size(); ++i) {
       const Filament &f = tg_.flaps->flaps[i];
-      xy_.insert(xy_.end(), f.X.begin() + 2, f.X.end());
+      // First order: J and S at X^n. Second order: the velocity is matched at
+      // t^{n+1} and the force acts over the step, at its centre, so J at
+      // X^n + r (X^n - X^{n-1}) and S at X^n + (r / 2) (X^n - X^{n-1}),
+      // r = h / h_old, extrapolated from the flaps' last two levels (errors
+      // O(h^2)); no point below the wall (y >= 0).
+      const double r = (second_order_ && h_ > 0 && f.steps > 0 && f.LastStep() > 0) ? h_ / f.LastStep() : 0.0;
+      for (PetscInt k = 1; k < f.Points(); ++k)
+        for (int d = 0; d < 2; ++d) {
+          const double x = f.X[2 * k + d], dx = x - f.X_old[2 * k + d];
+          xy_.push_back(d == 1 ? std::fmax(x + r * dx, 0.0) : x + r * dx);
+          xs.push_back(d == 1 ? std::fmax(x + 0.5 * r * dx, 0.0) : x + 0.5 * r * dx);
+        }
       groups.push_back({"flap " + f.name + " (from node 1)", flap_offset_[i], f.Points() - 1});
     }
   }
   PetscCall(transfer_.SetPoints(xy_, groups));
+  PetscCall(spread_.SetPoints(xs, groups));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -213,7 +228,7 @@ PetscErrorCode ConstraintCoupling::AssembleBucklePC() {
     PetscCall(VecSet(fx_, 0.0));
     PetscCall(VecSet(fy_, 0.0));
     e[j] = 1.0;
-    PetscCall(transfer_.Spread(0, nb_, e.data(), ds_.data(), fx_, fy_, 1.0));
+    PetscCall(spread_.Spread(0, nb_, e.data(), ds_.data(), fx_, fy_, 1.0));
     e[j] = 0.0;
     PetscCall(tg_.fluid->ProjectField(fx_, fy_));
     PetscCall(transfer_.InterpolateRange(fx_, fy_, 0, nb_, &col));
@@ -226,13 +241,13 @@ PetscErrorCode ConstraintCoupling::AssembleBucklePC() {
 PetscErrorCode ConstraintCoupling::FlapResponse(const double *x, std::vector<double> *dV) {
   PetscFunctionBeginUser;
   FilamentSystem &fs = *tg_.flaps;
-  const double eps = tg_.drive->eps;
+  const double scale = -(1.0 + flap_beta_) / tg_.drive->eps;  // the flaps' force of StepFlaps(), per unit lambda
   std::vector<std::vector<double>> da(fs.flaps.size()), dv;
   for (size_t i = 0; i < fs.flaps.size(); ++i) {
     const PetscInt np = fs.flaps[i].Points(), o = flap_offset_[i];
     da[i].assign(2 * np, 0.0);
     for (PetscInt k = 1; k < np; ++k)
-      for (int d = 0; d < 2; ++d) da[i][2 * k + d] = -x[2 * (o + k - 1) + d] / eps;
+      for (int d = 0; d < 2; ++d) da[i][2 * k + d] = scale * x[2 * (o + k - 1) + d];
   }
   PetscCall(fs.LinearResponse(da, &dv));
   dV->assign(2 * Points(), 0.0);
@@ -252,7 +267,7 @@ PetscErrorCode ConstraintCoupling::AssembleFlapPC() {
   std::vector<GramEntry> entries;
   for (int c = 0; c < 2; ++c) {
     entries.clear();
-    transfer_.AppendGram(transfer_, c, 0, 0, &entries);
+    transfer_.AppendGram(spread_, c, 0, 0, &entries);
     for (const GramEntry &e : entries)
       if (e.row >= nb_ && e.col >= nb_) M(2 * (e.row - nb_) + c, 2 * (e.col - nb_) + c) += h_ * e.value * ds_[e.col];
   }
@@ -289,7 +304,7 @@ PetscErrorCode ConstraintCoupling::ProjectForces(const double *x) {
   PetscFunctionBeginUser;
   PetscCall(VecSet(fx_, 0.0));
   PetscCall(VecSet(fy_, 0.0));
-  PetscCall(transfer_.Spread(0, Points(), x, ds_.data(), fx_, fy_, h_));
+  PetscCall(spread_.Spread(0, Points(), x, ds_.data(), fx_, fy_, h_));
   PetscCall(tg_.fluid->ProjectField(fx_, fy_));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
@@ -367,8 +382,10 @@ PetscErrorCode ConstraintCoupling::StepFlaps(double t, double h, bool *diverged)
   FilamentSystem &fs = *tg_.flaps;
   const FlapDrive &drive = *tg_.drive;
   // The frame's inertial force on the flaps' excess line density (their unit
-  // mass): -dU_w/dt e_x, at t^n, the centre of the step's second difference.
-  const double frame = (tg_.wall && tg_.wall->InWallFrame()) ? -tg_.wall->Acceleration(t) : 0.0;
+  // mass): -dU_w/dt e_x at the time of the step's second difference: t^n for
+  // the three-level formula (centred), t^{n+1} for the four-level one.
+  const double tf = second_order_ ? t + h : t;
+  const double frame = (tg_.wall && tg_.wall->InWallFrame()) ? -tg_.wall->Acceleration(tf) : 0.0;
   std::vector<Eigen::Vector2d> bases;
   std::vector<std::vector<double>> accel;
   for (size_t i = 0; i < fs.flaps.size(); ++i) {
@@ -377,7 +394,7 @@ PetscErrorCode ConstraintCoupling::StepFlaps(double t, double h, bool *diverged)
     std::vector<double> a(2 * np);
     f.F[0] = f.F[1] = 0.0;
     for (PetscInt k = 1; k < np; ++k)
-      for (int d = 0; d < 2; ++d) f.F[2 * k + d] = lambda_[2 * (o + k - 1) + d] / drive.eps;
+      for (int d = 0; d < 2; ++d) f.F[2 * k + d] = FlapForce(2 * (o + k - 1) + d) / drive.eps;
     for (PetscInt k = 0; k < np; ++k) {
       a[2 * k] = frame + drive.gravity[0] - f.F[2 * k];
       a[2 * k + 1] = drive.gravity[1] - f.F[2 * k + 1];
@@ -443,6 +460,11 @@ PetscErrorCode ConstraintCoupling::AfterPredictor(double t, double h) {
   // saves 14 % of the Poisson solves (docs/NUMERICS.md).
   {
     const std::vector<double> current = lambda_;
+    // The flaps' force at t^{n+1} (second order): the fluid's lambda acts over
+    // the step (at t^{n+1/2}), extrapolated with the previous step's
+    // (t^{n-1/2}): lambda + h / (h + h_prev) (lambda - lambda^n). Not on the
+    // first step from rest (no previous force).
+    flap_beta_ = (second_order_ && h_prev_ > 0) ? h / (h + h_prev_) : 0.0;
     if (lambda_prev_.size() == lambda_.size() && h_prev_ > 0) {
       const double r = kExtrapolation * h / h_prev_;
       for (PetscInt m = 0; m < 2 * n; ++m) lambda_[m] += r * (lambda_[m] - lambda_prev_[m]);
@@ -458,12 +480,12 @@ PetscErrorCode ConstraintCoupling::AfterPredictor(double t, double h) {
   if (fluid.SeparatesForcePressure()) {
     PetscCall(fluid.Project(h));
     PetscCall(ProjectForces(lambda_.data()));  // (fx_, fy_) = P h S lambda; u* += h S lambda below
-    PetscCall(transfer_.Spread(0, n, lambda_.data(), ds_.data(), fluid.u_star, fluid.v_star, h));
+    PetscCall(spread_.Spread(0, n, lambda_.data(), ds_.data(), fluid.u_star, fluid.v_star, h));
     const PetscScalar one = 1.0;
     const Vec phi = fluid.FieldPotential();
     PetscCall(fluid.AddProjected(1, &one, &fx_, &fy_, &phi, h));
   } else {
-    PetscCall(transfer_.Spread(0, n, lambda_.data(), ds_.data(), fluid.u_star, fluid.v_star, h));
+    PetscCall(spread_.Spread(0, n, lambda_.data(), ds_.data(), fluid.u_star, fluid.v_star, h));
     PetscCall(fluid.Project(h));
   }
   {
@@ -568,7 +590,7 @@ PetscErrorCode ConstraintCoupling::AfterPredictor(double t, double h) {
       ++backtracks_;
     }
     for (PetscInt m = 0; m < 2 * n; ++m) delta[m] *= alpha;
-    PetscCall(transfer_.Spread(0, n, delta.data(), ds_.data(), fluid.u_star, fluid.v_star, h));
+    PetscCall(spread_.Spread(0, n, delta.data(), ds_.data(), fluid.u_star, fluid.v_star, h));
     if (!fitted) {
       PetscCall(fluid.Reproject(h));
       ++reprojects_;
@@ -612,8 +634,11 @@ PetscErrorCode ConstraintCoupling::UpdateSlipReports() {
   flap_slip_ = SlipReport();
   momentum_error_ = 0;
   if (!tg_.flaps) PetscFunctionReturn(PETSC_SUCCESS);
-  // The flaps' force on the fluid, sum lambda ds, against eps times the force
-  // their step took, sum F ds: the same force (momentum exchanged exactly).
+  // The flaps' force on the fluid, sum lambda ds (extrapolated to t^{n+1} at
+  // second order: FlapForce()), against eps times the force their step took,
+  // sum F ds: the same force. At first order momentum is then exchanged
+  // exactly in each step; at second order the flaps' impulses over a run add
+  // up to the fluid's but for h (lambda^N - lambda^0) / 2 (docs/NUMERICS.md).
   Eigen::Vector2d on_fluid(0, 0), on_flaps(0, 0);
   SlipStats stats;
   for (size_t i = 0; i < tg_.flaps->flaps.size(); ++i) {
@@ -624,7 +649,7 @@ PetscErrorCode ConstraintCoupling::UpdateSlipReports() {
     for (PetscInt k = 1; k < np; ++k) {
       for (int d = 0; d < 2; ++d) {
         f.U_ib[2 * k + d] = U_[2 * (o + k - 1) + d];
-        on_fluid[d] += lambda_[2 * (o + k - 1) + d] * ds_[o + k - 1];
+        on_fluid[d] += FlapForce(2 * (o + k - 1) + d) * ds_[o + k - 1];
         on_flaps[d] += tg_.drive->eps * f.F[2 * k + d] * w[k];
       }
     }

@@ -118,6 +118,11 @@ class ConstraintCoupling : public Coupling {
   // (its potential in FluidSolver::FieldPotential()).
   PetscErrorCode ProjectForces(const double *x);
   PetscErrorCode FlapResponse(const double *x, std::vector<double> *dV);  // dV/dlambda x at the flaps' rows
+  // The force (fluid scaling) that the flaps take at unknown m: lambda_[m], or
+  // at second order its extrapolation to t^{n+1}.
+  double FlapForce(PetscInt m) const {
+    return flap_beta_ == 0 ? lambda_[m] : lambda_[m] + flap_beta_ * (lambda_[m] - lambda_prev_[m]);
+  }
   PetscErrorCode AssembleBucklePC();
   PetscErrorCode AssembleFlapPC();
   PetscErrorCode UpdateSlipReports();
@@ -132,7 +137,11 @@ class ConstraintCoupling : public Coupling {
   PetscErrorCode LinearSlip(KSP ksp, double *smax);
 
   CouplingTargets tg_;
-  IBTransfer transfer_;
+  // J (the velocity read at the points) and S (the forces spread): the same
+  // points at first order, apart at second (SetPoints()).
+  IBTransfer transfer_, spread_;
+  bool second_order_ = false;  // the flaps' -flap_time_order 2
+  double flap_beta_ = 0;       // the flaps' force: lambda + flap_beta_ (lambda - lambda_prev_)
   PetscInt nb_ = 0;                          // buckle points
   std::vector<PetscInt> flap_offset_;        // point index of each flap's node 1
   std::vector<double> xy_, ds_;              // points (2 per point) and Lagrangian weights

@@ -78,7 +78,8 @@ PetscErrorCode Simulation::WriteSummary(const std::string &status) {
   }
   if (flaps) {
     fo2.Add("count", (long long)flaps->flaps.size()).Add("points", (long long)flaps->flaps[0].Points());
-    fo2.Add("gamma", flaps->flaps[0].gamma).Add("bending_damping", flaps->flaps[0].bending_damping);
+    fo2.Add("gamma", flaps->flaps[0].gamma).Add("bending_damping", flaps->flaps[0].bending_damping)
+        .Add("time_order", flaps->flaps[0].time_order);
     fo2.Add("base", flaps->flaps[0].base == BaseCondition::Clamped ? "clamped" : "hinged");
     fo2.Add("fluid_coupling", flap_drive.fluid && fluid != nullptr);
   }

@@ -102,8 +102,20 @@ PetscErrorCode Filament::Predict(double dt, const Eigen::Vector2d &base_new, con
     for (PetscInt k = 0; k < 2 * n_; ++k) v0[k] = -X[k] / dt;
   } else {
     const double h1 = dt, h0 = dt_old_, r = h1 / h0;
-    c_ = 0.5 * h1 * (h1 + h0);
-    for (PetscInt k = 0; k < 2 * n_; ++k) Xs[k] = X[k] + r * (X[k] - X_old[k]);
+    if (time_order == 2 && steps >= 2 && X_old2.size() == X.size()) {
+      // w: the second derivative at t^{n+1} of the cubic through the four levels
+      // (exact for cubics: sum_j w_j tau_j^k = k! delta_k2, tau_j = t_j - t^{n+1}).
+      const double tau[4] = {0.0, -h1, -(h1 + h0), -(h1 + h0 + dt_old2_)};
+      Eigen::Matrix4d V;
+      for (int k = 0; k < 4; ++k)
+        for (int j = 0; j < 4; ++j) V(k, j) = std::pow(tau[j], k);
+      const Eigen::Vector4d w = V.fullPivLu().solve(Eigen::Vector4d(0, 0, 2, 0));
+      c_ = 1.0 / w[0];
+      for (PetscInt k = 0; k < 2 * n_; ++k) Xs[k] = -c_ * (w[1] * X[k] + w[2] * X_old[k] + w[3] * X_old2[k]);
+    } else {
+      c_ = 0.5 * h1 * (h1 + h0);
+      for (PetscInt k = 0; k < 2 * n_; ++k) Xs[k] = X[k] + r * (X[k] - X_old[k]);
+    }
     a = (2 * h1 + h0) / (h1 * (h1 + h0));
     const double b = (h1 + h0) / (h0 * h1), cc = h1 / (h0 * (h1 + h0));
     for (PetscInt k = 0; k < 2 * n_; ++k) v0[k] = -b * X[k] + cc * X_old[k];
@@ -239,6 +251,8 @@ std::vector<double> Filament::TrialVelocity(double dt) const {
 
 void Filament::Commit(double dt) {
   V = TrialVelocity(dt);
+  X_old2 = X_old;
+  dt_old2_ = dt_old_;
   X_old = X;
   X = Y;
   dt_old_ = dt;
@@ -255,6 +269,10 @@ void Filament::SaveState(StateBag *bag, const std::string &p) const {
   bag->Put(p + "U_ib", U_ib);
   bag->Put(p + "steps", (double)steps);
   bag->Put(p + "dt_old", dt_old_);
+  if (X_old2.size() == X.size()) {
+    bag->Put(p + "X_old2", X_old2);
+    bag->Put(p + "dt_old2", dt_old2_);
+  }
 }
 
 PetscErrorCode Filament::LoadState(MPI_Comm comm, const StateBag &bag, const std::string &p) {
@@ -270,6 +288,12 @@ PetscErrorCode Filament::LoadState(MPI_Comm comm, const StateBag &bag, const std
   PetscCall(bag.Get(comm, p + "U_ib", &U_ib));
   PetscCall(bag.GetAs(comm, p + "steps", &steps));
   PetscCall(bag.Get(comm, p + "dt_old", &dt_old_));
+  X_old2.clear();  // a checkpoint without it: the next step takes the three-level formula
+  dt_old2_ = 0;
+  if (bag.Has(p + "X_old2")) {
+    PetscCall(bag.Get(comm, p + "X_old2", &X_old2));
+    PetscCall(bag.Get(comm, p + "dt_old2", &dt_old2_));
+  }
   Y = X;
   c_factored_ = diag_factored_ = -1;  // refactor at the next step
   PetscFunctionReturn(PETSC_SUCCESS);

@@ -74,6 +74,15 @@ class Filament {
   // part eta X_sst, the acceleration -eta D4 X_t^{n+1}, implicit as well:
   // gamma becomes gamma + eta a in the matrix and c eta D4 v0 joins the right side.
   double bending_damping = 0;  // eta (-flap_bending_damping), in the scaling of gamma times time
+  // time_order 2 (-flap_time_order): X_tt^{n+1} from the four levels t^{n+1} .. t^{n-2}
+  // (the second derivative of their cubic; (2 X^{n+1} - 5 X^n + 4 X^{n-1} - X^{n-2}) / dt^2
+  // for a constant step), so X^{n+1} = X* + c a with c = 1 / w_0 (dt^2 / 2) and
+  // X* = (5 X^n - 4 X^{n-1} + X^{n-2}) / 2: second order, and damping the modes with
+  // omega dt >> 1 (the unresolved folds) while a resolved mode loses about
+  // (omega dt)^3 / 2 of its amplitude per radian. The first two steps (and a step
+  // after a restart from a checkpoint without X^{n-2}) take the three-level formula.
+  // time_order 1: always the three-level formula, first order (damping omega^2 dt / 2).
+  int time_order = 1;
   PetscErrorCode Predict(double dt, const Eigen::Vector2d &base_new, const std::vector<double> &f, double kappa,
                          const std::vector<double> &U_target, const Eigen::Vector2d &tip);
   // Step 3: accepts Y as X^{n+1} (velocity by the variable-step BDF2 formula).
@@ -97,6 +106,8 @@ class Filament {
   void PredictResponse(const std::vector<double> &da, std::vector<double> *dY) const;
   // dX_t^{n+1} / dY of the last Predict() (the BDF2 formula's leading factor).
   double VelocityFactor() const { return a_; }
+  // The length of the last committed step (0 before the first).
+  double LastStep() const { return dt_old_; }
   // The displacement per unit constraint force in the projection: c / (1 + c kappa a).
   double StepFactor() const { return c_proj_; }
   double ConstraintResidual() const;  // max | |E_e|^2 / ds^2 - 1 | at Y
@@ -123,6 +134,7 @@ class Filament {
   BaseCondition base = BaseCondition::Clamped;
   Eigen::Vector2d tangent0{1, 0};
   std::vector<double> X, X_old, Y;  // positions at t^n, t^{n-1}, and the iterate for t^{n+1}
+  std::vector<double> X_old2;       // at t^{n-2} (empty until two steps are taken)
   std::vector<double> V;            // velocity at t^n
   std::vector<double> T;            // edge tension (n - 1)
   std::vector<double> F;            // force on the fluid per unit length (feedback), 2n
@@ -145,7 +157,7 @@ class Filament {
 
   PetscInt n_ = 0;
   double a_ = 0;  // VelocityFactor()
-  double ds_ = 0, c_factored_ = -1, diag_factored_ = -1, stiffness_factored_ = -1, c_ = 0, c_proj_ = 0, dt_old_ = 0;
+  double ds_ = 0, c_factored_ = -1, diag_factored_ = -1, stiffness_factored_ = -1, c_ = 0, c_proj_ = 0, dt_old_ = 0, dt_old2_ = 0;
   std::vector<double> q_;  // edge directions of the iterate (over ds): the directions of the tension forces
   Eigen::SparseMatrix<double> D4_;  // over the unknowns, times ds^4
   Eigen::MatrixXd D4const_;         // (n-1) x 2: coefficient rows of X_0 and ds tau0 (times ds^4)

@@ -2,25 +2,14 @@
 // (run/simulation.hpp, io/checkpoint.hpp; docs/OUTPUT.md).
 #include "run/simulation.hpp"
 
-#include <petscviewer.h>
-
 #include <dirent.h>
-#include <sys/resource.h>
 #include <sys/stat.h>
-#include <unistd.h>
 
 #include <algorithm>
-#include <cctype>
-#include <cmath>
-#include <sstream>
 #include <cstring>
-#include <ctime>
+#include <sstream>
 
 #include "core/log_events.hpp"
-#include "core/options_files.hpp"
-#include "coupling/constraint.hpp"
-#include "core/signals.hpp"
-#include "io/checkpoint.hpp"
 
 namespace rf {
 namespace {

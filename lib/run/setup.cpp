@@ -2,25 +2,17 @@
 // in order, the start-up report, -help (run/simulation.hpp).
 #include "run/simulation.hpp"
 
-#include <petscviewer.h>
-
-#include <dirent.h>
-#include <sys/resource.h>
-#include <sys/stat.h>
 #include <unistd.h>
 
-#include <algorithm>
 #include <cctype>
 #include <cmath>
-#include <sstream>
 #include <cstring>
 #include <ctime>
+#include <sstream>
 
 #include "core/log_events.hpp"
 #include "core/options_files.hpp"
 #include "coupling/constraint.hpp"
-#include "core/signals.hpp"
-#include "io/checkpoint.hpp"
 
 namespace rf {
 namespace {

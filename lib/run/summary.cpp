@@ -1,25 +1,11 @@
 // summary.json: what the run was, how it ended, its timings (docs/OUTPUT.md).
 #include "run/simulation.hpp"
 
-#include <petscviewer.h>
-
-#include <dirent.h>
 #include <sys/resource.h>
-#include <sys/stat.h>
-#include <unistd.h>
 
 #include <algorithm>
-#include <cctype>
-#include <cmath>
-#include <sstream>
-#include <cstring>
-#include <ctime>
 
 #include "core/log_events.hpp"
-#include "core/options_files.hpp"
-#include "coupling/constraint.hpp"
-#include "core/signals.hpp"
-#include "io/checkpoint.hpp"
 
 namespace rf {
 

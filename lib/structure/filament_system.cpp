@@ -199,7 +199,6 @@ PetscErrorCode FilamentSystem::Polish(bool with_spring, const std::vector<std::v
   kkt_valid_ = false;
   const StepIndex idx(flaps);
   Eigen::VectorXd r, rt;
-  BlockTridiagonal Jt;
   // The node equations' round-off: that of the positions (lab-frame x of
   // about 3), not a fraction of ds (1e-13 ds was below it on fine grids).
   double ymax = 0;
@@ -262,13 +261,13 @@ PetscErrorCode FilamentSystem::Polish(bool with_spring, const std::vector<std::v
     double a = 1;
     for (int cut = 0;; ++cut) {
       move(dz, a);
-      Equations(with_spring, Ypred, &rt, &Jt);
+      Equations(with_spring, Ypred, &rt, &kkt_trial_);
       if (norms(rt, &rn, &rc) < m0 || cut == 20 || m0 < 1e-15) break;
       move(dz, -a);
       a *= 0.5;
     }
     r.swap(rt);
-    std::swap(kkt_, Jt);
+    std::swap(kkt_, kkt_trial_);
   }
   if (!*ok) {
     double tmin = INFINITY, tmax = -INFINITY, cmax = 0;

@@ -105,7 +105,7 @@ class FilamentSystem {
   // (Ypred: the step's predictions).
   void Equations(bool with_spring, const std::vector<std::vector<double>> &Ypred, Eigen::VectorXd *r,
                  BlockTridiagonal *J) const;
-  BlockTridiagonal kkt_;
+  BlockTridiagonal kkt_, kkt_trial_;  // the Jacobian, and the line search's trial (kept: no allocation per step)
   bool kkt_valid_ = false;
   void SolveLinearised(const std::vector<std::vector<double>> &lo, const std::vector<std::vector<double>> &di,
                        const std::vector<std::vector<double>> &up, const std::vector<std::vector<double>> &rhs,

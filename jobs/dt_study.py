@@ -21,6 +21,7 @@ and written to <out>/dt_study.md.
 """
 import argparse
 import csv
+import json
 import math
 import os
 import statistics
@@ -44,6 +45,23 @@ def period_mean(d, first, last):
     if len(v) < 2:
         return None
     return statistics.mean(v), statistics.stdev(v) / math.sqrt(len(v)), len(v)
+
+
+def flap_state(d, first, last):
+    """hbar / hbar_0 over periods first .. last (both flaps) and the state it names."""
+    try:
+        with open(os.path.join(d, "summary.json")) as f:
+            T = json.load(f)["parameters"]["derived"]["period_T"]
+        with open(os.path.join(d, "timeseries.csv")) as f:
+            v = [float(r[c]) for r in csv.DictReader(f) if (first - 1) * T <= float(r["t"]) <= last * T
+                 for c in ("hbar_left_norm", "hbar_right_norm")]
+    except (OSError, KeyError, ValueError):
+        return "-"
+    if not v:
+        return "-"
+    lo, hi = min(v), max(v)
+    state = "lift and lie" if lo < 1 < hi else ("below their initial height" if hi <= 1 else "above it")
+    return "%.2f-%.2f, %s" % (lo, hi, state)
 
 
 def richardson(h1, h2, h4):
@@ -103,15 +121,16 @@ def main():
                     failed += 1
                     print("dt_study: %s failed (status %d; its .log)" % (p.args[2], p.returncode), flush=True)
         print("dt_study: runs done in %.0f s%s" % (time.time() - t0, ", %d failed" % failed if failed else ""))
-    lines = ["| alpha | H | dt | periods | hhat | standard error | change vs the dt -> 0 limit (or dt / 4) |",
-             "|---|---|---|---|---|---|---|"]
+    lines = ["| alpha | H | dt | periods | hhat | standard error | change vs the dt -> 0 limit (or dt / 4) "
+             "| hbar/hbar_0, flaps |",
+             "|---|---|---|---|---|---|---|---|"]
     notes = []
     for alpha, n in cases:
         got = {}
         for f in factors:
             m = period_mean(run_dir(a.out, alpha, n, a.dt * f), a.first, a.periods)
             if m and m[2] < a.periods - a.first + 1:  # not finished: shown, left out of the analysis
-                lines.append("| %s | 1/%s | %.4g | %d-%d (%d) of %d-%d | %.5f | %.5f | (not finished) |"
+                lines.append("| %s | 1/%s | %.4g | %d-%d (%d) of %d-%d | %.5f | %.5f | (not finished) | |"
                              % (alpha, n, a.dt * f, a.first, a.first + m[2] - 1, m[2], a.first, a.periods,
                                 m[0], m[1]))
             elif m:
@@ -139,8 +158,9 @@ def main():
         for f in sorted(got, reverse=True):
             mean, se, k = got[f]
             ch = "%+.2f %%" % (100 * (mean / limit - 1)) if limit else "-"
-            lines.append("| %s | 1/%s | %.4g | %d-%d (%d) | %.5f | %.5f (%.2f %%) | %s |"
-                         % (alpha, n, a.dt * f, a.first, a.first + k - 1, k, mean, se, 100 * se / mean, ch))
+            lines.append("| %s | 1/%s | %.4g | %d-%d (%d) | %.5f | %.5f (%.2f %%) | %s | %s |"
+                         % (alpha, n, a.dt * f, a.first, a.first + k - 1, k, mean, se, 100 * se / mean, ch,
+                            flap_state(run_dir(a.out, alpha, n, a.dt * f), a.first, a.periods)))
         floor = [got[f][0] for f in (0.99, 1, 1.01) if f in got]
         if len(floor) == 3:
             notes.append("alpha %s, H = 1/%s: noise floor (dt x 0.99, 1, 1.01) %.2f %%"

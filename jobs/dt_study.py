@@ -15,7 +15,11 @@ differences have one sign and p lies in (0.5, 4), else first order, p = 1), each
 run's change against that limit (where the differences change sign or the
 second lies within the noise floor, or without one within its standard
 error, no limit: the changes are against dt/4), and the noise floor: the spread (max - min)
-of hhat over dt * {0.99, 1, 1.01} relative to their mean. A run that has not
+of hhat over dt * {0.99, 1, 1.01} relative to their mean. Judged within one state: each
+run's flaps' state is named (hbar / hbar_0: lift and lie, or below their initial height;
+which flap lies lower where hhat_L and hhat_R differ by more than 1 %), and where dt, dt/2
+and dt/4 end in different states no limit is extrapolated (a run's change is then given
+against dt/4 only where it shares dt/4's state). A run that has not
 reached --periods is shown as not finished and left out. The table is printed
 and written to <out>/dt_study.md.
 """
@@ -48,20 +52,29 @@ def period_mean(d, first, last):
 
 
 def flap_state(d, first, last):
-    """hbar / hbar_0 over periods first .. last (both flaps) and the state it names."""
+    """The flaps' state over periods first .. last: (text, label). The text gives hbar / hbar_0 of
+    both flaps and hhat_L - hhat_R; the label names the state: lift and lie (hbar / hbar_0 above and
+    below 1), below their initial height, or above it, and which flap lies lower where their hhat
+    differ by more than 1 % (a case can hold more than one such state: 15 deg, H = 1/6)."""
     try:
         with open(os.path.join(d, "summary.json")) as f:
             T = json.load(f)["parameters"]["derived"]["period_T"]
         with open(os.path.join(d, "timeseries.csv")) as f:
             v = [float(r[c]) for r in csv.DictReader(f) if (first - 1) * T <= float(r["t"]) <= last * T
                  for c in ("hbar_left_norm", "hbar_right_norm")]
-    except (OSError, KeyError, ValueError):
-        return "-"
+        with open(os.path.join(d, "periods.csv")) as f:
+            rows = [r for r in csv.DictReader(f) if first <= int(r["period"]) <= last]
+        hl = statistics.mean(float(r["hhat_left"]) for r in rows)
+        hr = statistics.mean(float(r["hhat_right"]) for r in rows)
+    except (OSError, KeyError, ValueError, statistics.StatisticsError):
+        return "-", None
     if not v:
-        return "-"
+        return "-", None
     lo, hi = min(v), max(v)
     state = "lift and lie" if lo < 1 < hi else ("below their initial height" if hi <= 1 else "above it")
-    return "%.2f-%.2f, %s" % (lo, hi, state)
+    asym = 2 * (hl - hr) / (hl + hr)
+    side = "L < R" if asym < -0.01 else ("L > R" if asym > 0.01 else "L = R")
+    return "%.2f-%.2f, %s; hhat_L - hhat_R %+.1f %%" % (lo, hi, state, 100 * asym), "%s, %s" % (state, side)
 
 
 def richardson(h1, h2, h4):
@@ -135,8 +148,16 @@ def main():
                                 m[0], m[1]))
             elif m:
                 got[f] = m
+        states = {f: flap_state(run_dir(a.out, alpha, n, a.dt * f), a.first, a.periods) for f in got}
         limit = None
-        if all(f in got for f in (1, 0.5, 0.25)):
+        triple = all(f in got for f in (1, 0.5, 0.25))
+        if triple and len({states[f][1] for f in (1, 0.5, 0.25)}) > 1:
+            # Judged within one state only: runs in different states are not a sequence in dt.
+            notes.append("alpha %s, H = 1/%s: dt, dt / 2, dt / 4 end in different states (%s): no limit extrapolated; "
+                         "each run's change against dt / 4 only where it is in dt / 4's state"
+                         % (alpha, n, "; ".join("%.4g: %s" % (a.dt * f, states[f][1]) for f in (1, 0.5, 0.25))))
+            limit = got[0.25][0]
+        elif triple:
             (h1, e1, _), (h2, e2, _), (h4, e4, _) = got[1], got[0.5], got[0.25]
             d1, d2 = h1 - h2, h2 - h4
             # What a difference is judged against: the noise floor where it was
@@ -157,12 +178,17 @@ def main():
                                           100 * math.hypot(e2, e4) / h4))
         for f in sorted(got, reverse=True):
             mean, se, k = got[f]
-            ch = "%+.2f %%" % (100 * (mean / limit - 1)) if limit else "-"
+            same = 0.25 not in states or states[f][1] == states[0.25][1]
+            ch = "%+.2f %%" % (100 * (mean / limit - 1)) if limit and same else ("other state" if limit else "-")
             lines.append("| %s | 1/%s | %.4g | %d-%d (%d) | %.5f | %.5f (%.2f %%) | %s | %s |"
                          % (alpha, n, a.dt * f, a.first, a.first + k - 1, k, mean, se, 100 * se / mean, ch,
-                            flap_state(run_dir(a.out, alpha, n, a.dt * f), a.first, a.periods)))
+                            states[f][0]))
         floor = [got[f][0] for f in (0.99, 1, 1.01) if f in got]
-        if len(floor) == 3:
+        if len(floor) == 3 and len({states[f][1] for f in (0.99, 1, 1.01)}) > 1:
+            notes.append("alpha %s, H = 1/%s: dt x 0.99, 1, 1.01 end in different states (%s): hhat %s"
+                         % (alpha, n, "; ".join(states[f][1] for f in (0.99, 1, 1.01)),
+                            ", ".join("%.5f" % got[f][0] for f in (0.99, 1, 1.01))))
+        elif len(floor) == 3:
             notes.append("alpha %s, H = 1/%s: noise floor (dt x 0.99, 1, 1.01) %.2f %%"
                          % (alpha, n, 100 * (max(floor) - min(floor)) / statistics.mean(floor)))
     text = "\n".join(lines + [""] + notes) + "\n"

@@ -3,7 +3,7 @@
 
   /usr/bin/python3 jobs/dt_study.py [--out output/dt_study] [--dt 5.2e-4] [--periods 15] [--first 5]
                                     [--cases 8:12,8:6,15:12,15:6] [--factors 1,0.5,0.25,0.99,1.01]
-                                    [--jobs 2] [--table-only] [-- extra options for every run]
+                                    [--jobs 2] [--continue P] [--table-only] [-- extra options for every run]
 
 For each case (alpha in degrees : 1/H, from petsc-options/sweep/retina_a<alpha>_H<n>.opts)
 and each factor f, one run at dt * f on 1 rank (jobs/run_case.sh: a finished
@@ -19,7 +19,12 @@ of hhat over dt * {0.99, 1, 1.01} relative to their mean. Judged within one stat
 run's flaps' state is named (hbar / hbar_0: lift and lie, or below their initial height;
 which flap lies lower where hhat_L and hhat_R differ by more than 1 %), and where dt, dt/2
 and dt/4 end in different states no limit is extrapolated (a run's change is then given
-against dt/4 only where it shares dt/4's state). A run that has not
+against dt/4 only where it shares dt/4's state). With --continue P each case's dt run's
+end state (its last checkpoint, at the end of period --periods) is continued P periods at
+dt, dt/2 and dt/4 (<out>/continued/; a change of -dt is accepted at a period's end): the
+same analysis over periods --periods + 1 .. --periods + P, within the state the dt run
+reached (a case that holds more than one state, 15 deg, H = 1/6, ends in either from rest
+under a 1 % change of dt). A run that has not
 reached --periods is shown as not finished and left out. The table is printed
 and written to <out>/dt_study.md.
 """
@@ -28,6 +33,7 @@ import csv
 import json
 import math
 import os
+import shutil
 import statistics
 import subprocess
 import sys
@@ -88,6 +94,66 @@ def richardson(h1, h2, h4):
     return h4 - d2 / (2 ** p - 1), p
 
 
+def continued_dir(out, alpha, n, dt):
+    return os.path.join(out, "continued", "a%s_H%s_dt%.4g" % (alpha, n, dt))
+
+
+def run_all(todo, jobs, env):
+    """Runs the (command, log) pairs, jobs at a time (log None: the command's own)."""
+    running, failed = [], 0
+    t0 = time.time()
+    while todo or running:
+        while todo and len(running) < jobs:
+            cmd, log = todo.pop(0)
+            d = cmd[cmd.index("-output_dir") + 1] if "-output_dir" in cmd else cmd[2]
+            i = cmd.index("-dt")
+            print("dt_study: %s (dt %s)" % (os.path.relpath(d, os.path.dirname(os.path.dirname(d))), cmd[i + 1]),
+                  flush=True)
+            out = open(log, "a") if log else subprocess.DEVNULL
+            running.append((subprocess.Popen(cmd, cwd=ROOT, env=env, stdout=out, stderr=subprocess.STDOUT), d))
+        time.sleep(2)
+        for p, d in [x for x in running if x[0].poll() is not None]:
+            running.remove((p, d))
+            if p.returncode == 3:
+                sys.exit("dt_study: a run was stopped by a signal; run again to continue")
+            if p.returncode != 0:
+                failed += 1
+                print("dt_study: %s failed (status %d; its .log)" % (d, p.returncode), flush=True)
+    print("dt_study: runs done in %.0f s%s" % (time.time() - t0, ", %d failed" % failed if failed else ""))
+
+
+def continue_jobs(a, cases):
+    """The continuation of each case's dt run from its end (a change of -dt is accepted at a period's
+    end) at dt, dt / 2, dt / 4 for --continue periods; a finished one is left alone, an interrupted
+    one continued from its checkpoint."""
+    todo = []
+    for alpha, n in cases:
+        src = run_dir(a.out, alpha, n, a.dt)
+        m = period_mean(src, a.first, a.periods)
+        ck = sorted(f for f in os.listdir(src) if f.startswith("checkpoint_")) if os.path.isdir(src) else []
+        if not m or m[2] < a.periods - a.first + 1 or not ck:
+            print("dt_study: %s has not finished: nothing to continue" % src, flush=True)
+            continue
+        for f in (1, 0.5, 0.25):
+            d = continued_dir(a.out, alpha, n, a.dt * f)
+            if period_mean(d, a.periods + 1, a.periods + a.continue_periods) and \
+                    period_mean(d, a.periods + 1, a.periods + a.continue_periods)[2] == a.continue_periods:
+                continue
+            if not os.path.isdir(d):
+                os.makedirs(d)
+                for name in ["timeseries.csv", "periods.csv", "summary.json", "options_used.txt", ck[-1]]:
+                    if os.path.exists(os.path.join(src, name)):
+                        shutil.copy(os.path.join(src, name), d)
+            opts = os.path.join("petsc-options", "sweep", "retina_a%s_H%s.opts" % (alpha, n))
+            todo.append(([os.path.join(ROOT, "jobs", "mpirun_stop_safe.sh"), "-n", "1", os.path.abspath(a.app),
+                          "-options_file", opts, "-output_dir", os.path.abspath(d), "-restart", "latest",
+                          "-dt", "%.6g" % (a.dt * f), "-periods", str(a.periods + a.continue_periods),
+                          "-run_until_periodic", "false", "-run_average_periods", str(a.continue_periods),
+                          "-io_field_dt", "0", "-io_timeseries_interval", "10", "-io_checkpoint_minutes", "10",
+                          "-run_monitor_interval", "0"] + a.extra, os.path.abspath(d) + ".log"))
+    return todo
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--out", default="output/dt_study")
@@ -98,6 +164,8 @@ def main():
     ap.add_argument("--cases", default="8:12,8:6,15:12,15:6")
     ap.add_argument("--factors", default="1,0.5,0.25,0.99,1.01")
     ap.add_argument("--jobs", type=int, default=2)
+    ap.add_argument("--continue", dest="continue_periods", type=int, default=0,
+                    help="then continue each dt run's end state this many periods at dt, dt/2, dt/4 (0: not)")
     ap.add_argument("--table-only", action="store_true", help="only the table of the runs already made")
     ap.add_argument("extra", nargs="*", help="options for every run (after --)")
     a = ap.parse_args()
@@ -117,80 +185,77 @@ def main():
                              "-run_average_periods", str(a.periods - a.first + 1), "-io_field_dt", "0",
                              "-io_timeseries_interval", "10", "-io_checkpoint_minutes", "10",
                              "-run_monitor_interval", "0"] + a.extra)
-        env = dict(os.environ, RF_APP=os.path.abspath(a.app))
-        running, failed = [], 0
-        t0 = time.time()
-        while todo or running:
-            while todo and len(running) < a.jobs:
-                cmd = todo.pop(0)
-                print("dt_study: %s (dt %s)" % (os.path.basename(cmd[2]), cmd[5]), flush=True)
-                running.append(subprocess.Popen(cmd, cwd=ROOT, env=env, stdout=subprocess.DEVNULL))
-            time.sleep(2)
-            for p in [p for p in running if p.poll() is not None]:
-                running.remove(p)
-                if p.returncode == 3:
-                    sys.exit("dt_study: a run was stopped by a signal; run again to continue")
-                if p.returncode != 0:
-                    failed += 1
-                    print("dt_study: %s failed (status %d; its .log)" % (p.args[2], p.returncode), flush=True)
-        print("dt_study: runs done in %.0f s%s" % (time.time() - t0, ", %d failed" % failed if failed else ""))
-    lines = ["| alpha | H | dt | periods | hhat | standard error | change vs the dt -> 0 limit (or dt / 4) "
-             "| hbar/hbar_0, flaps |",
-             "|---|---|---|---|---|---|---|---|"]
-    notes = []
-    for alpha, n in cases:
-        got = {}
-        for f in factors:
-            m = period_mean(run_dir(a.out, alpha, n, a.dt * f), a.first, a.periods)
-            if m and m[2] < a.periods - a.first + 1:  # not finished: shown, left out of the analysis
-                lines.append("| %s | 1/%s | %.4g | %d-%d (%d) of %d-%d | %.5f | %.5f | (not finished) | |"
-                             % (alpha, n, a.dt * f, a.first, a.first + m[2] - 1, m[2], a.first, a.periods,
-                                m[0], m[1]))
-            elif m:
-                got[f] = m
-        states = {f: flap_state(run_dir(a.out, alpha, n, a.dt * f), a.first, a.periods) for f in got}
-        limit = None
-        triple = all(f in got for f in (1, 0.5, 0.25))
-        if triple and len({states[f][1] for f in (1, 0.5, 0.25)}) > 1:
-            # Judged within one state only: runs in different states are not a sequence in dt.
-            notes.append("alpha %s, H = 1/%s: dt, dt / 2, dt / 4 end in different states (%s): no limit extrapolated; "
-                         "each run's change against dt / 4 only where it is in dt / 4's state"
-                         % (alpha, n, "; ".join("%.4g: %s" % (a.dt * f, states[f][1]) for f in (1, 0.5, 0.25))))
-            limit = got[0.25][0]
-        elif triple:
-            (h1, e1, _), (h2, e2, _), (h4, e4, _) = got[1], got[0.5], got[0.25]
-            d1, d2 = h1 - h2, h2 - h4
-            # What a difference is judged against: the noise floor where it was
-            # measured (the spread under a 1 % change of dt, which the slow
-            # modulations common to the runs leave out), else the standard errors.
-            floor3 = [got[f][0] for f in (0.99, 1, 1.01) if f in got]
-            noise = (max(floor3) - min(floor3)) if len(floor3) == 3 else math.hypot(e2, e4)
-            if d1 * d2 > 0 and abs(d2) > noise:
-                limit, p = richardson(h1, h2, h4)
-                notes.append("alpha %s, H = 1/%s: limit %.5f (order %.2f)" % (alpha, n, limit, p))
-            else:
-                # The differences change sign or lie within their standard
-                # errors: no extrapolation; changes against the smallest dt.
-                limit = h4
-                notes.append("alpha %s, H = 1/%s: the differences (%+.2f %% +- %.2f %%, %+.2f %% +- %.2f %%) are not "
-                             "monotone or within the noise: no limit extrapolated, changes against "
-                             "dt / 4" % (alpha, n, 100 * d1 / h2, 100 * math.hypot(e1, e2) / h2, 100 * d2 / h4,
-                                          100 * math.hypot(e2, e4) / h4))
-        for f in sorted(got, reverse=True):
-            mean, se, k = got[f]
-            same = 0.25 not in states or states[f][1] == states[0.25][1]
-            ch = "%+.2f %%" % (100 * (mean / limit - 1)) if limit and same else ("other state" if limit else "-")
-            lines.append("| %s | 1/%s | %.4g | %d-%d (%d) | %.5f | %.5f (%.2f %%) | %s | %s |"
-                         % (alpha, n, a.dt * f, a.first, a.first + k - 1, k, mean, se, 100 * se / mean, ch,
-                            states[f][0]))
-        floor = [got[f][0] for f in (0.99, 1, 1.01) if f in got]
-        if len(floor) == 3 and len({states[f][1] for f in (0.99, 1, 1.01)}) > 1:
-            notes.append("alpha %s, H = 1/%s: dt x 0.99, 1, 1.01 end in different states (%s): hhat %s"
-                         % (alpha, n, "; ".join(states[f][1] for f in (0.99, 1, 1.01)),
-                            ", ".join("%.5f" % got[f][0] for f in (0.99, 1, 1.01))))
-        elif len(floor) == 3:
-            notes.append("alpha %s, H = 1/%s: noise floor (dt x 0.99, 1, 1.01) %.2f %%"
-                         % (alpha, n, 100 * (max(floor) - min(floor)) / statistics.mean(floor)))
+        run_all([(cmd, None) for cmd in todo], a.jobs, dict(os.environ, RF_APP=os.path.abspath(a.app)))
+    def table(facs, dirf, first, last):
+        lines = ["| alpha | H | dt | periods | hhat | standard error | change vs the dt -> 0 limit (or dt / 4) "
+                 "| hbar/hbar_0, flaps |",
+                 "|---|---|---|---|---|---|---|---|"]
+        notes = []
+        for alpha, n in cases:
+            got = {}
+            for f in facs:
+                m = period_mean(dirf(alpha, n, a.dt * f), first, last)
+                if m and m[2] < last - first + 1:  # not finished: shown, left out of the analysis
+                    lines.append("| %s | 1/%s | %.4g | %d-%d (%d) of %d-%d | %.5f | %.5f | (not finished) | |"
+                                 % (alpha, n, a.dt * f, first, first + m[2] - 1, m[2], first, last,
+                                    m[0], m[1]))
+                elif m:
+                    got[f] = m
+            states = {f: flap_state(dirf(alpha, n, a.dt * f), first, last) for f in got}
+            limit = None
+            triple = all(f in got for f in (1, 0.5, 0.25))
+            if triple and len({states[f][1] for f in (1, 0.5, 0.25)}) > 1:
+                # Judged within one state only: runs in different states are not a sequence in dt.
+                notes.append("alpha %s, H = 1/%s: dt, dt / 2, dt / 4 end in different states (%s): no limit extrapolated; "
+                             "each run's change against dt / 4 only where it is in dt / 4's state"
+                             % (alpha, n, "; ".join("%.4g: %s" % (a.dt * f, states[f][1]) for f in (1, 0.5, 0.25))))
+                limit = got[0.25][0]
+            elif triple:
+                (h1, e1, _), (h2, e2, _), (h4, e4, _) = got[1], got[0.5], got[0.25]
+                d1, d2 = h1 - h2, h2 - h4
+                # What a difference is judged against: the noise floor where it was
+                # measured (the spread under a 1 % change of dt, which the slow
+                # modulations common to the runs leave out), else the standard errors.
+                floor3 = [got[f][0] for f in (0.99, 1, 1.01) if f in got]
+                noise = (max(floor3) - min(floor3)) if len(floor3) == 3 else math.hypot(e2, e4)
+                if d1 * d2 > 0 and abs(d2) > noise:
+                    limit, p = richardson(h1, h2, h4)
+                    notes.append("alpha %s, H = 1/%s: limit %.5f (order %.2f)" % (alpha, n, limit, p))
+                else:
+                    # The differences change sign or lie within their standard
+                    # errors: no extrapolation; changes against the smallest dt.
+                    limit = h4
+                    notes.append("alpha %s, H = 1/%s: the differences (%+.2f %% +- %.2f %%, %+.2f %% +- %.2f %%) are not "
+                                 "monotone or within the noise: no limit extrapolated, changes against "
+                                 "dt / 4" % (alpha, n, 100 * d1 / h2, 100 * math.hypot(e1, e2) / h2, 100 * d2 / h4,
+                                              100 * math.hypot(e2, e4) / h4))
+            for f in sorted(got, reverse=True):
+                mean, se, k = got[f]
+                same = 0.25 not in states or states[f][1] == states[0.25][1]
+                ch = "%+.2f %%" % (100 * (mean / limit - 1)) if limit and same else ("other state" if limit else "-")
+                lines.append("| %s | 1/%s | %.4g | %d-%d (%d) | %.5f | %.5f (%.2f %%) | %s | %s |"
+                             % (alpha, n, a.dt * f, first, first + k - 1, k, mean, se, 100 * se / mean, ch,
+                                states[f][0]))
+            floor = [got[f][0] for f in (0.99, 1, 1.01) if f in got]
+            if len(floor) == 3 and len({states[f][1] for f in (0.99, 1, 1.01)}) > 1:
+                notes.append("alpha %s, H = 1/%s: dt x 0.99, 1, 1.01 end in different states (%s): hhat %s"
+                             % (alpha, n, "; ".join(states[f][1] for f in (0.99, 1, 1.01)),
+                                ", ".join("%.5f" % got[f][0] for f in (0.99, 1, 1.01))))
+            elif len(floor) == 3:
+                notes.append("alpha %s, H = 1/%s: noise floor (dt x 0.99, 1, 1.01) %.2f %%"
+                             % (alpha, n, 100 * (max(floor) - min(floor)) / statistics.mean(floor)))
+        return lines, notes
+
+    lines, notes = table(factors, lambda al, n, dt: run_dir(a.out, al, n, dt), a.first, a.periods)
+    if a.continue_periods > 0:
+        if not a.table_only:
+            run_all(continue_jobs(a, cases), a.jobs, dict(os.environ))
+        cl, cn = table([f for f in (1, 0.5, 0.25) if f in factors],
+                       lambda al, n, dt: continued_dir(a.out, al, n, dt), a.periods + 1, a.periods + a.continue_periods)
+        lines += ["", "Within one state: the dt run's state at the end of period %d continued %d periods at dt, "
+                  "dt / 2, dt / 4 (means of periods %d-%d):" % (a.periods, a.continue_periods, a.periods + 1,
+                                                               a.periods + a.continue_periods), ""] + cl
+        notes += cn
     text = "\n".join(lines + [""] + notes) + "\n"
     print(text, end="")
     with open(os.path.join(a.out, "dt_study.md"), "w") as f:

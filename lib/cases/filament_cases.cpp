@@ -66,7 +66,7 @@ PetscErrorCode FilamentCase::Build(const BuildContext &ctx, CaseBodies *bodies) 
   PetscCall(sys->flaps[0].Init(ctx.comm, "left", X, opt_.gamma, chain_ ? BaseCondition::Hinged : BaseCondition::Clamped,
                                Eigen::Vector2d(1, 0)));
   sys->flaps[0].bending_damping = opt_.bending_damping;
-  sys->flaps[0].time_order = (int)opt_.time_order;
+  sys->flaps[0].time_order = 2;  // the four-level step
   FlapDrive &drive = bodies->flap_drive;
   drive = FlapDrive();
   drive.fluid = false;

@@ -2,10 +2,8 @@
 
 namespace rf {
 
-PetscErrorCode FlapOptions::SetFromOptions(MPI_Comm comm, double gamma_default, Eigen::Vector2d gravity_default,
-                                           PetscInt time_order_default) {
+PetscErrorCode FlapOptions::SetFromOptions(MPI_Comm comm, double gamma_default, Eigen::Vector2d gravity_default) {
   PetscFunctionBeginUser;
-  time_order = time_order_default;
   gamma = gamma_default;
   gravity = gravity_default;
   PetscReal g[2] = {gravity[0], gravity[1]};
@@ -28,10 +26,6 @@ PetscErrorCode FlapOptions::SetFromOptions(MPI_Comm comm, double gamma_default, 
   PetscCall(PetscOptionsReal("-flap_bending_damping",
                              "Kelvin-Voigt damping eta of the bending moment (eta X_sst; paper's scaling, 0: none)",
                              "docs/OPTIONS.md", bending_damping, &bending_damping, nullptr));
-  PetscCall(PetscOptionsInt("-flap_time_order",
-                            "Order in time of the flaps' step and its coupling: 2 (four levels; the default, but 1 "
-                            "with -wall_treatment immersed) or 1 (three levels, the paper's scheme's)",
-                            "docs/OPTIONS.md", time_order, &time_order, nullptr));
   PetscCall(PetscOptionsReal("-flap_length_error_max", "A larger max |X_s.X_s - 1| stops the run as diverging",
                              "docs/OPTIONS.md", length_error_max, &length_error_max, nullptr));
   PetscOptionsEnd();
@@ -42,8 +36,6 @@ PetscErrorCode FlapOptions::SetFromOptions(MPI_Comm comm, double gamma_default, 
   PetscCheck(gamma_default == 0 || gamma > 0, comm, kErrInput, "-flap_gamma must be positive (got %g)", gamma);
   PetscCheck(damping >= 0, comm, kErrInput, "-flap_damping must be >= 0 (got %g)", damping);
   PetscCheck(bending_damping >= 0, comm, kErrInput, "-flap_bending_damping must be >= 0 (got %g)", bending_damping);
-  PetscCheck(time_order == 1 || time_order == 2, comm, kErrInput, "-flap_time_order must be 1 or 2 (got %" PetscInt_FMT ")",
-             time_order);
   PetscCheck(length_error_max > 0, comm, kErrInput, "-flap_length_error_max must be positive");
   PetscFunctionReturn(PETSC_SUCCESS);
 }

@@ -14,12 +14,10 @@ struct FlapOptions {
   Eigen::Vector2d gravity{0, 0};    // -gravity gx,gy
   double damping = 0;               // -flap_damping
   double bending_damping = 0;       // -flap_bending_damping
-  PetscInt time_order = 1;          // -flap_time_order
   double length_error_max = 1e-3;   // -flap_length_error_max
   // Reads the options; gamma_default is the structure-only case's default
   // stiffness (0: the case reads -flap_gamma elsewhere, with the physical parameters).
-  PetscErrorCode SetFromOptions(MPI_Comm comm, double gamma_default, Eigen::Vector2d gravity_default,
-                                PetscInt time_order_default = 2);
+  PetscErrorCode SetFromOptions(MPI_Comm comm, double gamma_default, Eigen::Vector2d gravity_default);
 };
 
 }  // namespace rf

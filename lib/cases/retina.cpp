@@ -11,10 +11,7 @@ PetscErrorCode RetinaCase::SetFromOptions(MPI_Comm comm) {
   PetscFunctionBeginUser;
   PetscCall(phys_.SetFromOptions(comm, true));
   PetscCall(wall_opt_.SetFromOptions(comm, true));
-  // The flaps' step of second order in time with the constraint coupling; the
-  // paper's scheme (first order in its coupling) keeps the three-level step.
-  PetscCall(flap_opt_.SetFromOptions(comm, 0.0, Eigen::Vector2d(0, 0),
-                                     wall_opt_.treatment == WallTreatment::Boundary ? 2 : 1));
+  PetscCall(flap_opt_.SetFromOptions(comm, 0.0, Eigen::Vector2d(0, 0)));
   angle_deg_ = std::acos(5.0 / 6.0) * 180 / kPi;
   // The tip spring's default with the constraint coupling: 2e6, the smaller of
   // the two measured (1e6 let the tip distance exceed Delta by 1.16 % in the
@@ -102,7 +99,9 @@ PetscErrorCode RetinaCase::Build(const BuildContext &ctx, CaseBodies *bodies) {
     }
     PetscCall(sys->flaps[i].Init(ctx.comm, names[i], X, phys_.gamma, BaseCondition::Clamped, tau));
     sys->flaps[i].bending_damping = flap_opt_.bending_damping;
-    sys->flaps[i].time_order = (int)flap_opt_.time_order;
+    // The four-level step (second order) with the constraint coupling; the
+    // paper's scheme, first order in its coupling, keeps the three-level one.
+    sys->flaps[i].time_order = wall_opt_.treatment == WallTreatment::Boundary ? 2 : 1;
   }
   PetscCheck(sys->flaps[0].Tip()[0] < sys->flaps[1].Tip()[0], ctx.comm, kErrInput,
              "the flaps would cross each other (tips at x = %g and %g)", sys->flaps[0].Tip()[0], sys->flaps[1].Tip()[0]);

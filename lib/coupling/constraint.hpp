@@ -140,7 +140,7 @@ class ConstraintCoupling : public Coupling {
   // J (the velocity read at the points) and S (the forces spread): the same
   // points at first order, apart at second (SetPoints()).
   IBTransfer transfer_, spread_;
-  bool second_order_ = false;  // the flaps' -flap_time_order 2
+  bool second_order_ = false;  // the flaps' four-level step (Filament::time_order 2)
   double flap_beta_ = 0;       // the flaps' force: lambda + flap_beta_ (lambda - lambda_prev_)
   PetscInt nb_ = 0;                          // buckle points
   std::vector<PetscInt> flap_offset_;        // point index of each flap's node 1

@@ -74,14 +74,15 @@ class Filament {
   // part eta X_sst, the acceleration -eta D4 X_t^{n+1}, implicit as well:
   // gamma becomes gamma + eta a in the matrix and c eta D4 v0 joins the right side.
   double bending_damping = 0;  // eta (-flap_bending_damping), in the scaling of gamma times time
-  // time_order 2 (-flap_time_order): X_tt^{n+1} from the four levels t^{n+1} .. t^{n-2}
+  // time_order 2 (the constraint coupling, the structure-only cases): X_tt^{n+1} from the four levels t^{n+1} .. t^{n-2}
   // (the second derivative of their cubic; (2 X^{n+1} - 5 X^n + 4 X^{n-1} - X^{n-2}) / dt^2
   // for a constant step), so X^{n+1} = X* + c a with c = 1 / w_0 (dt^2 / 2) and
   // X* = (5 X^n - 4 X^{n-1} + X^{n-2}) / 2: second order, and damping the modes with
   // omega dt >> 1 (the unresolved folds) while a resolved mode loses about
   // (omega dt)^3 / 2 of its amplitude per radian. The first two steps (and a step
   // after a restart from a checkpoint without X^{n-2}) take the three-level formula.
-  // time_order 1: always the three-level formula, first order (damping omega^2 dt / 2).
+  // time_order 1 (the paper's scheme): always the three-level formula, first order
+  // (damping omega^2 dt / 2).
   int time_order = 1;
   PetscErrorCode Predict(double dt, const Eigen::Vector2d &base_new, const std::vector<double> &f, double kappa,
                          const std::vector<double> &U_target, const Eigen::Vector2d &tip);

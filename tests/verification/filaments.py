@@ -16,8 +16,8 @@
     the same fit without damping (the time scheme's own damping: about 1e-5
     with the four-level step, 0.0032 with the three-level one), within 2 %;
   * order in time: the cantilever's tip at t = 20 at dt = 0.04 ... 0.0025;
-    the change per halving falls by 2^p, p >= 1.8 with -flap_time_order 2
-    (the default), 0.8 <= p <= 1.2 with -flap_time_order 1.
+    the change per halving falls by 2^p, 1.8 <= p <= 2.5 (the four-level step;
+    the three-level one, now the paper's scheme's only, measured 0.86-0.96).
 """
 import math
 
@@ -72,18 +72,15 @@ F.check(n1 >= 4 and abs((r1 - r0) / expected - 1) <= 0.02,
         "bending damping eta = %g: decay rate %.5f - %.5f = %.5f within 2 %% of eta omega_1^2 / (2 gamma) = %.5f"
         % (eta, r1, r0, r1 - r0, expected))
 
-for order, lo, hi in ((2, 1.8, 2.5), (1, 0.8, 1.2)):
-    tips = []
-    for dt in ("0.04", "0.02", "0.01", "0.005", "0.0025"):
-        _, _, out = rftest.run(a, "cantilever_order%d_dt%s" % (order, dt),
-                               ["-case", "cantilever", "-dt", dt, "-t_final", "20", "-flap_time_order", str(order),
-                                "-run_monitor_interval", "0", "-io_initial_fields", "0", "-io_final_fields", "0"])
-        header, rows = rftest.read_csv(out + "/timeseries.csv")
-        tips.append((rows[-1][header.index("tip_x_left")], rows[-1][header.index("tip_y_left")]))
-    diff = [max(abs(p - q) for p, q in zip(tips[i], tips[i + 1])) for i in range(len(tips) - 1)]
-    p = rftest.orders(diff, 2)
-    print("-flap_time_order %d: tip changes %s; orders %s"
-          % (order, ", ".join("%.3e" % d for d in diff), ", ".join("%.2f" % x for x in p)))
-    F.check(all(lo <= x <= hi for x in p), "-flap_time_order %d: observed orders in time %s within %g-%g"
-            % (order, ", ".join("%.2f" % x for x in p), lo, hi))
+tips = []
+for dt in ("0.04", "0.02", "0.01", "0.005", "0.0025"):
+    _, _, out = rftest.run(a, "cantilever_order_dt%s" % dt,
+                           ["-case", "cantilever", "-dt", dt, "-t_final", "20", "-run_monitor_interval", "0",
+                            "-io_initial_fields", "0", "-io_final_fields", "0"])
+    header, rows = rftest.read_csv(out + "/timeseries.csv")
+    tips.append((rows[-1][header.index("tip_x_left")], rows[-1][header.index("tip_y_left")]))
+diff = [max(abs(p - q) for p, q in zip(tips[i], tips[i + 1])) for i in range(len(tips) - 1)]
+p = rftest.orders(diff, 2)
+print("order in time: tip changes %s; orders %s" % (", ".join("%.3e" % d for d in diff), ", ".join("%.2f" % x for x in p)))
+F.check(all(1.8 <= x <= 2.5 for x in p), "observed orders in time %s within 1.8-2.5" % ", ".join("%.2f" % x for x in p))
 F.exit()

@@ -136,8 +136,8 @@ def continue_jobs(a, cases):
             continue
         for f in (1, 0.5, 0.25):
             d = continued_dir(a.out, alpha, n, a.dt * f)
-            if period_mean(d, a.periods + 1, a.periods + a.continue_periods) and \
-                    period_mean(d, a.periods + 1, a.periods + a.continue_periods)[2] == a.continue_periods:
+            done = period_mean(d, a.periods + 1, a.periods + a.continue_periods)
+            if done and done[2] == a.continue_periods:
                 continue
             if not os.path.isdir(d):
                 os.makedirs(d)

@@ -8,6 +8,10 @@ namespace rf {
 
 namespace {
 constexpr double kExtrapolation = 0.5;  // theta of the initial guess (AfterPredictor)
+// The regularisation of the kept products' fit, relative (BuildRecycled):
+// 1e-2, 1e-3, 1e-4 gave 2.02, 1.82, 1.81 GMRES iterations per step in the
+// production case at dt 5.2e-4.
+constexpr double kRecycledReg = 1e-3;
 }  // namespace
 
 PetscErrorCode ConstraintOptions::SetFromOptions(MPI_Comm comm) {
@@ -22,6 +26,10 @@ PetscErrorCode ConstraintOptions::SetFromOptions(MPI_Comm comm) {
                             "Steps between rebuilds of the flaps' block of the preconditioner (also rebuilt when the "
                             "tip spring goes taut or slack)",
                             "docs/OPTIONS.md", pc_interval, &pc_interval, nullptr));
+  PetscCall(PetscOptionsInt("-constraint_recycle",
+                            "Products of the previous steps kept for the preconditioner (0: none; the solution then "
+                            "agrees between rank counts to round-off, else to the solve's tolerance)",
+                            "docs/OPTIONS.md", recycle, &recycle, nullptr));
   PetscCall(PetscOptionsInt("-constraint_startup_levels",
                             "The first step from rest in sub-steps h/2^L, h/2^L, h/2^(L-1), ..., h/2 (the wall starts "
                             "at full speed: the impulse of the first instants; 0: one step)",
@@ -32,6 +40,8 @@ PetscErrorCode ConstraintOptions::SetFromOptions(MPI_Comm comm) {
   PetscCheck(tol > 0 && tol < 1, comm, kErrInput, "-constraint_tol must lie in (0, 1) (got %g)", tol);
   PetscCheck(newton_max >= 1, comm, kErrInput, "-constraint_newton_max must be at least 1 (got %" PetscInt_FMT ")",
              newton_max);
+  PetscCheck(recycle >= 0 && recycle <= 256, comm, kErrInput,
+             "-constraint_recycle must lie in [0, 256] (got %" PetscInt_FMT ")", recycle);
   PetscCheck(pc_interval >= 1, comm, kErrInput, "-constraint_pc_interval must be at least 1 (got %" PetscInt_FMT ")",
              pc_interval);
   PetscFunctionReturn(PETSC_SUCCESS);
@@ -60,6 +70,7 @@ PetscErrorCode ConstraintCoupling::RecordProduct(const double *z) {
     kphi_.push_back(c);
     kz_.emplace_back();
     kaz_.emplace_back();
+    kjx_.emplace_back();
   }
   PetscCall(VecCopy(fx_, kwu_[kused_]));
   PetscCall(VecCopy(fy_, kwv_[kused_]));
@@ -325,6 +336,7 @@ PetscErrorCode ConstraintCoupling::Mult(const double *x, double *y) {
     for (PetscInt m = 2 * nb_; m < 2 * n; ++m) y[m] -= dV[m];
   }
   kaz_[kused_ - 1].assign(y, y + 2 * n);
+  kjx_[kused_ - 1] = std::move(Jx);
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -338,17 +350,89 @@ PetscErrorCode ConstraintCoupling::ApplyPC(PC pc, Vec x, Vec y) {
   PetscScalar *ya;
   PetscCall(VecGetArrayRead(x, &xa));
   PetscCall(VecGetArray(y, &ya));
+  Eigen::VectorXd r = Eigen::Map<const Eigen::VectorXd>(xa, m), c;
+  const bool rec = self->rw_.cols() > 0;
+  if (rec) {
+    c = self->rg_.solve(self->rw_.transpose() * r);
+    r -= self->rw_ * c;
+  }
   if (mb > 0) {
-    Eigen::Map<Eigen::VectorXd>(ya, mb) = self->buckle_lu_.solve(Eigen::Map<const Eigen::VectorXd>(xa, mb));
+    Eigen::Map<Eigen::VectorXd>(ya, mb) = self->buckle_lu_.solve(r.head(mb));
   }
   if (m > mb) {
-    Eigen::Map<Eigen::VectorXd>(ya + mb, m - mb) =
-        self->flap_lu_.solve(Eigen::Map<const Eigen::VectorXd>(xa + mb, m - mb));
+    Eigen::Map<Eigen::VectorXd>(ya + mb, m - mb) = self->flap_lu_.solve(r.tail(m - mb));
   }
+  if (rec) Eigen::Map<Eigen::VectorXd>(ya, m) += self->rzm_ * c;
   PetscCall(VecRestoreArrayRead(x, &xa));
   PetscCall(VecRestoreArray(y, &ya));
   PetscCall(PetscLogEventEnd(Events().constraint, 0, 0, 0, 0));
   PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+// The preconditioner with the kept products of the last steps (the newest
+// -constraint_recycle, since the last change of the step size): z_j and w_j =
+// A z_j, a residual r is split into the part W c fitted by the w_j (least
+// squares, regularised: c = (W^T W + mu^2 I)^{-1} W^T r), mapped to Z c
+// (A^{-1} on that span, for the operator of the steps they came from), and the
+// rest, mapped by the block diagonal B:
+//     M^{-1} r = Z c + B^{-1} (r - W c).
+// The operator changes little from step to step (the points move by a few
+// hundredths of a cell), so the directions GMRES needed in the last steps,
+// because B misses the projection's coupling between the points, are nearly
+// inverted. No Poisson solve; the kept directions are part of the
+// preconditioner only (the products of the step are GMRES's own). The
+// preconditioner then depends on the run's history: the solution agrees
+// between rank counts (and with a round-off twin) to the solve's tolerance,
+// not to round-off (-constraint_recycle 0 restores that; docs/NUMERICS.md).
+PetscErrorCode ConstraintCoupling::BuildRecycled() {
+  PetscFunctionBeginUser;
+  const Eigen::Index m = 2 * (Eigen::Index)Points(), k = (Eigen::Index)rjx_.size();
+  rw_.resize(m, 0);
+  rzm_.resize(m, 0);
+  if (k == 0) PetscFunctionReturn(PETSC_SUCCESS);
+  PetscCall(PetscLogEventBegin(Events().constraint, 0, 0, 0, 0));
+  // w_j = h J P S z_j (kept: the points have moved by a few hundredths of a
+  // cell since) - dV/dlambda z_j (the flaps' response, recomputed at their
+  // current linearisation: it changes fast, by the tension and the spring).
+  Eigen::MatrixXd W(m, k), Z(m, k);
+  std::vector<double> dV;
+  for (Eigen::Index j = 0; j < k; ++j) {
+    W.col(j) = Eigen::Map<const Eigen::VectorXd>(rjx_[j].data(), m);
+    Z.col(j) = Eigen::Map<const Eigen::VectorXd>(rz_[j].data(), m);
+    if (tg_.flaps) {
+      PetscCall(FlapResponse(rz_[j].data(), &dV));
+      for (Eigen::Index i = 2 * nb_; i < m; ++i) W(i, j) -= dV[i];
+    }
+  }
+  // The least-squares fit of a residual by the w_j, regularised (mu^2 =
+  // kRecycledReg^2 max_j |w_j|^2 added to W^T W): continuous in the kept
+  // products, so that round-off in them (their directions are those of small
+  // residuals, known to about 1e-11 relative) is not amplified by nearly
+  // dependent directions, and no discrete choice (a rank decision) makes 1 and
+  // 2 ranks part.
+  Eigen::MatrixXd G = W.transpose() * W;
+  const double mu2 = kRecycledReg * kRecycledReg * G.diagonal().maxCoeff();
+  G.diagonal().array() += mu2;
+  rg_.compute(G);
+  rw_ = std::move(W);
+  rzm_ = std::move(Z);
+  PetscCall(PetscLogEventEnd(Events().constraint, 0, 0, 0, 0));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+void ConstraintCoupling::KeepRecycled() {
+  // The newest first: this GMRES solve's products, then the older ones, up to -constraint_recycle.
+  std::vector<std::vector<double>> z, jx;
+  for (size_t j = kused_; j-- > 0 && (PetscInt)z.size() < options.recycle;) {
+    z.push_back(kz_[j]);
+    jx.push_back(kjx_[j]);
+  }
+  for (size_t j = 0; j < rz_.size() && (PetscInt)z.size() < options.recycle; ++j) {
+    z.push_back(rz_[j]);
+    jx.push_back(rjx_[j]);
+  }
+  rz_.swap(z);
+  rjx_.swap(jx);
 }
 
 PetscErrorCode ConstraintCoupling::ConvergedAll(KSP ksp, PetscInt it, PetscReal rnorm, KSPConvergedReason *reason,
@@ -510,6 +594,13 @@ PetscErrorCode ConstraintCoupling::AfterPredictor(double t, double h) {
                                       t + h, h, rmax, (int)newton, (int)ksp_its, options.tol)));
       PetscFunctionReturn(PETSC_SUCCESS);
     }
+    // The kept products' flow part is another operator's where the step
+    // size changed: forgotten.
+    if (recycled_h_ != h) {
+      rz_.clear();
+      rjx_.clear();
+      recycled_h_ = h;
+    }
     if (tg_.flaps && (flap_pc_age_ < 0 || flap_pc_age_ >= options.pc_interval ||
                       flap_pc_spring_ != tg_.flaps->spring.active))
       PetscCall(AssembleFlapPC());
@@ -518,6 +609,8 @@ PetscErrorCode ConstraintCoupling::AfterPredictor(double t, double h) {
     for (PetscInt m = 0; m < 2 * n; ++m) b[m] = -R_[m];
     PetscCall(VecRestoreArray(kb_, &b));
     PetscCall(VecSet(kx_, 0.0));
+    if (newton > 0) KeepRecycled();  // the previous Newton iteration's products
+    PetscCall(BuildRecycled());
     kused_ = 0;
     // GMRES's target: 0.8 -constraint_tol, the rest left to the flaps'
     // nonlinearity (the linearised response's error, factor rho; small since
@@ -607,6 +700,7 @@ PetscErrorCode ConstraintCoupling::AfterPredictor(double t, double h) {
                         "its change %g\n",
                         steps_ + 1, (int)newton, (int)its, KSPConvergedReasons[reason], rmax, lmax, dmax));
   }
+  if (newton > 0) KeepRecycled();
   if (tg_.flaps) {
     tg_.flaps->Commit(h);
     if (flap_pc_age_ >= 0) ++flap_pc_age_;
@@ -704,6 +798,15 @@ void ConstraintCoupling::SaveState(StateBag *bag) const {
     bag->Put("constraint.flap_block_state",
              {(double)flap_block_.rows(), (double)flap_pc_age_, flap_pc_spring_ ? 1.0 : 0.0});
   }
+  if (!rz_.empty()) {
+    // The kept products (the preconditioner's): a restart continues bitwise.
+    std::vector<double> r = {(double)rz_.size(), recycled_h_};
+    for (size_t j = 0; j < rz_.size(); ++j) {
+      r.insert(r.end(), rz_[j].begin(), rz_[j].end());
+      r.insert(r.end(), rjx_[j].begin(), rjx_[j].end());
+    }
+    bag->Put("constraint.recycled", r);
+  }
   bag->Put("constraint.stats", {slip_max_run_, momentum_error_max_, (double)newton_total_, (double)ksp_total_,
                                 (double)solves_total_, (double)steps_, (double)ksp_max_step_,
                                 (double)newton_max_step_, (double)backtracks_, (double)reprojects_});
@@ -750,6 +853,22 @@ PetscErrorCode ConstraintCoupling::LoadState(MPI_Comm comm, const StateBag &bag)
   newton_max_step_ = (PetscInt)s[7];
   backtracks_ = s.size() > 8 ? (long long)s[8] : 0;
   reprojects_ = s.size() > 9 ? (long long)s[9] : 0;
+  rz_.clear();
+  rjx_.clear();
+  recycled_h_ = 0;
+  if (bag.Has("constraint.recycled")) {
+    std::vector<double> r;
+    PetscCall(bag.Get(comm, "constraint.recycled", &r));
+    const size_t m = 2 * (size_t)Points(), k = r.empty() ? 0 : (size_t)r[0];
+    PetscCheck(r.size() == 2 + 2 * k * m, comm, kErrInput, "the checkpoint's kept constraint products do not match %d points",
+               (int)Points());
+    recycled_h_ = r[1];
+    for (size_t j = 0; j < k && (PetscInt)j < options.recycle; ++j) {  // as many as this run keeps
+      const double *a = r.data() + 2 + 2 * j * m;
+      rz_.emplace_back(a, a + m);
+      rjx_.emplace_back(a + m, a + 2 * m);
+    }
+  }
   flap_pc_age_ = -1;
   if (bag.Has("constraint.flap_block")) {
     std::vector<double> b, st;

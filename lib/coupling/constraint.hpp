@@ -31,7 +31,12 @@
 //     flaps:   h J_f S_f - dV/dlambda (the Gram matrix, without the projection,
 //              plus the flaps' response), assembled and factored (dense LU)
 //              every -constraint_pc_interval steps and when the tip spring's
-//              state changes.
+//              state changes;
+// and on the span of the last steps' products (up to 32, their flow part h J P
+// S z kept, the flaps' response to z recomputed), the exact inverse: the
+// directions the block diagonal misses (the projection's coupling between the
+// points) are those GMRES needed in the steps before (BuildRecycled; 4.07 ->
+// 1.80 GMRES iterations per step in the production case at dt 5.2e-4).
 // Then lambda += delta and u^{n+1} = P (u* + h S lambda), without a further
 // Poisson solve: right preconditioning makes delta a combination sum c_k z_k of
 // the products' arguments, whose fields h P S z_k GMRES has computed and kept,
@@ -63,6 +68,13 @@ struct ConstraintOptions {
   double tol = 1e-5;          // -constraint_tol: on the largest slip over all points
   PetscInt newton_max = 20;   // -constraint_newton_max: Newton iterations per step
   PetscInt pc_interval = 10;  // -constraint_pc_interval: steps between rebuilds of the flaps' preconditioner block
+  // -constraint_recycle: products of the previous steps kept for the
+  // preconditioner (BuildRecycled). The production case at dt 5.2e-4, 1500
+  // steps from rest: 4.07 GMRES iterations per step with none, 2.11 with 16,
+  // 1.80 with 32, 1.66 with 48, 1.53 with 64; each costs the flaps' linear
+  // response once per Newton iteration (about 0.011 ms), so 32: the step
+  // 3.09 -> 2.51 ms (FFT, 1 rank), as with 48, against 2.75 with 64.
+  PetscInt recycle = 32;
   PetscInt startup_levels = 6;  // -constraint_startup_levels: the first step in sub-steps down to h / 2^L
   PetscErrorCode SetFromOptions(MPI_Comm comm);
 };
@@ -153,6 +165,7 @@ class ConstraintCoupling : public Coupling {
   // (u, v and the potential), so that the Newton update moves the flow with
   // no further Poisson solve (FluidSolver::AddProjected).
   std::vector<std::vector<double>> kz_, kaz_;  // arguments z_k and products A z_k
+  std::vector<std::vector<double>> kjx_;       // and their flow part h J P S z_k
   std::vector<Vec> kwu_, kwv_, kphi_;
   size_t kused_ = 0;
   Mat A_ = nullptr;
@@ -163,6 +176,15 @@ class ConstraintCoupling : public Coupling {
   Eigen::MatrixXd buckle_block_;             // J_b P S_b (2 nb square), assembled at the first step
   Eigen::MatrixXd flap_block_;               // h J_f S_f - dV/dlambda as last built (checkpointed)
   Eigen::PartialPivLU<Eigen::MatrixXd> buckle_lu_, flap_lu_;
+  // Recycled products of the previous steps: arguments z and flow parts
+  // h J P S z; the preconditioner inverts A on the span of the products
+  // (BuildRecycled).
+  std::vector<std::vector<double>> rz_, rjx_;
+  double recycled_h_ = 0;                    // the step size they were made with
+  Eigen::MatrixXd rw_, rzm_;                 // W = [w_j] and Z = [z_j] of the current Newton iteration
+  Eigen::LLT<Eigen::MatrixXd> rg_;            // W^T W + mu^2 I
+  PetscErrorCode BuildRecycled();
+  void KeepRecycled();
   void *converged_ctx_ = nullptr;            // KSPConvergedDefault's context
   double buckle_pc_h_ = 0;                   // h of the buckle block's factor (its matrix is h J_b P S_b)
   PetscInt flap_pc_age_ = -1;                // steps since the flaps' block was built (-1: never)

@@ -8,7 +8,7 @@ namespace rf {
 
 FluidSolver::~FluidSolver() {
   Vec *vecs[] = {&u,   &v,   &p,   &u_star, &v_star, &ul,   &vl,    &ru_,    &rv_,
-                 &ru_old_, &rv_old_, &rhs_, &pl_, &p_old_, &p_flow_, &phi_, &phil_};
+                 &ru_old_, &rv_old_, &rhs_, &pl_, &p_old_, &p_old2_, &p_flow_, &phi_, &phil_};
   for (Vec *x : vecs) (void)VecDestroy(x);
 }
 
@@ -19,7 +19,7 @@ PetscErrorCode FluidSolver::Create(const StaggeredGrid &g, PetscReal re) {
   PetscCheck(re > 0, g.comm, kErrInput, "the Reynolds number must be positive (got %g)", (double)re);
   PetscCall(DMCreateGlobalVector(g.da, &u));
   PetscCall(PetscObjectSetName((PetscObject)u, "u"));
-  Vec *globals[] = {&v, &p, &u_star, &v_star, &ru_, &rv_, &ru_old_, &rv_old_, &rhs_, &p_old_};
+  Vec *globals[] = {&v, &p, &u_star, &v_star, &ru_, &rv_, &ru_old_, &rv_old_, &rhs_, &p_old_, &p_old2_};
   for (Vec *x : globals) PetscCall(VecDuplicate(u, x));
   PetscCall(PetscObjectSetName((PetscObject)v, "v"));
   PetscCall(PetscObjectSetName((PetscObject)p, "p"));
@@ -90,12 +90,23 @@ PetscErrorCode FluidSolver::Project(PetscReal dt) {
 
   PetscCall(PetscLogEventBegin(Events().poisson, 0, 0, 0, 0));
   Vec x = p_flow_ ? p_flow_ : p;  // the KSP's unknown: the flow's part, or the whole pressure
-  if (pressure.extrapolate && steps >= 2) {
-    // x <- 2 x^n - x^{n-1} as the initial guess; p_old <- x^n
+  // The initial guess: the quadratic extrapolation 3 x^n - 3 x^{n-1} + x^{n-2}
+  // where three levels are known, else the linear one 2 x^n - x^{n-1} (a
+  // constant step assumed). The retina case at dt 5.2e-4 (BoomerAMG, the flow's
+  // part): 2.07 iterations per step with the linear guess, 1.62 with the
+  // quadratic, 1.70 with the cubic (docs/NUMERICS.md).
+  if (pressure.extrapolate && steps >= 3 && old2_valid_) {
+    PetscCall(VecAXPBYPCZ(p_old2_, 3.0, -3.0, 1.0, x, p_old_));  // p_old2 = guess
+    PetscCall(VecSwap(x, p_old2_));                              // x = guess, p_old2 = x^n
+    PetscCall(VecSwap(p_old_, p_old2_));                         // p_old = x^n, p_old2 = x^{n-1}
+  } else if (pressure.extrapolate && steps >= 2) {
+    PetscCall(VecCopy(p_old_, p_old2_));         // p_old2 = x^{n-1}
     PetscCall(VecAXPBY(p_old_, 2.0, -1.0, x));  // p_old = 2 x - p_old
     PetscCall(VecSwap(x, p_old_));               // x = guess, p_old = x^n
+    old2_valid_ = true;
   } else {
     PetscCall(VecCopy(x, p_old_));
+    old2_valid_ = false;
   }
   PetscCall(pressure.Solve(rhs_, x, steps + 1));
   if (p_flow_) PetscCall(VecCopy(p_flow_, p));  // the forces' part follows (AddProjected)
@@ -136,6 +147,7 @@ PetscErrorCode FluidSolver::ResetFlowPressure() {
   PetscCheck(p_flow_, PETSC_COMM_SELF, PETSC_ERR_ORDER, "ResetFlowPressure() needs SeparateForcePressure() first");
   PetscCall(VecCopy(p, p_flow_));
   PetscCall(VecCopy(p, p_old_));
+  old2_valid_ = false;
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -212,7 +224,8 @@ PetscErrorCode FluidSolver::Correct(PetscReal dt) {
 
 std::vector<std::pair<std::string, Vec>> FluidSolver::CheckpointVecs() {
   std::vector<std::pair<std::string, Vec>> vecs = {{"u", u},       {"v", v},         {"p", p},
-                                                   {"p_old", p_old_}, {"rhs_u_old", ru_old_}, {"rhs_v_old", rv_old_}};
+                                                   {"p_old", p_old_}, {"rhs_u_old", ru_old_}, {"rhs_v_old", rv_old_},
+                                                   {"p_old2", p_old2_}};
   if (p_flow_) vecs.emplace_back("p_flow", p_flow_);
   return vecs;
 }
@@ -221,6 +234,7 @@ void FluidSolver::SaveState(StateBag *bag) const {
   bag->Put("fluid.steps", (double)steps);
   bag->Put("fluid.dt_old", dt_old_);
   bag->Put("fluid.have_old", have_old_ ? 1.0 : 0.0);
+  bag->Put("fluid.p_old2_valid", old2_valid_ ? 1.0 : 0.0);
   bag->Put("pressure.stats", {(double)pressure.total_iterations, (double)pressure.solves,
                               (double)pressure.last_iterations});
 }
@@ -232,6 +246,11 @@ PetscErrorCode FluidSolver::LoadState(MPI_Comm comm, const StateBag &bag) {
   PetscCall(bag.Get(comm, "fluid.dt_old", &dt_old_));
   PetscCall(bag.Get(comm, "fluid.have_old", &h));
   have_old_ = h != 0;
+  old2_valid_ = false;  // an older checkpoint: the linear guess for one step
+  if (bag.Has("fluid.p_old2_valid")) {
+    PetscCall(bag.Get(comm, "fluid.p_old2_valid", &h));
+    old2_valid_ = h != 0;
+  }
   std::vector<double> st;
   PetscCall(bag.Get(comm, "pressure.stats", &st));
   pressure.total_iterations = (PetscInt)st[0];

@@ -252,8 +252,8 @@ PetscErrorCode Simulation::RestartFromCheckpoint() {
     // Checkpoints written before the flow's part of the pressure was kept
     // (the constraint coupling's) continue from the whole pressure.
     std::vector<std::string> missing;
-    PetscCall(ReadCheckpointVecs(comm, run.restart, CheckpointVecs(), {"p_flow"}, &missing));
-    if (!missing.empty()) {
+    PetscCall(ReadCheckpointVecs(comm, run.restart, CheckpointVecs(), {"p_flow", "p_old2"}, &missing));
+    if (std::find(missing.begin(), missing.end(), "p_flow") != missing.end()) {
       PetscCall(fluid->ResetFlowPressure());
       PetscCall(PetscPrintf(comm, "restart: %s has no flow part of the pressure (an older checkpoint); it starts "
                                   "from the whole pressure\n",

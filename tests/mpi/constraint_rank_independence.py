@@ -17,6 +17,14 @@ order of the parallel sums, so:
     springs' rest lengths differ at round-off (1/3 and 0.333333333333334,
     a change of 6.7e-16, 1.5 ulp of the tips' x), and the period's hhat
     agrees to 1e-8.
+These with `-constraint_recycle 0`: the preconditioner's kept products
+(the default, 32) make it depend on the run's history, and the solution then
+follows round-off at the level of the solve's tolerance from the first steps
+on (tips 1e-10 apart after 400 steps, 1e-6 - 1e-5 after 1500, on one rank as
+well; docs/NUMERICS.md). With the default the test asserts that level: over
+the whole period, 1 and 2 ranks are at most 10 times as far apart as two
+1-rank runs of the twins above, and the period's hhat of 1 and 2 ranks at most
+10 times as far apart as the twins' (and within 1e-5 of each other).
 """
 import rftest
 
@@ -24,13 +32,17 @@ a = rftest.parse_args()
 F = rftest.Failures()
 base = list(rftest.RETINA_COARSE_CONSTRAINT)
 base[base.index("-grid_refine") + 1] = "0.5"
-opts = base + ["-periods", "1", "-run_until_periodic", "false", "-pressure_fft",
+common = base + ["-periods", "1", "-run_until_periodic", "false", "-pressure_fft",
                "-io_initial_fields", "0", "-io_final_fields", "0", "-io_field_dt", "0",
                "-io_timeseries_interval", "50"]
+opts = common + ["-constraint_recycle", "0"]
+TWIN = ["-flap_tip_gap", "0.333333333333334"]
 COLS = ("tip_x_left", "tip_y_left", "tip_x_right", "tip_y_right", "hbar_left", "hbar_right")
 series, hhat = {}, {}
-for n, extra in ((1, []), (2, []), (3, ["-max_steps", "400"]), ("twin", ["-flap_tip_gap", "0.333333333333334"])):
-    _, _, out = rftest.run(a, "ranks%s" % n, opts + extra, ranks=n if n != "twin" else 1)
+RUNS = ((1, opts, 1), (2, opts, 2), (3, opts + ["-max_steps", "400"], 3), ("twin", opts + TWIN, 1),
+        ("r1", common, 1), ("r2", common, 2), ("rtwin", common + TWIN, 1))
+for n, o, ranks in RUNS:
+    _, _, out = rftest.run(a, "ranks%s" % n, o, ranks=ranks)
     series[n] = rftest.read_csv(out + "/timeseries.csv")
     if n != 3:
         ph, pr = rftest.read_csv(out + "/periods.csv")
@@ -39,9 +51,10 @@ h1, r1 = series[1]
 istep = h1.index("step")
 
 
-def largest(rows, first=0, last=None):
-    """The largest difference from the 1-rank run over COLS and the rows with first <= step <= last."""
-    return max(abs(x[h1.index(c)] - y[h1.index(c)]) for x, y in zip(r1, rows) for c in COLS
+def largest(rows, first=0, last=None, ref=None):
+    """The largest difference from the 1-rank run (or ref) over COLS and the rows with first <= step <= last."""
+    ref = r1 if ref is None else ref
+    return max(abs(x[h1.index(c)] - y[h1.index(c)]) for x, y in zip(ref, rows) for c in COLS
                if x[istep] >= first and (last is None or x[istep] <= last))
 
 
@@ -59,4 +72,15 @@ F.check(d2 <= 10 * dt, "the whole period: max |1 rank - 2 ranks| = %.2e <= 10 x 
 for side in (0, 1):
     d = abs(hhat[1][side] - hhat[2][side])
     F.check(d <= 1e-8, "hhat of flap %d: |1 rank - 2 ranks| = %.2e <= 1e-8 (hhat %.8f)" % (side, d, hhat[1][side]))
+# The default, the preconditioner's kept products on.
+rr1 = series["r1"][1]
+F.check(series["r2"][0] == h1 and len(series["r2"][1]) == len(rr1) == len(r1),
+        "kept products: 1 and 2 ranks, same columns and %d rows" % len(rr1))
+d2, dt = largest(series["r2"][1], ref=rr1), largest(series["rtwin"][1], ref=rr1)
+F.check(d2 <= 10 * dt, "kept products, the whole period: max |1 rank - 2 ranks| = %.2e <= 10 x that of the twins "
+        "(%.2e)" % (d2, dt))
+for side in (0, 1):
+    d, dtw = abs(hhat["r1"][side] - hhat["r2"][side]), abs(hhat["r1"][side] - hhat["rtwin"][side])
+    F.check(d <= 10 * dtw and d <= 1e-5, "kept products, hhat of flap %d: |1 rank - 2 ranks| = %.2e <= 10 x the "
+            "twins' (%.2e) and <= 1e-5 (hhat %.8f)" % (side, d, dtw, hhat["r1"][side]))
 F.exit()

@@ -90,12 +90,16 @@ PetscErrorCode FluidSolver::Project(PetscReal dt) {
 
   PetscCall(PetscLogEventBegin(Events().poisson, 0, 0, 0, 0));
   Vec x = p_flow_ ? p_flow_ : p;  // the KSP's unknown: the flow's part, or the whole pressure
-  // The initial guess: the quadratic extrapolation 3 x^n - 3 x^{n-1} + x^{n-2}
-  // where three levels are known, else the linear one 2 x^n - x^{n-1} (a
-  // constant step assumed). The retina case at dt 5.2e-4 (BoomerAMG, the flow's
-  // part): 2.07 iterations per step with the linear guess, 1.62 with the
-  // quadratic, 1.70 with the cubic (docs/NUMERICS.md).
-  if (pressure.extrapolate && steps >= 3 && old2_valid_) {
+  // The initial guess: the linear extrapolation 2 x^n - x^{n-1} (a constant
+  // step assumed), and for the flow's part of the pressure (the constraint
+  // coupling) the quadratic one 3 x^n - 3 x^{n-1} + x^{n-2} where three levels
+  // are known. At dt 5.2e-4 with BoomerAMG: the retina case's flow part 2.07
+  // iterations per step with the linear guess, 1.62 with the quadratic, 1.70
+  // with the cubic (its extrapolation error dominates); the Taylor-Green flow
+  // on the paper's grid 0.72 with the linear, 1.02 with the quadratic (there
+  // the earlier solves' tolerance dominates, which the quadratic amplifies;
+  // docs/NUMERICS.md).
+  if (pressure.extrapolate && p_flow_ && steps >= 3 && old2_valid_) {
     PetscCall(VecAXPBYPCZ(p_old2_, 3.0, -3.0, 1.0, x, p_old_));  // p_old2 = guess
     PetscCall(VecSwap(x, p_old2_));                              // x = guess, p_old2 = x^n
     PetscCall(VecSwap(p_old_, p_old2_));                         // p_old = x^n, p_old2 = x^{n-1}

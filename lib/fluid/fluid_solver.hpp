@@ -23,11 +23,11 @@
 // slip after the projection stays small. Project() adds dt G p^n back, so for
 // a given force the step is unchanged.
 //
-// The Poisson solve starts from the quadratic extrapolation 3 p^n - 3 p^{n-1}
-// + p^{n-2} of the last three pressures, the linear one where only two are
-// known (-pressure_extrapolate; saves about one iteration of the iterative
-// solvers, the quadratic another 0.45 in the retina case at dt 5.2e-4), or
-// from p^n.
+// The Poisson solve starts from the linear extrapolation 2 p^n - p^{n-1} of the
+// last two pressures, for the flow's part of a separated pressure (below) the
+// quadratic one 3 p^n - 3 p^{n-1} + p^{n-2} (-pressure_extrapolate; saves about
+// one iteration of the iterative solvers, the quadratic another 0.45 in the
+// retina case at dt 5.2e-4), or from p^n.
 //
 // With SeparateForcePressure() (the constraint coupling) the pressure is the
 // sum p = p_flow + p_force: Project() solves with the pressure KSP for the

@@ -78,7 +78,7 @@ PetscErrorCode PressureSolver::Create(const StaggeredGrid &g) {
   PetscCall(PetscOptionsBool("-pressure_fft",
                              "Precondition with the exact FFT (x) + tridiagonal (y) solver instead of -pressure_pc_type",
                              "docs/OPTIONS.md", use_fft, &use_fft, nullptr));
-  PetscCall(PetscOptionsBool("-pressure_extrapolate", "Start the solve from 3 p^n - 3 p^{n-1} + p^{n-2} (2 p^n - p^{n-1} where two levels are known; else from p^n)", "docs/OPTIONS.md",
+  PetscCall(PetscOptionsBool("-pressure_extrapolate", "Start the solve from 2 p^n - p^{n-1} (the constraint coupling's flow part: 3 p^n - 3 p^{n-1} + p^{n-2}; else from p^n)", "docs/OPTIONS.md",
                              extrapolate, &extrapolate, nullptr));
   PetscCall(PetscOptionsBool("-pressure_in_predictor",
                              "Include the last pressure gradient in u* while the immersed-boundary forces are computed",

@@ -52,7 +52,7 @@ class PressureSolver {
   PetscInt exact_solves = 0;
   PetscReal last_residual = 0;  // preconditioned or unpreconditioned norm, as the KSP reports
   bool fft = false;             // -pressure_fft: the exact FFT-tridiagonal solver as preconditioner
-  PetscBool extrapolate = PETSC_TRUE;  // -pressure_extrapolate: initial guess 3 p^n - 3 p^{n-1} + p^{n-2} (FluidSolver)
+  PetscBool extrapolate = PETSC_TRUE;  // -pressure_extrapolate: initial guess 2 p^n - p^{n-1}, or quadratic (FluidSolver)
   // -pressure_in_predictor: u* carries -dt G p^n while the body forces see it (FluidSolver)
   PetscBool in_predictor = PETSC_TRUE;
 

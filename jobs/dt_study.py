@@ -34,6 +34,7 @@ import json
 import math
 import os
 import shutil
+import signal
 import statistics
 import subprocess
 import sys
@@ -100,10 +101,19 @@ def continued_dir(out, alpha, n, dt):
 
 def run_all(todo, jobs, env):
     """Runs the (command, log) pairs, jobs at a time (log None: the command's own)."""
-    running, failed = [], 0
+    running, failed, stop = [], 0, []
+
+    def forward(signum, frame):
+        """A stop (SIGTERM, SIGINT) goes on to the running runs, which checkpoint and stop."""
+        stop.append(signum)
+        for p, _ in running:
+            if p.poll() is None:
+                p.send_signal(signal.SIGTERM)
+
+    old = {s: signal.signal(s, forward) for s in (signal.SIGTERM, signal.SIGINT)}
     t0 = time.time()
-    while todo or running:
-        while todo and len(running) < jobs:
+    while (todo and not stop) or running:
+        while todo and not stop and len(running) < jobs:
             cmd, log = todo.pop(0)
             d = cmd[cmd.index("-output_dir") + 1] if "-output_dir" in cmd else cmd[2]
             i = cmd.index("-dt")
@@ -114,11 +124,17 @@ def run_all(todo, jobs, env):
         time.sleep(2)
         for p, d in [x for x in running if x[0].poll() is not None]:
             running.remove((p, d))
-            if p.returncode == 3:
+            if p.returncode == 3 and not stop:
                 sys.exit("dt_study: a run was stopped by a signal; run again to continue")
             if p.returncode != 0:
                 failed += 1
                 print("dt_study: %s failed (status %d; its .log)" % (d, p.returncode), flush=True)
+    for sig, handler in old.items():
+        signal.signal(sig, handler)
+    if stop:
+        print("dt_study: stopped by a signal, the runs with checkpoints; run the same command again to continue",
+              flush=True)
+        sys.exit(3)
     print("dt_study: runs done in %.0f s%s" % (time.time() - t0, ", %d failed" % failed if failed else ""))
 
 

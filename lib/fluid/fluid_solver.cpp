@@ -19,7 +19,7 @@ PetscErrorCode FluidSolver::Create(const StaggeredGrid &g, PetscReal re) {
   PetscCheck(re > 0, g.comm, kErrInput, "the Reynolds number must be positive (got %g)", (double)re);
   PetscCall(DMCreateGlobalVector(g.da, &u));
   PetscCall(PetscObjectSetName((PetscObject)u, "u"));
-  Vec *globals[] = {&v, &p, &u_star, &v_star, &ru_, &rv_, &ru_old_, &rv_old_, &rhs_, &p_old_, &p_old2_};
+  Vec *globals[] = {&v, &p, &u_star, &v_star, &ru_, &rv_, &ru_old_, &rv_old_, &rhs_, &p_old_};
   for (Vec *x : globals) PetscCall(VecDuplicate(u, x));
   PetscCall(PetscObjectSetName((PetscObject)v, "v"));
   PetscCall(PetscObjectSetName((PetscObject)p, "p"));
@@ -99,15 +99,15 @@ PetscErrorCode FluidSolver::Project(PetscReal dt) {
   // on the paper's grid 0.72 with the linear, 1.02 with the quadratic (there
   // the earlier solves' tolerance dominates, which the quadratic amplifies;
   // docs/NUMERICS.md).
-  if (pressure.extrapolate && p_flow_ && steps >= 3 && old2_valid_) {
+  if (pressure.extrapolate && p_old2_ && steps >= 3 && old2_valid_) {
     PetscCall(VecAXPBYPCZ(p_old2_, 3.0, -3.0, 1.0, x, p_old_));  // p_old2 = guess
     PetscCall(VecSwap(x, p_old2_));                              // x = guess, p_old2 = x^n
     PetscCall(VecSwap(p_old_, p_old2_));                         // p_old = x^n, p_old2 = x^{n-1}
   } else if (pressure.extrapolate && steps >= 2) {
-    PetscCall(VecCopy(p_old_, p_old2_));         // p_old2 = x^{n-1}
+    if (p_old2_) PetscCall(VecCopy(p_old_, p_old2_));  // p_old2 = x^{n-1}
     PetscCall(VecAXPBY(p_old_, 2.0, -1.0, x));  // p_old = 2 x - p_old
     PetscCall(VecSwap(x, p_old_));               // x = guess, p_old = x^n
-    old2_valid_ = true;
+    old2_valid_ = p_old2_ != nullptr;
   } else {
     PetscCall(VecCopy(x, p_old_));
     old2_valid_ = false;
@@ -142,6 +142,7 @@ PetscErrorCode FluidSolver::SeparateForcePressure() {
   PetscFunctionBeginUser;
   if (pressure.fft) PetscFunctionReturn(PETSC_SUCCESS);
   if (!p_flow_) PetscCall(VecDuplicate(p, &p_flow_));
+  if (!p_old2_) PetscCall(VecDuplicate(p, &p_old2_));  // the flow part's quadratic guess
   PetscCall(ResetFlowPressure());
   PetscFunctionReturn(PETSC_SUCCESS);
 }
@@ -228,9 +229,11 @@ PetscErrorCode FluidSolver::Correct(PetscReal dt) {
 
 std::vector<std::pair<std::string, Vec>> FluidSolver::CheckpointVecs() {
   std::vector<std::pair<std::string, Vec>> vecs = {{"u", u},       {"v", v},         {"p", p},
-                                                   {"p_old", p_old_}, {"rhs_u_old", ru_old_}, {"rhs_v_old", rv_old_},
-                                                   {"p_old2", p_old2_}};
-  if (p_flow_) vecs.emplace_back("p_flow", p_flow_);
+                                                   {"p_old", p_old_}, {"rhs_u_old", ru_old_}, {"rhs_v_old", rv_old_}};
+  if (p_flow_) {
+    vecs.emplace_back("p_flow", p_flow_);
+    vecs.emplace_back("p_old2", p_old2_);
+  }
   return vecs;
 }
 

@@ -113,9 +113,9 @@ class FluidSolver {
   // max |D u| over the cells (the divergence of the current velocity).
   PetscErrorCode MaxDivergence(PetscReal *maxdiv);
 
-  // Checkpoint: the grid vectors of the state (velocity, pressure, the two
-  // previous pressures, the flow's part of the pressure where it is kept, and the AB2
-  // history) and the scalars.
+  // Checkpoint: the grid vectors of the state (velocity, pressure, the previous
+  // pressure, the flow's part of the pressure and its level before that where it
+  // is kept, and the AB2 history) and the scalars.
   std::vector<std::pair<std::string, Vec>> CheckpointVecs();
   void SaveState(StateBag *bag) const;
   PetscErrorCode LoadState(MPI_Comm comm, const StateBag &bag);
@@ -133,7 +133,7 @@ class FluidSolver {
   Vec rhs_ = nullptr, pl_ = nullptr;
   Vec phi_ = nullptr, phil_ = nullptr;  // ProjectField's potential (global, local)
   Vec p_old_ = nullptr;  // the previous step's pressure, or its flow's part (extrapolated initial guess)
-  Vec p_old2_ = nullptr;  // and the one before (the quadratic extrapolation)
+  Vec p_old2_ = nullptr;  // and the one before, of the flow's part (its quadratic guess; with p_flow_ only)
   bool old2_valid_ = false;  // p_old2_ holds that level
   Vec p_flow_ = nullptr;  // SeparateForcePressure(): the flow's part of p (the pressure KSP's unknown)
   PetscReal dt_old_ = 0;

@@ -55,7 +55,7 @@ if fl.mount_tmpfs(mnt, "64k"):
 
 if fl.mount_tmpfs(mnt, "1200k"):
     try:
-        # 3. the disk fills during the third checkpoint (each about 480 kB); space is freed; the run continues
+        # 3. the disk fills during the third checkpoint (each about 420 kB); space is freed; the run continues
         out = os.path.join(mnt, "ckpt")
         CK = ["-io_checkpoint_interval", "10", "-io_checkpoint_keep", "5", "-io_field_interval", "0",
               "-io_initial_fields", "false", "-io_final_fields", "false"]

@@ -8,6 +8,7 @@ add_library(retinaflaps_lib STATIC
   grid/staggered_grid.cpp
   fluid/operators.cpp
   fluid/pressure_solver.cpp
+  fluid/row_fft.cpp
   fluid/fft_poisson.cpp
   fluid/fluid_solver.cpp
   io/json.cpp

@@ -1,9 +1,9 @@
 #include "fluid/fft_poisson.hpp"
 
-#include <unsupported/Eigen/FFT>
-
 #include <algorithm>
 #include <cmath>
+
+#include "fluid/row_fft.hpp"
 
 namespace rf {
 
@@ -17,9 +17,7 @@ struct FFTPoisson::Impl {
   // Thomas factors of this rank's modes, row by row (ny x my_modes, the modes
   // contiguous: the elimination runs over them at once, row after row).
   std::vector<double> cp, rden, lo;  // c'_j, 1 / d'_j, and the sub-diagonal as used
-  Eigen::FFT<double> fft;
-  std::vector<double> row;
-  std::vector<std::complex<double>> spec;
+  RowFFT fft;                              // the rows' real transforms, all own rows at once
   std::vector<std::complex<double>> mine;  // own rows x all modes (each row's half spectrum)
   std::vector<std::complex<double>> hat;   // all rows x own modes
   std::vector<std::complex<double>> send, recv;
@@ -99,13 +97,11 @@ PetscErrorCode FFTPoisson::Create(const StaggeredGrid &g, Vec model) {
       m.cp[j * nm + kk] = u / d;
     }
   }
-  m.row.assign(m.nx, 0.0);
-  m.spec.assign(m.nk, 0.0);
+  m.fft = RowFFT((int)m.nx);
   m.mine.assign(own * m.nk, 0.0);
   m.hat.assign(m.ny * nm, 0.0);
   m.send.assign(std::max(own * m.nk, m.ny * nm), 0.0);
   m.recv.assign(std::max(own * m.nk, m.ny * nm), 0.0);
-  m.fft.SetFlag(Eigen::FFT<double>::HalfSpectrum);
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -116,11 +112,7 @@ PetscErrorCode FFTPoisson::Solve(Vec b, Vec x) {
   // The own rows to their half spectra.
   const PetscScalar *a;
   PetscCall(VecGetArrayRead(b, &a));
-  for (PetscInt jj = 0; jj < own; ++jj) {
-    for (PetscInt i = 0; i < m.nx; ++i) m.row[i] = PetscRealPart(a[jj * m.nx + i]);
-    m.fft.fwd(m.spec, m.row);
-    std::copy(m.spec.begin(), m.spec.begin() + nk, m.mine.begin() + jj * nk);
-  }
+  if (own > 0) m.fft.Forward((int)own, a, m.mine.data());
   PetscCall(VecRestoreArrayRead(b, &a));
   // Rows -> modes: to rank r its modes of the own rows; from rank r its rows
   // of this rank's modes.
@@ -183,11 +175,7 @@ PetscErrorCode FFTPoisson::Solve(Vec b, Vec x) {
   // Back to the own rows.
   PetscScalar *xa;
   PetscCall(VecGetArray(x, &xa));
-  for (PetscInt jj = 0; jj < own; ++jj) {
-    std::copy(m.mine.begin() + jj * nk, m.mine.begin() + (jj + 1) * nk, m.spec.begin());
-    m.fft.inv(m.row, m.spec, m.nx);
-    for (PetscInt i = 0; i < m.nx; ++i) xa[jj * m.nx + i] = m.row[i];
-  }
+  if (own > 0) m.fft.Inverse((int)own, m.mine.data(), xa);
   PetscCall(VecRestoreArray(x, &xa));
   PetscFunctionReturn(PETSC_SUCCESS);
 }

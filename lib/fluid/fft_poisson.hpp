@@ -7,8 +7,8 @@
 // factored once per mode, and solved for all modes together row by row. The
 // k = 0 mode is singular (the constants): the right side's mean is removed
 // and the first unknown pinned, then the solution's mean removed, both in
-// that mode's coefficients (each row's sum). Real FFTs of the rows by Eigen's
-// FFT (kissfft).
+// that mode's coefficients (each row's sum). The rows' real FFTs all at once
+// (fluid/row_fft.hpp).
 //
 // Parallel layout: every rank owns whole rows (the grid's DMDA is split in y
 // only: StaggeredGrid). Each rank transforms its own rows, one all-to-all

@@ -72,9 +72,11 @@ PetscErrorCode ConstraintCoupling::RecordProduct(const double *z) {
     kaz_.emplace_back();
     kjx_.emplace_back();
   }
-  PetscCall(VecCopy(fx_, kwu_[kused_]));
-  PetscCall(VecCopy(fy_, kwv_[kused_]));
-  PetscCall(VecCopy(tg_.fluid->FieldPotential(), kphi_[kused_]));
+  // Kept by exchanging the fields with the pool's (no copy): the work
+  // fields are overwritten by the next product (ProjectForces).
+  std::swap(fx_, kwu_[kused_]);
+  std::swap(fy_, kwv_[kused_]);
+  tg_.fluid->ExchangeFieldPotential(&kphi_[kused_]);
   kz_[kused_].assign(z, z + 2 * Points());
   ++kused_;
   PetscFunctionReturn(PETSC_SUCCESS);
@@ -270,6 +272,32 @@ PetscErrorCode ConstraintCoupling::FlapResponse(const double *x, std::vector<dou
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
+PetscErrorCode ConstraintCoupling::FlapResponse(const Eigen::MatrixXd &X, Eigen::MatrixXd *dV) {
+  PetscFunctionBeginUser;
+  FilamentSystem &fs = *tg_.flaps;
+  const double scale = -(1.0 + flap_beta_) / tg_.drive->eps;
+  const Eigen::Index K = X.cols();
+  // The flaps' rows (2 n each, node 0 the clamp: no unknown) from the points'.
+  Eigen::Index rows = 0;
+  for (const Filament &f : fs.flaps) rows += 2 * f.Points();
+  Eigen::MatrixXd da = Eigen::MatrixXd::Zero(rows, K), dv;
+  Eigen::Index r0 = 0;
+  for (size_t i = 0; i < fs.flaps.size(); ++i) {
+    const PetscInt np = fs.flaps[i].Points(), o = flap_offset_[i];
+    da.middleRows(r0 + 2, 2 * (np - 1)) = scale * X.middleRows(2 * o, 2 * (np - 1));
+    r0 += 2 * np;
+  }
+  PetscCall(fs.LinearResponse(da, &dv));
+  dV->setZero(X.rows(), K);
+  r0 = 0;
+  for (size_t i = 0; i < fs.flaps.size(); ++i) {
+    const PetscInt np = fs.flaps[i].Points(), o = flap_offset_[i];
+    dV->middleRows(2 * o, 2 * (np - 1)) = dv.middleRows(r0 + 2, 2 * (np - 1));
+    r0 += 2 * np;
+  }
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
 PetscErrorCode ConstraintCoupling::AssembleFlapPC() {
   PetscFunctionBeginUser;
   PetscCall(PetscLogEventBegin(Events().constraint, 0, 0, 0, 0));
@@ -282,13 +310,11 @@ PetscErrorCode ConstraintCoupling::AssembleFlapPC() {
     for (const GramEntry &e : entries)
       if (e.row >= nb_ && e.col >= nb_) M(2 * (e.row - nb_) + c, 2 * (e.col - nb_) + c) += h_ * e.value * ds_[e.col];
   }
-  std::vector<double> x(2 * n, 0.0), dV;
-  for (PetscInt j = 0; j < m; ++j) {
-    x[2 * nb_ + j] = 1.0;
-    PetscCall(FlapResponse(x.data(), &dV));
-    x[2 * nb_ + j] = 0.0;
-    for (PetscInt i = 0; i < m; ++i) M(i, j) -= dV[2 * nb_ + i];
-  }
+  // The flaps' response to each of their unknowns, all at once.
+  Eigen::MatrixXd X = Eigen::MatrixXd::Zero(2 * n, m), dV;
+  X.bottomRows(m).setIdentity();
+  PetscCall(FlapResponse(X, &dV));
+  M -= dV.bottomRows(m);
   flap_lu_.compute(M);
   flap_block_ = M;
   flap_pc_age_ = 0;
@@ -324,9 +350,9 @@ PetscErrorCode ConstraintCoupling::Mult(const double *x, double *y) {
   PetscFunctionBeginUser;
   const PetscInt n = Points();
   PetscCall(ProjectForces(x));
-  PetscCall(RecordProduct(x));
+  PetscCall(RecordProduct(x));  // the field h P S x now in kwu_, kwv_ [kused_ - 1]
   std::vector<double> Jx;
-  PetscCall(transfer_.Interpolate(fx_, fy_, &Jx));
+  PetscCall(transfer_.Interpolate(kwu_[kused_ - 1], kwv_[kused_ - 1], &Jx));
   for (PetscInt m = 0; m < 2 * n; ++m) y[m] = Jx[m];
   if (tg_.flaps) {
     std::vector<double> dV;
@@ -395,14 +421,14 @@ PetscErrorCode ConstraintCoupling::BuildRecycled() {
   // cell since) - dV/dlambda z_j (the flaps' response, recomputed at their
   // current linearisation: it changes fast, by the tension and the spring).
   Eigen::MatrixXd W(m, k), Z(m, k);
-  std::vector<double> dV;
   for (Eigen::Index j = 0; j < k; ++j) {
     W.col(j) = Eigen::Map<const Eigen::VectorXd>(rjx_[j].data(), m);
     Z.col(j) = Eigen::Map<const Eigen::VectorXd>(rz_[j].data(), m);
-    if (tg_.flaps) {
-      PetscCall(FlapResponse(rz_[j].data(), &dV));
-      for (Eigen::Index i = 2 * nb_; i < m; ++i) W(i, j) -= dV[i];
-    }
+  }
+  if (tg_.flaps) {
+    Eigen::MatrixXd dV;
+    PetscCall(FlapResponse(Z, &dV));  // all k at once
+    W.bottomRows(m - 2 * nb_) -= dV.bottomRows(m - 2 * nb_);
   }
   // The least-squares fit of a residual by the w_j, regularised (mu^2 =
   // kRecycledReg^2 max_j |w_j|^2 added to W^T W): continuous in the kept

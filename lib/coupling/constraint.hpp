@@ -132,6 +132,8 @@ class ConstraintCoupling : public Coupling {
   // (its potential in FluidSolver::FieldPotential()).
   PetscErrorCode ProjectForces(const double *x);
   PetscErrorCode FlapResponse(const double *x, std::vector<double> *dV);  // dV/dlambda x at the flaps' rows
+  // The same for the columns of X (2 Points() x K) at once (one solve with K right sides).
+  PetscErrorCode FlapResponse(const Eigen::MatrixXd &X, Eigen::MatrixXd *dV);
   // The force (fluid scaling) that the flaps take at unknown m: lambda_[m], or
   // at second order its extrapolation to t^{n+1}.
   double FlapForce(PetscInt m) const {

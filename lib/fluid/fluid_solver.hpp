@@ -98,6 +98,9 @@ class FluidSolver {
   PetscErrorCode ProjectField(Vec du, Vec dv);
   // The potential phi of the last ProjectField() (valid until the next call).
   Vec FieldPotential() const { return phi_; }
+  // Exchanges that potential with *x (a vector of the same layout) instead
+  // of copying it: the next ProjectField() overwrites what *x held.
+  void ExchangeFieldPotential(Vec *x) { std::swap(phi_, *x); }
   // After Project(): the state moved by a combination of projected increments,
   // as Reproject() would move it for u_star += sum c_k (du_k, dv_k) but with no
   // Poisson solve: (u, v) += sum c_k (wu_k, wv_k) and p += sum c_k phi_k / dt,

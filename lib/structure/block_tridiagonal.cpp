@@ -59,6 +59,18 @@ void BlockTridiagonal::Solve(Eigen::VectorXd *x) const {
   for (int b = n - 2; b >= 0; --b) v.segment<kBlock>(kBlock * b) -= w_[b] * v.segment<kBlock>(kBlock * (b + 1));
 }
 
+void BlockTridiagonal::Solve(Eigen::MatrixXd *x) const {
+  const int n = Blocks();
+  Eigen::MatrixXd &v = *x;
+  for (int b = 0; b < n; ++b) {
+    Eigen::Matrix<double, kBlock, Eigen::Dynamic> r = v.middleRows<kBlock>(kBlock * b);
+    if (b > 0) r.noalias() -= lo_[b] * v.middleRows<kBlock>(kBlock * (b - 1));
+    v.middleRows<kBlock>(kBlock * b) = lu_[b].solve(r);
+  }
+  for (int b = n - 2; b >= 0; --b)
+    v.middleRows<kBlock>(kBlock * b) -= w_[b] * v.middleRows<kBlock>(kBlock * (b + 1));
+}
+
 Eigen::SparseMatrix<double> BlockTridiagonal::ToSparse() const {
   std::vector<Eigen::Triplet<double>> t;
   const int n = Blocks();

@@ -35,6 +35,8 @@ class BlockTridiagonal {
   bool Factor();
   // Solves A x = b in place (after Factor()).
   void Solve(Eigen::VectorXd *b) const;
+  // The same for every column of B (Size() x K) at once.
+  void Solve(Eigen::MatrixXd *B) const;
   // The matrix as assembled (before Factor()), for tests.
   Eigen::SparseMatrix<double> ToSparse() const;
 

@@ -226,6 +226,20 @@ void Filament::PredictResponse(const std::vector<double> &da, std::vector<double
   }
 }
 
+void Filament::PredictResponse(const Eigen::MatrixXd &da, Eigen::MatrixXd *dY) const {
+  const PetscInt m = n_ - 1;
+  const Eigen::Index K = da.cols();
+  Eigen::MatrixXd R(m, 2 * K);  // columns (x, y) of each change
+  for (Eigen::Index c = 0; c < K; ++c)
+    for (PetscInt k = 1; k < n_; ++k)
+      for (int d = 0; d < 2; ++d) R(k - 1, 2 * c + d) = c_ * da(2 * k + d, c);
+  const Eigen::MatrixXd Yu = lu_->solve(R);
+  dY->setZero(2 * n_, K);
+  for (Eigen::Index c = 0; c < K; ++c)
+    for (PetscInt k = 1; k < n_; ++k)
+      for (int d = 0; d < 2; ++d) (*dY)(2 * k + d, c) = Yu(k - 1, 2 * c + d);
+}
+
 double Filament::MaxEdgeError(const std::vector<double> &P) const {
   double r = 0;
   for (PetscInt e = 0; e < n_ - 1; ++e) {

@@ -105,6 +105,8 @@ class Filament {
   // matrix of the last Predict(); 0 at the base. For the Jacobian of the
   // constraint coupling (FilamentSystem::LinearResponse).
   void PredictResponse(const std::vector<double> &da, std::vector<double> *dY) const;
+  // The same for the columns of da (2n x K) at once, into dY (2n x K; one solve).
+  void PredictResponse(const Eigen::MatrixXd &da, Eigen::MatrixXd *dY) const;
   // dX_t^{n+1} / dY of the last Predict() (the BDF2 formula's leading factor).
   double VelocityFactor() const { return a_; }
   // The length of the last committed step (0 before the first).

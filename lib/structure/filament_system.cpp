@@ -313,6 +313,36 @@ PetscErrorCode FilamentSystem::LinearResponse(const std::vector<std::vector<doub
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
+PetscErrorCode FilamentSystem::LinearResponse(const Eigen::MatrixXd &da, Eigen::MatrixXd *dV) {
+  PetscFunctionBeginUser;
+  const size_t nf = flaps.size();
+  PetscCheck(consistent && kkt_valid_, PETSC_COMM_SELF, kErrRuntime,
+             "LinearResponse needs a consistent step (FilamentSystem::consistent) to linearise about");
+  const StepIndex idx(flaps);
+  const Eigen::Index K = da.cols();
+  Eigen::MatrixXd z = Eigen::MatrixXd::Zero(idx.Size(), K), dp;
+  Eigen::Index row = 0;
+  for (size_t i = 0; i < nf; ++i) {
+    const Eigen::Index rows = 2 * flaps[i].Points();
+    flaps[i].PredictResponse(da.middleRows(row, rows), &dp);
+    for (PetscInt k = 1; k <= idx.ne[i]; ++k)
+      for (int d = 0; d < 2; ++d) z.row(idx.Y(i, k, d)) = dp.row(2 * k + d);
+    row += rows;
+  }
+  PetscCheck(row == da.rows(), PETSC_COMM_SELF, PETSC_ERR_ARG_SIZ, "LinearResponse: %d rows for the flaps' %d values",
+             (int)da.rows(), (int)row);
+  kkt_.Solve(&z);
+  dV->setZero(row, K);
+  row = 0;
+  for (size_t i = 0; i < nf; ++i) {
+    const double a = flaps[i].VelocityFactor();
+    for (PetscInt k = 1; k <= idx.ne[i]; ++k)
+      for (int d = 0; d < 2; ++d) dV->row(row + 2 * k + d) = a * z.row(idx.Y(i, k, d));
+    row += 2 * flaps[i].Points();
+  }
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
 // The Newton iteration of the projection with the spring's state fixed.
 PetscErrorCode FilamentSystem::Project(double *residual, PetscInt *total,
                                        const std::function<Eigen::Vector2d()> &tip_vector,

@@ -69,6 +69,11 @@ class FilamentSystem {
   // constraint coupling's Schur complement (coupling/constraint.hpp; Goza &
   // Colonius 2017). Call before the next Step().
   PetscErrorCode LinearResponse(const std::vector<std::vector<double>> &da, std::vector<std::vector<double>> *dV);
+  // The same for K changes at once: the columns of da (every flap's 2n
+  // values, flap after flap: 2 sum n rows), into the columns of dV; one
+  // solve with K right sides (in the constraint coupling's preconditioner,
+  // 32 to 120 of them, 2-5 times less time than one by one).
+  PetscErrorCode LinearResponse(const Eigen::MatrixXd &da, Eigen::MatrixXd *dV);
   void SaveState(StateBag *bag) const;
   PetscErrorCode LoadState(MPI_Comm comm, const StateBag &bag);
   // Tip distance |d| (two flaps).

@@ -221,6 +221,33 @@ static PetscErrorCode TestFilament() {
     // on 2026-12-22) was 8.5e-7, 1.6e-4 and 2.1e-2 off.
     RF_CHECK(err < 1e-6 * ref);
     RF_CHECK(unconstrained > 0.5 * ref);
+    // The batched response (K right sides at once, the constraint coupling's
+    // preconditioner): column by column the single one's, to round-off, for
+    // da, -3 da and unit changes of a node's x and y.
+    const PetscInt rows = 4 * n;
+    Eigen::MatrixXd DA = Eigen::MatrixXd::Zero(rows, 4), DV;
+    for (int i = 0; i < 2; ++i)
+      for (PetscInt m = 0; m < 2 * n; ++m) {
+        DA(2 * n * i + m, 0) = da[i][m];
+        DA(2 * n * i + m, 1) = -3 * da[i][m];
+      }
+    DA(2 * n + 2 * (n / 2), 2) = 1.0;
+    DA(2 * (n - 1) + 1, 3) = 1.0;
+    PetscCall(sys.LinearResponse(DA, &DV));
+    double berr = 0, bref = 0;
+    for (int c = 0; c < 4; ++c) {
+      std::vector<std::vector<double>> dac(2, std::vector<double>(2 * n)), dVc;
+      for (int i = 0; i < 2; ++i)
+        for (PetscInt m = 0; m < 2 * n; ++m) dac[i][m] = DA(2 * n * i + m, c);
+      PetscCall(sys.LinearResponse(dac, &dVc));
+      for (int i = 0; i < 2; ++i)
+        for (PetscInt m = 0; m < 2 * n; ++m) {
+          berr = std::fmax(berr, std::fabs(DV(2 * n * i + m, c) - dVc[i][m]));
+          bref = std::fmax(bref, std::fabs(dVc[i][m]));
+        }
+    }
+    PetscCall(PetscPrintf(PETSC_COMM_WORLD, "batched linear response: max |difference| = %.2e of %.2e\n", berr, bref));
+    RF_CHECK(bref > 0 && berr <= 1e-13 * bref);
   }
   {
     // A block-tridiagonal matrix of the consistent step's kind (each block a

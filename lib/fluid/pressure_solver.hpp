@@ -33,7 +33,8 @@ class PressureSolver {
 
   // Solves A x = b; x holds the initial guess on entry. b is made consistent
   // (its null-space component removed). Errors out, naming the reason, if the
-  // KSP does not converge.
+  // KSP does not converge. With -pressure_fft the FFT solver directly (one
+  // iteration counted; b is not changed).
   // step names the time step in the error message.
   PetscErrorCode Solve(Vec b, Vec x, PetscInt step);
   // x = A^{-1} b by the exact FFT-tridiagonal solver of fluid/fft_poisson.hpp

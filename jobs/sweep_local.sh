@@ -62,7 +62,13 @@ reap() {  # waits for one running case; notes a stop by a signal
   [ $left -lt 0 ] && left=0
   echo "    about $(( left * ( $(date +%s) - start ) / done_now / 60 )) min left for $left case(s) not yet started"
 }
-for k in "${!cases[@]}"; do
+# The longest cases first (their steps scale with the period, T ~ alpha: a
+# 15 deg case takes about 1.8 times an 8 deg one), so that the two slots
+# finish at nearly the same time (longest-processing-time order).
+mapfile -t order < <(for k in "${!cases[@]}"; do
+  echo "$(sed -n 's/^-alpha_deg //p' "petsc-options/sweep/${cases[$k]}") $k"
+done | sort -s -k1,1gr | awk '{print $2}')
+for k in "${order[@]}"; do
   # Every case goes through jobs/run_case.sh, which skips one finished with
   # these settings (saying what ended it) and refuses a directory of other
   # settings (a smoke test's 50 steps are not a finished case).

@@ -337,6 +337,28 @@ def main():
     F.check(re.search(r"2\. flat wall, alpha 8: .* reproduced \(> 1\)", p.stdout) is not None,
             "findings.py: finding 2 reproduced at alpha 8")
     F.check("skipped broken" in p.stdout, "findings.py skips the broken case")
+    # jobs/compare_sweeps.py: the sweep's results.csv against a copy whose first completed
+    # case has hhat 1.25 times larger: that case -20.00 %, every other +0.00 %.
+    src = os.path.join(out, "results.csv")
+    with open(src) as f:
+        rows = list(csv.DictReader(f))
+    first = next(r for r in rows if r["status"] == "completed")
+    first["hhat"] = "%.12g" % (1.25 * float(first["hhat"]))
+    other = os.path.join(root, "results_other.csv")
+    with open(other, "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=list(rows[0].keys()))
+        w.writeheader()
+        w.writerows(rows)
+    p = subprocess.run([PYTHON, os.path.join(REPO, "jobs", "compare_sweeps.py"), src, other, "--labels", "a,b"],
+                       stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, timeout=120)
+    print(p.stdout)
+    completed = sum(r["status"] == "completed" for r in rows)
+    F.check(p.returncode == 0, "compare_sweeps.py exits with status 0 (got %d)" % p.returncode)
+    table = "\n".join(line for line in p.stdout.splitlines() if line.startswith("| "))
+    F.check(table.count("-20.00 %") == 1 and table.count("+0.00 %") == completed - 1,
+            "compare_sweeps.py: one case -20.00 %%, the %d others +0.00 %%" % (completed - 1))
+    F.check("mean %+.2f %% over %d cases" % (-20.0 / completed, completed) in p.stdout,
+            "compare_sweeps.py: the mean change over the %d completed cases" % completed)
     empty = os.path.join(root, "empty")
     os.makedirs(empty)
     status, text = run_script([empty])

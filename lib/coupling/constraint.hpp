@@ -72,10 +72,12 @@ struct ConstraintOptions {
   // preconditioner (BuildRecycled). The production case at dt 5.2e-4, 1500
   // steps from rest: 4.07 GMRES iterations per step with none, 2.11 with 16,
   // 1.80 with 32, 1.66 with 48, 1.53 with 64; each costs the flaps' linear
-  // response once per Newton iteration (about 0.011 ms), so 32: in one batch of
-  // runs (contended, FFT, 1 rank) the step took 0.81 of its time without, as with
-  // 48, 0.89 with 64; against the flow alone of the same benchmark run 2.33 times
-  // its step instead of 2.85 (docs/PERFORMANCE.md).
+  // response once per Newton iteration (then about 0.011 ms each; since
+  // 2026-12-23 all of them in one solve with many right sides), so 32: in one
+  // batch of runs (contended, FFT, 1 rank) the step took 0.81 of its time
+  // without, as with 48, 0.89 with 64; against the flow alone of the same
+  // benchmark run 2.33 times its step instead of 2.85 (docs/notebook/
+  // 2026-12-23-cost-per-step.md, the figures of 2026-12-22).
   PetscInt recycle = 32;
   PetscInt startup_levels = 6;  // -constraint_startup_levels: the first step in sub-steps down to h / 2^L
   PetscErrorCode SetFromOptions(MPI_Comm comm);

@@ -253,29 +253,17 @@ PetscErrorCode ConstraintCoupling::AssembleBucklePC() {
 
 PetscErrorCode ConstraintCoupling::FlapResponse(const double *x, std::vector<double> *dV) {
   PetscFunctionBeginUser;
-  FilamentSystem &fs = *tg_.flaps;
-  const double scale = -(1.0 + flap_beta_) / tg_.drive->eps;  // the flaps' force of StepFlaps(), per unit lambda
-  std::vector<std::vector<double>> da(fs.flaps.size()), dv;
-  for (size_t i = 0; i < fs.flaps.size(); ++i) {
-    const PetscInt np = fs.flaps[i].Points(), o = flap_offset_[i];
-    da[i].assign(2 * np, 0.0);
-    for (PetscInt k = 1; k < np; ++k)
-      for (int d = 0; d < 2; ++d) da[i][2 * k + d] = scale * x[2 * (o + k - 1) + d];
-  }
-  PetscCall(fs.LinearResponse(da, &dv));
-  dV->assign(2 * Points(), 0.0);
-  for (size_t i = 0; i < fs.flaps.size(); ++i) {
-    const PetscInt np = fs.flaps[i].Points(), o = flap_offset_[i];
-    for (PetscInt k = 1; k < np; ++k)
-      for (int d = 0; d < 2; ++d) (*dV)[2 * (o + k - 1) + d] = dv[i][2 * k + d];
-  }
+  const Eigen::Index m = 2 * (Eigen::Index)Points();
+  Eigen::MatrixXd out;
+  PetscCall(FlapResponse(Eigen::Map<const Eigen::MatrixXd>(x, m, 1), &out));
+  dV->assign(out.data(), out.data() + m);
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
 PetscErrorCode ConstraintCoupling::FlapResponse(const Eigen::MatrixXd &X, Eigen::MatrixXd *dV) {
   PetscFunctionBeginUser;
   FilamentSystem &fs = *tg_.flaps;
-  const double scale = -(1.0 + flap_beta_) / tg_.drive->eps;
+  const double scale = -(1.0 + flap_beta_) / tg_.drive->eps;  // the flaps' force of StepFlaps(), per unit lambda
   const Eigen::Index K = X.cols();
   // The flaps' rows (2 n each, node 0 the clamp: no unknown) from the points'.
   Eigen::Index rows = 0;

@@ -214,16 +214,9 @@ void Filament::ApplyTension(const std::vector<double> &dT, const Eigen::Vector2d
 }
 
 void Filament::PredictResponse(const std::vector<double> &da, std::vector<double> *dY) const {
-  const PetscInt m = n_ - 1;
-  Eigen::MatrixXd R(m, 2);
-  for (PetscInt k = 1; k < n_; ++k)
-    for (int d = 0; d < 2; ++d) R(k - 1, d) = c_ * da[2 * k + d];
-  const Eigen::MatrixXd Yu = lu_->solve(R);
-  dY->assign(2 * n_, 0.0);
-  for (PetscInt k = 1; k < n_; ++k) {
-    (*dY)[2 * k] = Yu(k - 1, 0);
-    (*dY)[2 * k + 1] = Yu(k - 1, 1);
-  }
+  Eigen::MatrixXd out;
+  PredictResponse(Eigen::Map<const Eigen::MatrixXd>(da.data(), 2 * n_, 1), &out);
+  dY->assign(out.data(), out.data() + 2 * n_);
 }
 
 void Filament::PredictResponse(const Eigen::MatrixXd &da, Eigen::MatrixXd *dY) const {

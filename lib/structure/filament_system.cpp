@@ -289,32 +289,32 @@ PetscErrorCode FilamentSystem::Polish(bool with_spring, const std::vector<std::v
 PetscErrorCode FilamentSystem::LinearResponse(const std::vector<std::vector<double>> &da,
                                               std::vector<std::vector<double>> *dV) {
   PetscFunctionBeginUser;
-  const size_t nf = flaps.size();
-  // The derivative of the consistent step: J dz = (dY_pred, 0, 0), J the
-  // Jacobian of its equations at its solution (factored by Polish).
-  PetscCheck(consistent && kkt_valid_, PETSC_COMM_SELF, kErrRuntime,
-             "LinearResponse needs a consistent step (FilamentSystem::consistent) to linearise about");
-  const StepIndex idx(flaps);
-  Eigen::VectorXd z = Eigen::VectorXd::Zero(idx.Size());
-  std::vector<double> dp;
-  for (size_t i = 0; i < nf; ++i) {
-    flaps[i].PredictResponse(da[i], &dp);
-    for (PetscInt k = 1; k <= idx.ne[i]; ++k)
-      for (int d = 0; d < 2; ++d) z[idx.Y(i, k, d)] = dp[2 * k + d];
+  Eigen::Index rows = 0;
+  for (const Filament &f : flaps) rows += 2 * f.Points();
+  Eigen::MatrixXd a(rows, 1), v;
+  rows = 0;
+  for (size_t i = 0; i < flaps.size(); ++i) {
+    const Eigen::Index n = 2 * flaps[i].Points();
+    PetscCheck((Eigen::Index)da[i].size() == n, PETSC_COMM_SELF, PETSC_ERR_ARG_SIZ,
+               "LinearResponse: flap %d has %d values, not %d", (int)i, (int)da[i].size(), (int)n);
+    a.middleRows(rows, n) = Eigen::Map<const Eigen::VectorXd>(da[i].data(), n);
+    rows += n;
   }
-  kkt_.Solve(&z);
-  dV->resize(nf);
-  for (size_t i = 0; i < nf; ++i) {
-    const double a = flaps[i].VelocityFactor();
-    (*dV)[i].assign(2 * (idx.ne[i] + 1), 0.0);
-    for (PetscInt k = 1; k <= idx.ne[i]; ++k)
-      for (int d = 0; d < 2; ++d) (*dV)[i][2 * k + d] = a * z[idx.Y(i, k, d)];
+  PetscCall(LinearResponse(a, &v));
+  dV->resize(flaps.size());
+  rows = 0;
+  for (size_t i = 0; i < flaps.size(); ++i) {
+    const Eigen::Index n = 2 * flaps[i].Points();
+    (*dV)[i].assign(v.data() + rows, v.data() + rows + n);
+    rows += n;
   }
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
 PetscErrorCode FilamentSystem::LinearResponse(const Eigen::MatrixXd &da, Eigen::MatrixXd *dV) {
   PetscFunctionBeginUser;
+  // The derivative of the consistent step: J dz = (dY_pred, 0, 0), J the
+  // Jacobian of its equations at its solution (factored by Polish).
   const size_t nf = flaps.size();
   PetscCheck(consistent && kkt_valid_, PETSC_COMM_SELF, kErrRuntime,
              "LinearResponse needs a consistent step (FilamentSystem::consistent) to linearise about");

@@ -71,8 +71,8 @@ class FilamentSystem {
   PetscErrorCode LinearResponse(const std::vector<std::vector<double>> &da, std::vector<std::vector<double>> *dV);
   // The same for K changes at once: the columns of da (every flap's 2n
   // values, flap after flap: 2 sum n rows), into the columns of dV; one
-  // solve with K right sides (in the constraint coupling's preconditioner,
-  // 32 to 120 of them, 2-5 times less time than one by one).
+  // solve with K right sides (the constraint coupling's preconditioner asks
+  // for 32 to 120 at a time; the one above is this with K = 1).
   PetscErrorCode LinearResponse(const Eigen::MatrixXd &da, Eigen::MatrixXd *dV);
   void SaveState(StateBag *bag) const;
   PetscErrorCode LoadState(MPI_Comm comm, const StateBag &bag);

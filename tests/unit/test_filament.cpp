@@ -222,8 +222,9 @@ static PetscErrorCode TestFilament() {
     RF_CHECK(err < 1e-6 * ref);
     RF_CHECK(unconstrained > 0.5 * ref);
     // The batched response (K right sides at once, the constraint coupling's
-    // preconditioner): column by column the single one's, to round-off, for
-    // da, -3 da and unit changes of a node's x and y.
+    // preconditioner): each column as when solved alone (the single response
+    // is the batch of one, checked above against the differences), to
+    // round-off, for da, -3 da and unit changes of a node's x and y.
     const PetscInt rows = 4 * n;
     Eigen::MatrixXd DA = Eigen::MatrixXd::Zero(rows, 4), DV;
     for (int i = 0; i < 2; ++i)

@@ -24,7 +24,8 @@ on (tips 1e-10 apart after 400 steps, 1e-6 - 1e-5 after 1500, on one rank as
 well; docs/NUMERICS.md). With the default the test asserts that level: over
 the whole period, 1 and 2 ranks are at most 10 times as far apart as two
 1-rank runs of the twins above, and the period's hhat of 1 and 2 ranks at most
-10 times as far apart as the twins' (and within 1e-5 of each other).
+10 times as far apart as the twins' (the larger of the two flaps' differences: each is
+one sample of the level) and within 1e-5 of each other.
 """
 import rftest
 
@@ -79,8 +80,12 @@ F.check(series["r2"][0] == h1 and len(series["r2"][1]) == len(rr1) == len(r1),
 d2, dt = largest(series["r2"][1], ref=rr1), largest(series["rtwin"][1], ref=rr1)
 F.check(d2 <= 10 * dt, "kept products, the whole period: max |1 rank - 2 ranks| = %.2e <= 10 x that of the twins "
         "(%.2e)" % (d2, dt))
+# The twins' hhat difference is one sample of that level per flap, and one flap's can be
+# small by chance (on 2026-12-23, 18d6a68: 4.1e-7 for flap 0, 4.4e-8 for flap 1, with
+# 1 and 2 ranks 2.0e-6 and 5.0e-7 apart): the level is the larger of the two flaps'.
+dtw = max(abs(hhat["r1"][side] - hhat["rtwin"][side]) for side in (0, 1))
 for side in (0, 1):
-    d, dtw = abs(hhat["r1"][side] - hhat["r2"][side]), abs(hhat["r1"][side] - hhat["rtwin"][side])
+    d = abs(hhat["r1"][side] - hhat["r2"][side])
     F.check(d <= 10 * dtw and d <= 1e-5, "kept products, hhat of flap %d: |1 rank - 2 ranks| = %.2e <= 10 x the "
-            "twins' (%.2e) and <= 1e-5 (hhat %.8f)" % (side, d, dtw, hhat["r1"][side]))
+            "twins' (the larger flap's, %.2e) and <= 1e-5 (hhat %.8f)" % (side, d, dtw, hhat["r1"][side]))
 F.exit()

@@ -1,7 +1,7 @@
 # The study's run settings, sourced by jobs/sweep_local.sh, jobs/sweep_slurm.sbatch
 # and jobs/grid_convergence.sh so that they cannot drift apart: dt = 5.2e-4
-# (docs/PERFORMANCE.md, "Time step": within 1.2 % of the dt -> 0 limit where
-# measured), 15 periods from rest, means over the last 10 (a standard error of
+# (docs/PERFORMANCE.md, "Time step": within 0.5 % of dt / 4 within one state in
+# the four cases measured), 15 periods from rest, means over the last 10 (a standard error of
 # about 1 % of hhat from the flaps' period-to-period scatter), snapshots in the
 # last two periods. Also
 # run_study_case below, which jobs/gain_study.sh sources

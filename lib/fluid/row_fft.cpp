@@ -198,13 +198,13 @@ void RowFFT::Transform(int pairs) {
   }
 }
 
+void RowFFT::Buffers(size_t size) {
+  for (std::vector<double> *b : {&re_, &im_, &wr_, &wi_}) b->resize(size);
+}
+
 void RowFFT::Forward(int rows, const double *in, std::complex<double> *out) {
   const int n = n_, nk = Modes(), P = (rows + 1) / 2;
-  const size_t size = (size_t)n * P;
-  re_.resize(size);
-  im_.resize(size);
-  wr_.resize(size);
-  wi_.resize(size);
+  Buffers((size_t)n * P);
   for (int p = 0; p < P; ++p) {
     const double *a = in + (size_t)2 * p * n, *b = 2 * p + 1 < rows ? a + n : nullptr;
     for (int i = 0; i < n; ++i) {
@@ -225,11 +225,7 @@ void RowFFT::Forward(int rows, const double *in, std::complex<double> *out) {
 
 void RowFFT::Inverse(int rows, const std::complex<double> *in, double *out) {
   const int n = n_, nk = Modes(), P = (rows + 1) / 2;
-  const size_t size = (size_t)n * P;
-  re_.resize(size);
-  im_.resize(size);
-  wr_.resize(size);
-  wi_.resize(size);
+  Buffers((size_t)n * P);
   // Z_k = X^a_k + i X^b_k over the whole spectrum (X_{n-k} = conj X_k), stored
   // with its parts swapped: the forward transform then gives the inverse's
   // (unscaled), parts swapped.

@@ -42,6 +42,7 @@ class RowFFT {
   // The complex transform of pairs sequences held in re_, im_ (n x pairs,
   // the pairs contiguous), in place, by the stages; work arrays wr_, wi_.
   void Transform(int pairs);
+  void Buffers(size_t size);  // re_, im_, wr_, wi_ of size values each
   int n_;
   std::vector<int> radix_;
   // Per stage, its twiddles w^{p u} (w = e^{-2 pi i / len}, p < len / r,

@@ -48,28 +48,24 @@ bool BlockTridiagonal::Factor() {
   return true;
 }
 
-void BlockTridiagonal::Solve(Eigen::VectorXd *x) const {
+// Forward elimination with the factored diagonal blocks, then back
+// substitution; one column (a vector) or many at once.
+template <class M>
+void BlockTridiagonal::SolveColumns(M *x) const {
   const int n = Blocks();
-  Eigen::VectorXd &v = *x;
+  M &v = *x;
   for (int b = 0; b < n; ++b) {
-    Eigen::Vector4d r = v.segment<kBlock>(kBlock * b);
-    if (b > 0) r -= lo_[b] * v.segment<kBlock>(kBlock * (b - 1));
-    v.segment<kBlock>(kBlock * b) = lu_[b].solve(r);
-  }
-  for (int b = n - 2; b >= 0; --b) v.segment<kBlock>(kBlock * b) -= w_[b] * v.segment<kBlock>(kBlock * (b + 1));
-}
-
-void BlockTridiagonal::Solve(Eigen::MatrixXd *x) const {
-  const int n = Blocks();
-  Eigen::MatrixXd &v = *x;
-  for (int b = 0; b < n; ++b) {
-    Eigen::Matrix<double, kBlock, Eigen::Dynamic> r = v.middleRows<kBlock>(kBlock * b);
-    if (b > 0) r.noalias() -= lo_[b] * v.middleRows<kBlock>(kBlock * (b - 1));
-    v.middleRows<kBlock>(kBlock * b) = lu_[b].solve(r);
+    Eigen::Matrix<double, kBlock, M::ColsAtCompileTime> r = v.template middleRows<kBlock>(kBlock * b);
+    if (b > 0) r.noalias() -= lo_[b] * v.template middleRows<kBlock>(kBlock * (b - 1));
+    v.template middleRows<kBlock>(kBlock * b) = lu_[b].solve(r);
   }
   for (int b = n - 2; b >= 0; --b)
-    v.middleRows<kBlock>(kBlock * b) -= w_[b] * v.middleRows<kBlock>(kBlock * (b + 1));
+    v.template middleRows<kBlock>(kBlock * b) -= w_[b] * v.template middleRows<kBlock>(kBlock * (b + 1));
 }
+
+void BlockTridiagonal::Solve(Eigen::VectorXd *x) const { SolveColumns(x); }
+
+void BlockTridiagonal::Solve(Eigen::MatrixXd *x) const { SolveColumns(x); }
 
 Eigen::SparseMatrix<double> BlockTridiagonal::ToSparse() const {
   std::vector<Eigen::Triplet<double>> t;

@@ -41,6 +41,8 @@ class BlockTridiagonal {
   Eigen::SparseMatrix<double> ToSparse() const;
 
  private:
+  template <class M>
+  void SolveColumns(M *x) const;  // both Solve()s
   std::vector<Block> lo_, di_, up_;  // lo_[b] couples block b to b - 1, up_[b] to b + 1
   std::vector<Eigen::PartialPivLU<Block>> lu_;
   std::vector<Block> w_;  // S_b^{-1} U_b

@@ -7,6 +7,7 @@ add_library(retinaflaps_lib STATIC
   core/petsc_util.cpp
   grid/staggered_grid.cpp
   fluid/operators.cpp
+  fluid/projection_guess.cpp
   fluid/pressure_solver.cpp
   fluid/row_fft.cpp
   fluid/fft_poisson.cpp

@@ -8,7 +8,7 @@ namespace rf {
 
 FluidSolver::~FluidSolver() {
   Vec *vecs[] = {&u,   &v,   &p,   &u_star, &v_star, &ul,   &vl,    &ru_,    &rv_,
-                 &ru_old_, &rv_old_, &rhs_, &pl_, &p_old_, &p_old2_, &p_flow_, &phi_, &phil_};
+                 &ru_old_, &rv_old_, &rhs_, &pl_, &p_flow_, &phi_, &phil_};
   for (Vec *x : vecs) (void)VecDestroy(x);
 }
 
@@ -19,7 +19,7 @@ PetscErrorCode FluidSolver::Create(const StaggeredGrid &g, PetscReal re) {
   PetscCheck(re > 0, g.comm, kErrInput, "the Reynolds number must be positive (got %g)", (double)re);
   PetscCall(DMCreateGlobalVector(g.da, &u));
   PetscCall(PetscObjectSetName((PetscObject)u, "u"));
-  Vec *globals[] = {&v, &p, &u_star, &v_star, &ru_, &rv_, &ru_old_, &rv_old_, &rhs_, &p_old_};
+  Vec *globals[] = {&v, &p, &u_star, &v_star, &ru_, &rv_, &ru_old_, &rv_old_, &rhs_};
   for (Vec *x : globals) PetscCall(VecDuplicate(u, x));
   PetscCall(PetscObjectSetName((PetscObject)v, "v"));
   PetscCall(PetscObjectSetName((PetscObject)p, "p"));
@@ -90,29 +90,16 @@ PetscErrorCode FluidSolver::Project(PetscReal dt) {
 
   PetscCall(PetscLogEventBegin(Events().poisson, 0, 0, 0, 0));
   Vec x = p_flow_ ? p_flow_ : p;  // the KSP's unknown: the flow's part, or the whole pressure
-  // The initial guess: the linear extrapolation 2 x^n - x^{n-1} (a constant
-  // step assumed), and for the flow's part of the pressure (the constraint
-  // coupling) the quadratic one 3 x^n - 3 x^{n-1} + x^{n-2} where three levels
-  // are known. At dt 5.2e-4 with BoomerAMG: the retina case's flow part 2.07
-  // iterations per step with the linear guess, 1.62 with the quadratic, 1.70
-  // with the cubic (its extrapolation error dominates); the Taylor-Green flow
-  // on the paper's grid 0.72 with the linear, 1.02 with the quadratic (there
-  // the earlier solves' tolerance dominates, which the quadratic amplifies;
-  // docs/NUMERICS.md).
-  if (pressure.extrapolate && p_old2_ && steps >= 3 && old2_valid_) {
-    PetscCall(VecAXPBYPCZ(p_old2_, 3.0, -3.0, 1.0, x, p_old_));  // p_old2 = guess
-    PetscCall(VecSwap(x, p_old2_));                              // x = guess, p_old2 = x^n
-    PetscCall(VecSwap(p_old_, p_old2_));                         // p_old = x^n, p_old2 = x^{n-1}
-  } else if (pressure.extrapolate && steps >= 2) {
-    if (p_old2_) PetscCall(VecCopy(p_old_, p_old2_));  // p_old2 = x^{n-1}
-    PetscCall(VecAXPBY(p_old_, 2.0, -1.0, x));  // p_old = 2 x - p_old
-    PetscCall(VecSwap(x, p_old_));               // x = guess, p_old = x^n
-    old2_valid_ = p_old2_ != nullptr;
-  } else {
-    PetscCall(VecCopy(x, p_old_));
-    old2_valid_ = false;
-  }
+  // The initial guess: the A-norm projection of the solution onto the last
+  // -pressure_guess_history solutions (fluid/projection_guess.hpp), which
+  // holds every extrapolation of them; at dt 5.2e-4 with BoomerAMG the retina
+  // case's flow part took 1.68 iterations per step with the quadratic
+  // extrapolation 3 x^n - 3 x^{n-1} + x^{n-2} (2.07 with the linear one), and
+  // takes 1.34 with K = 10; the Taylor-Green flow 0.72 with the linear one,
+  // 0.25 (docs/NUMERICS.md).
+  PetscCall(pressure.guess.Form(rhs_, x));
   PetscCall(pressure.Solve(rhs_, x, steps + 1));
+  PetscCall(pressure.guess.Add(x));
   if (p_flow_) PetscCall(VecCopy(p_flow_, p));  // the forces' part follows (AddProjected)
   PetscCall(PetscLogEventEnd(Events().poisson, 0, 0, 0, 0));
 
@@ -142,7 +129,6 @@ PetscErrorCode FluidSolver::SeparateForcePressure() {
   PetscFunctionBeginUser;
   if (pressure.fft) PetscFunctionReturn(PETSC_SUCCESS);
   if (!p_flow_) PetscCall(VecDuplicate(p, &p_flow_));
-  if (!p_old2_) PetscCall(VecDuplicate(p, &p_old2_));  // the flow part's quadratic guess
   PetscCall(ResetFlowPressure());
   PetscFunctionReturn(PETSC_SUCCESS);
 }
@@ -151,8 +137,7 @@ PetscErrorCode FluidSolver::ResetFlowPressure() {
   PetscFunctionBeginUser;
   PetscCheck(p_flow_, PETSC_COMM_SELF, PETSC_ERR_ORDER, "ResetFlowPressure() needs SeparateForcePressure() first");
   PetscCall(VecCopy(p, p_flow_));
-  PetscCall(VecCopy(p, p_old_));
-  old2_valid_ = false;
+  pressure.guess.Clear();  // the levels were of the whole pressure
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -227,21 +212,41 @@ PetscErrorCode FluidSolver::Correct(PetscReal dt) {
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-std::vector<std::pair<std::string, Vec>> FluidSolver::CheckpointVecs() {
-  std::vector<std::pair<std::string, Vec>> vecs = {{"u", u},       {"v", v},         {"p", p},
-                                                   {"p_old", p_old_}, {"rhs_u_old", ru_old_}, {"rhs_v_old", rv_old_}};
-  if (p_flow_) {
-    vecs.emplace_back("p_flow", p_flow_);
-    vecs.emplace_back("p_old2", p_old2_);
-  }
+std::vector<std::pair<std::string, Vec>> FluidSolver::StepVecs() {
+  std::vector<std::pair<std::string, Vec>> vecs = {{"u", u}, {"v", v}, {"p", p}, {"rhs_u_old", ru_old_}, {"rhs_v_old", rv_old_}};
+  if (p_flow_) vecs.emplace_back("p_flow", p_flow_);
   return vecs;
+}
+
+std::vector<std::pair<std::string, Vec>> FluidSolver::CheckpointVecs() {
+  auto vecs = StepVecs();
+  for (const auto &nv : pressure.guess.CheckpointVecs("p_guess")) vecs.push_back(nv);
+  return vecs;
+}
+
+std::vector<std::string> FluidSolver::OptionalCheckpointVecs() const {
+  std::vector<std::string> names = pressure.guess.AllNames("p_guess");
+  names.push_back("p_flow");
+  return names;
+}
+
+PetscErrorCode FluidSolver::PrepareLoad(MPI_Comm comm, const StateBag &bag) {
+  PetscFunctionBeginUser;
+  PetscCall(pressure.guess.PrepareLoad(comm, "pressure.guess", bag));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode FluidSolver::FinishLoad(MPI_Comm comm, const std::vector<std::string> &missing) {
+  PetscFunctionBeginUser;
+  PetscCall(pressure.guess.FinishLoad(comm, missing, "p_guess"));
+  PetscFunctionReturn(PETSC_SUCCESS);
 }
 
 void FluidSolver::SaveState(StateBag *bag) const {
   bag->Put("fluid.steps", (double)steps);
   bag->Put("fluid.dt_old", dt_old_);
   bag->Put("fluid.have_old", have_old_ ? 1.0 : 0.0);
-  bag->Put("fluid.p_old2_valid", old2_valid_ ? 1.0 : 0.0);
+  pressure.guess.SaveState("pressure.guess", bag);
   bag->Put("pressure.stats", {(double)pressure.total_iterations, (double)pressure.solves,
                               (double)pressure.last_iterations});
 }
@@ -253,10 +258,13 @@ PetscErrorCode FluidSolver::LoadState(MPI_Comm comm, const StateBag &bag) {
   PetscCall(bag.Get(comm, "fluid.dt_old", &dt_old_));
   PetscCall(bag.Get(comm, "fluid.have_old", &h));
   have_old_ = h != 0;
-  old2_valid_ = false;  // an older checkpoint: the linear guess for one step
-  if (bag.Has("fluid.p_old2_valid")) {
-    PetscCall(bag.Get(comm, "fluid.p_old2_valid", &h));
-    old2_valid_ = h != 0;
+  // A retried step's start (Simulation::RestoreStepStart): the levels its
+  // failed attempt added are forgotten. After PrepareLoad() (a checkpoint)
+  // nothing was added since.
+  if (bag.Has("pressure.guess")) {
+    std::vector<double> d;
+    PetscCall(bag.Get(comm, "pressure.guess", &d));
+    if (d.size() >= 3) pressure.guess.Truncate((PetscInt)d[2]);
   }
   std::vector<double> st;
   PetscCall(bag.Get(comm, "pressure.stats", &st));

@@ -23,11 +23,9 @@
 // slip after the projection stays small. Project() adds dt G p^n back, so for
 // a given force the step is unchanged.
 //
-// The Poisson solve starts from the linear extrapolation 2 p^n - p^{n-1} of the
-// last two pressures, for the flow's part of a separated pressure (below) the
-// quadratic one 3 p^n - 3 p^{n-1} + p^{n-2} (-pressure_extrapolate; saves about
-// one iteration of the iterative solvers, the quadratic another 0.45 in the
-// retina case at dt 5.2e-4), or from p^n.
+// The Poisson solve starts from the A-norm projection of its solution onto
+// the last K solutions (-pressure_guess_history, fluid/projection_guess.hpp),
+// which contains every extrapolation of them.
 //
 // With SeparateForcePressure() (the constraint coupling) the pressure is the
 // sum p = p_flow + p_force: Project() solves with the pressure KSP for the
@@ -116,10 +114,19 @@ class FluidSolver {
   // max |D u| over the cells (the divergence of the current velocity).
   PetscErrorCode MaxDivergence(PetscReal *maxdiv);
 
-  // Checkpoint: the grid vectors of the state (velocity, pressure, the previous
-  // pressure, the flow's part of the pressure and its level before that where it
-  // is kept, and the AB2 history) and the scalars.
+  // Checkpoint: the grid vectors of the state (velocity, pressure, the flow's
+  // part of the pressure where it is kept, the AB2 history), the pressure
+  // solves' last solutions (their initial guesses, ProjectionGuess) and the
+  // scalars. Reading one: PrepareLoad(bag) (the number of those solutions),
+  // then the vectors (OptionalCheckpointVecs() may be missing: an older
+  // checkpoint), FinishLoad(missing), LoadState(bag).
   std::vector<std::pair<std::string, Vec>> CheckpointVecs();
+  std::vector<std::string> OptionalCheckpointVecs() const;
+  PetscErrorCode PrepareLoad(MPI_Comm comm, const StateBag &bag);
+  PetscErrorCode FinishLoad(MPI_Comm comm, const std::vector<std::string> &missing);
+  // The state a retried step starts again from: CheckpointVecs() without the
+  // earlier solutions (LoadState forgets those the failed attempt added).
+  std::vector<std::pair<std::string, Vec>> StepVecs();
   void SaveState(StateBag *bag) const;
   PetscErrorCode LoadState(MPI_Comm comm, const StateBag &bag);
 
@@ -135,9 +142,6 @@ class FluidSolver {
   Vec ru_ = nullptr, rv_ = nullptr, ru_old_ = nullptr, rv_old_ = nullptr;
   Vec rhs_ = nullptr, pl_ = nullptr;
   Vec phi_ = nullptr, phil_ = nullptr;  // ProjectField's potential (global, local)
-  Vec p_old_ = nullptr;  // the previous step's pressure, or its flow's part (extrapolated initial guess)
-  Vec p_old2_ = nullptr;  // and the one before, of the flow's part (its quadratic guess; with p_flow_ only)
-  bool old2_valid_ = false;  // p_old2_ holds that level
   Vec p_flow_ = nullptr;  // SeparateForcePressure(): the flow's part of p (the pressure KSP's unknown)
   PetscReal dt_old_ = 0;
   bool have_old_ = false;

@@ -78,13 +78,16 @@ PetscErrorCode PressureSolver::Create(const StaggeredGrid &g) {
   PetscCall(PetscOptionsBool("-pressure_fft",
                              "Precondition with the exact FFT (x) + tridiagonal (y) solver instead of -pressure_pc_type",
                              "docs/OPTIONS.md", use_fft, &use_fft, nullptr));
-  PetscCall(PetscOptionsBool("-pressure_extrapolate", "Start the solve from 2 p^n - p^{n-1} (the constraint coupling's flow part: 3 p^n - 3 p^{n-1} + p^{n-2}; else from p^n)", "docs/OPTIONS.md",
-                             extrapolate, &extrapolate, nullptr));
+  PetscCall(PetscOptionsInt("-pressure_guess_history",
+                            "Start each step's solve from the A-norm projection onto the last K solutions (0: from the last one)",
+                            "docs/OPTIONS.md", guess_history, &guess_history, nullptr));
   PetscCall(PetscOptionsBool("-pressure_in_predictor",
                              "Include the last pressure gradient in u* while the immersed-boundary forces are computed",
                              "docs/OPTIONS.md", in_predictor, &in_predictor, nullptr));
   PetscOptionsEnd();
   fft = use_fft;
+  PetscCheck(guess_history >= 0 && guess_history <= 100, g.comm, kErrInput,
+             "-pressure_guess_history must be in 0 .. 100 (got %" PetscInt_FMT ")", guess_history);
   {
     Vec model;
     PetscCall(DMGetGlobalVector(g.da, &model));
@@ -104,6 +107,12 @@ PetscErrorCode PressureSolver::Create(const StaggeredGrid &g) {
     PetscCall(KSPSetInitialGuessNonzero(ksp, PETSC_FALSE));
   }
   PetscCall(KSPSetUp(ksp));
+  {
+    Vec model;
+    PetscCall(DMGetGlobalVector(g.da, &model));
+    PetscCall(guess.Create(A, model, fft ? 0 : guess_history));  // the FFT solve needs no guess
+    PetscCall(DMRestoreGlobalVector(g.da, &model));
+  }
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 

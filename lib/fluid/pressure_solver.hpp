@@ -16,6 +16,7 @@
 #include <memory>
 
 #include "fluid/fft_poisson.hpp"
+#include "fluid/projection_guess.hpp"
 #include "grid/staggered_grid.hpp"
 
 namespace rf {
@@ -53,7 +54,11 @@ class PressureSolver {
   PetscInt exact_solves = 0;
   PetscReal last_residual = 0;  // preconditioned or unpreconditioned norm, as the KSP reports
   bool fft = false;             // -pressure_fft: the exact FFT-tridiagonal solver as preconditioner
-  PetscBool extrapolate = PETSC_TRUE;  // -pressure_extrapolate: initial guess 2 p^n - p^{n-1}, or quadratic (FluidSolver)
+  // -pressure_guess_history K: the iterative solves of the steps start from
+  // the projection of the solution onto the last K solutions (FluidSolver::
+  // Project; not with -pressure_fft, whose solve is direct).
+  PetscInt guess_history = 10;
+  ProjectionGuess guess;
   // -pressure_in_predictor: u* carries -dt G p^n while the body forces see it (FluidSolver)
   PetscBool in_predictor = PETSC_TRUE;
 

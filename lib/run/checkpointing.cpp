@@ -250,9 +250,14 @@ PetscErrorCode Simulation::RestartFromCheckpoint() {
                (int)expect[1], (int)expect[2], (int)expect[3]);
   {
     // Checkpoints written before the flow's part of the pressure was kept
-    // (the constraint coupling's) continue from the whole pressure.
+    // (the constraint coupling's) continue from the whole pressure; those
+    // without the pressure solves' last solutions (written before they were
+    // kept, or with another -pressure_guess_history) start the guesses anew.
     std::vector<std::string> missing;
-    PetscCall(ReadCheckpointVecs(comm, run.restart, CheckpointVecs(), {"p_flow", "p_old2"}, &missing));
+    if (fluid) PetscCall(fluid->PrepareLoad(comm, bag));
+    PetscCall(ReadCheckpointVecs(comm, run.restart, CheckpointVecs(),
+                                 fluid ? fluid->OptionalCheckpointVecs() : std::vector<std::string>{}, &missing));
+    if (fluid) PetscCall(fluid->FinishLoad(comm, missing));
     if (std::find(missing.begin(), missing.end(), "p_flow") != missing.end()) {
       PetscCall(fluid->ResetFlowPressure());
       PetscCall(PetscPrintf(comm, "restart: %s has no flow part of the pressure (an older checkpoint); it starts "

@@ -212,10 +212,10 @@ PetscErrorCode Simulation::CheckMissingValues() {
     const char *ours[] = {"case", "output_dir", "dt", "t_final", "max_steps", "periods", "run_", "io_", "grid_",
                           "reynolds", "alpha_deg", "saccade_", "eye_radius", "fluid_", "flap_", "buckle_", "wall_",
                           "ib_", "probes", "coupling_", "tip_", "cantilever_", "chain_", "gravity", "restart",
-                          "pressure_fft", "pressure_extrapolate"};
+                          "pressure_fft", "pressure_guess_history"};
     const char *flags[] = {"run_strict_options", "run_traceback", "run_timing", "io_initial_fields", "io_final_fields",
                            "io_checkpoint_final", "output_overwrite", "flap_coupling", "run_until_periodic",
-                           "pressure_fft", "pressure_extrapolate"};
+                           "pressure_fft"};
     char *all = nullptr;
     PetscCall(PetscOptionsGetAll(nullptr, &all));
     std::istringstream in(all ? all : "");

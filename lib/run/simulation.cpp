@@ -118,7 +118,7 @@ PetscErrorCode Simulation::SaveStepStart(PetscInt depth) {
   PetscCall(PetscLogEventBegin(Events().step_start, 0, 0, 0, 0));
   if ((PetscInt)step_starts_.size() <= depth) step_starts_.resize(depth + 1);
   StepStart &s = step_starts_[depth];
-  const auto vecs = fluid->CheckpointVecs();
+  const auto vecs = fluid->StepVecs();
   if (s.vecs.empty())
     for (const auto &nv : vecs) {
       Vec c;
@@ -138,7 +138,7 @@ PetscErrorCode Simulation::SaveStepStart(PetscInt depth) {
 PetscErrorCode Simulation::RestoreStepStart(PetscInt depth) {
   PetscFunctionBeginUser;
   StepStart &s = step_starts_[depth];
-  const auto vecs = fluid->CheckpointVecs();
+  const auto vecs = fluid->StepVecs();
   for (size_t k = 0; k < vecs.size(); ++k) PetscCall(VecCopy(s.vecs[k], vecs[k].second));
   // The Poisson solves of the failed attempt stay counted.
   const PetscInt its = fluid->pressure.total_iterations, solves = fluid->pressure.solves;

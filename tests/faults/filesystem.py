@@ -53,9 +53,9 @@ if fl.mount_tmpfs(mnt, "64k"):
     finally:
         fl.umount(mnt)
 
-if fl.mount_tmpfs(mnt, "1200k"):
+if fl.mount_tmpfs(mnt, "1000k"):
     try:
-        # 3. the disk fills during the third checkpoint (each about 420 kB); space is freed; the run continues
+        # 3. the disk fills during the third checkpoint (each about 370 kB); space is freed; the run continues
         out = os.path.join(mnt, "ckpt")
         CK = ["-io_checkpoint_interval", "10", "-io_checkpoint_keep", "5", "-io_field_interval", "0",
               "-io_initial_fields", "false", "-io_final_fields", "false"]

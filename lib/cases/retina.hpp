@@ -47,7 +47,7 @@ class RetinaCase : public Case {
             {"-saccade_law_intercept", "0.021"},
             {"-saccade_law_slope", "0.0022"},
             {"-flap_tip_gap", "0.3333333333333333"},
-            {"-dt", "1.25e-4", {"-run_cfl_target"}},
+            {"-dt", "5.2e-4", {"-run_cfl_target"}},
             {"-periods", "15", {"-t_final"}},
             {"-run_until_periodic", "true"},
             {"-run_periodic_tol", "0.01"},

@@ -13,7 +13,7 @@ step, peak memory per rank, and the derived cost of one period and of the whole
 H x alpha sweep. It prints figures and asserts nothing.
 
   /usr/bin/python3 tests/bench/benchmark.py [--steps 1000] [--warmup 1000] [--repeats 3]
-      [--ranks 1,2] [--solvers boomeramg,fft,gamg] [--dt 2.5e-4] [--periods 10]
+      [--ranks 1,2] [--solvers boomeramg,fft,gamg] [--dt 5.2e-4] [--periods 10]
       [--extra "-pressure_pc_hypre_boomeramg_coarsen_type Falgout"] [--refine 1.5] [--json out.json]
 
 Solvers: boomeramg (the code's default, tuned: lib/cases/case.cpp), fft (-pressure_fft)
@@ -47,7 +47,7 @@ def main():
     p.add_argument("--repeats", type=int, default=3)
     p.add_argument("--ranks", default="1,2")
     p.add_argument("--solvers", default="boomeramg,fft")
-    p.add_argument("--dt", type=float, default=1.25e-4)
+    p.add_argument("--dt", type=float, default=5.2e-4)
     p.add_argument("--case", default="petsc-options/retina_H12_a8.opts",
                    help="the retina case file (petsc-options/retina_H12_a8_paper_scheme.opts: the paper's scheme)")
     p.add_argument("--periods", type=int, default=10, help="periods per case in the sweep estimate")

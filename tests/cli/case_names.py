@@ -18,7 +18,7 @@ names = re.findall(r"^==== case '(\w+)'", h.stdout, re.M)
 F.check(h.returncode == 0 and len(names) >= 5, "-help lists %d cases: %s" % (len(names), ", ".join(names)))
 # A few defaults of each case (from its former case file): option -> value in options_used.txt and in -help.
 EXPECT = {
-    "retina": {"-dt": "1.25e-4", "-buckle_height": "0.08333333333333333", "-periods": "15",
+    "retina": {"-dt": "5.2e-4", "-buckle_height": "0.08333333333333333", "-periods": "15",
                "-pressure_pc_hypre_boomeramg_coarsen_type": "HMIS"},
     "taylor_green": {"-reynolds": "100", "-grid_refine": "4", "-run_cfl_target": "0.2"},
     "stokes_layer": {"-dt": "2.5e-4", "-alpha_deg": "8"},

@@ -151,7 +151,7 @@ static PetscErrorCode TestFilament() {
     }
   }
   // LinearResponse against central differences of Step(), two clamped flaps
-  // as in the retina case (60 points, gamma = 0.0516, dt = 1.25e-4), the tip
+  // as in the retina case (60 points, gamma = 0.0516), dt = 1.25e-4, the tip
   // spring slack, taut, and taut under a pull of 4000. Without the constraints' part (PredictResponse
   // alone) the error is of order one.
   for (double pull : {0.0, 40.0, 4000.0}) {

@@ -11,7 +11,7 @@ solver), 2 ranks, from rest, and its restart. Checks:
   * stopped half way (at a multiple of the time series' interval) and
     restarted with -restart latest:
     timeseries.csv and periods.csv bitwise identical to the uninterrupted run.
-About 3 minutes on 2 cores.
+About 1 minute on 2 cores (5062 steps of the case file's dt, 5.2e-4).
   ctest --test-dir build -L long
 """
 import filecmp
@@ -34,7 +34,7 @@ F.check(hl is not None and hr is not None and 0.15 < hl < 0.30 and 0.15 < hr < 0
         "hhat of the first period in (0.15, 0.30): %s, %s" % (hl, hr))
 header, rows = rftest.read_csv(os.path.join(d, "timeseries.csv"))
 col = {c: [r[header.index(c)] for r in rows[1:]] for c in ("constraint_slip", "momentum_error", "tip_distance_ratio")}
-F.check(len(rows) > 2000, "%d rows of timeseries.csv over %d steps" % (len(rows), steps))
+F.check(steps > 5000 and len(rows) >= steps // 10, "%d rows of timeseries.csv over %d steps (one every 10)" % (len(rows), steps))
 F.check(max(col["constraint_slip"]) <= 1e-5, "largest slip %.3e <= 1e-5" % max(col["constraint_slip"]))
 F.check(max(col["momentum_error"]) <= 1e-12, "momentum error %.2e <= 1e-12" % max(col["momentum_error"]))
 emax = max(x - 1 for x in col["tip_distance_ratio"])

@@ -37,6 +37,8 @@ input_errors = [
     ("unused_option", TG + ["-dt", "0.01", "-grid_nxx", "3"], r"options given but not used .*-grid_nxx 3"),
     ("bad_interval", TG + ["-dt", "0.1", "-io_timeseries_interval", "0"], r"-io_timeseries_interval must be >= 1"),
     ("unknown_ksp", TG + ["-dt", "0.1", "-pressure_ksp_type", "nosuch"], r"KSP type nosuch"),
+    ("guess_history_negative", TG + ["-dt", "0.1", "-pressure_guess_history", "-3"],
+     r"-pressure_guess_history must be in 0 \.\. 100 \(got -3\)"),
     ("unknown_amg_choice", TG + ["-dt", "0.1", "-pressure_pc_hypre_boomeramg_coarsen_type", "XYZ"],
      r"Unknown option XYZ for -pressure_pc_hypre_boomeramg_coarsen_type"),
     ("missing_options_file", ["-options_file", "/nonexistent/case.opts"],

@@ -118,10 +118,13 @@ PetscErrorCode Divergence(const StaggeredGrid &g, Vec ul, Vec vl, Vec div) {
   PetscCall(DMDAVecGetArrayRead(g.da, vl, &v));
   PetscCall(DMDAVecGetArray(g.da, div, &d));
   const PetscReal idx = 1.0 / g.dx;
+  const PetscInt i0 = g.xs, i1 = g.xs + g.xm;
   for (PetscInt j = g.ys; j < g.ys + g.ym; ++j) {
     const PetscReal ihy = 1.0 / g.hy[j];
-    for (PetscInt i = g.xs; i < g.xs + g.xm; ++i)
-      d[j][i] = (u[j][i + 1] - u[j][i]) * idx + (v[j + 1][i] - v[j][i]) * ihy;
+    // Rows as restrict pointers: the loop vectorises (the arithmetic unchanged).
+    const PetscScalar *__restrict ur = u[j], *__restrict vr = v[j], *__restrict vn = v[j + 1];
+    PetscScalar *__restrict dr = d[j];
+    for (PetscInt i = i0; i < i1; ++i) dr[i] = (ur[i + 1] - ur[i]) * idx + (vn[i] - vr[i]) * ihy;
   }
   PetscCall(DMDAVecRestoreArrayRead(g.da, ul, &u));
   PetscCall(DMDAVecRestoreArrayRead(g.da, vl, &v));
@@ -137,12 +140,18 @@ PetscErrorCode SubtractGradient(const StaggeredGrid &g, Vec pl, PetscReal scale,
   PetscCall(DMDAVecGetArray(g.da, uvec, &u));
   PetscCall(DMDAVecGetArray(g.da, vvec, &v));
   const PetscReal sx = scale / g.dx;
+  const PetscInt i0 = g.xs, i1 = g.xs + g.xm;
   for (PetscInt j = g.ys; j < g.ys + g.ym; ++j) {
-    const PetscReal sy = (j > 0) ? scale / g.hyc[j] : 0.0;
-    for (PetscInt i = g.xs; i < g.xs + g.xm; ++i) {
-      u[j][i] -= sx * (p[j][i] - p[j][i - 1]);
-      if (j > 0) v[j][i] -= sy * (p[j][i] - p[j - 1][i]);
-    }
+    // Rows as restrict pointers and the two components in loops of their own:
+    // they vectorise (the arithmetic unchanged).
+    const PetscScalar *__restrict pr = p[j];
+    PetscScalar *__restrict ur = u[j];
+    for (PetscInt i = i0; i < i1; ++i) ur[i] -= sx * (pr[i] - pr[i - 1]);
+    if (j == 0) continue;  // v on the wall is prescribed
+    const PetscReal sy = scale / g.hyc[j];
+    const PetscScalar *__restrict ps = p[j - 1];
+    PetscScalar *__restrict vr = v[j];
+    for (PetscInt i = i0; i < i1; ++i) vr[i] -= sy * (pr[i] - ps[i]);
   }
   PetscCall(DMDAVecRestoreArrayRead(g.da, pl, &p));
   PetscCall(DMDAVecRestoreArray(g.da, uvec, &u));

@@ -30,7 +30,7 @@
 // With SeparateForcePressure() (the constraint coupling) the pressure is the
 // sum p = p_flow + p_force: Project() solves with the pressure KSP for the
 // flow's part alone (u* without the Lagrangian forces), warm-started from
-// p_flow's own extrapolation, and the forces' part is added by AddProjected()
+// the projection onto p_flow's own last solutions, and the forces' part is added by AddProjected()
 // from exact solves (ProjectField). The flow's part changes smoothly in time
 // and the warm start holds; the forces' part changes from step to step with
 // the flaps and would cost the iterative solver several iterations per step
@@ -73,7 +73,7 @@ class FluidSolver {
   // After Project() and a further body force added to u_star (which Project
   // leaves as the forced predictor, without pressure): the pressure solve and
   // correction again, from the last pressure as the initial guess. The step
-  // counter and the previous pressure (extrapolation) are unchanged.
+  // counter and the earlier solutions (the initial guesses' basis) are unchanged.
   PetscErrorCode Reproject(PetscReal dt);
 
   // Project() solves for the flow's part of the pressure only (see above);

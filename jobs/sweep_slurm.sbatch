@@ -4,9 +4,9 @@
 # limit gets SIGUSR1, the application writes a checkpoint and exits with status
 # 3, and the task requeues itself; the next start continues from the checkpoint
 # (jobs/run_case.sh); finished cases are skipped. Submit with jobs/submit_sweep.sh.
-# Resources, from measurement (the development VM, 2026-12-23, 07f650e, dt
-# 5.2e-4, 15 periods, FFT): a case takes 2.3-3 min at 8 deg, 3.5-4 min at 12,
-# 4.3-4.8 at 15 on 1 rank (two at a time), 0.7 times that on 2 ranks
+# Resources, from measurement (the development VM, 2026-12-23 and -24, 07f650e
+# and ede543c, dt 5.2e-4, 15 periods, FFT): a case takes 2.2-3 min at 8 deg,
+# 3.1-4 min at 12, 3.9-4.8 at 15 on 1 rank (two at a time), 0.7 times that on 2 ranks
 # (docs/PERFORMANCE.md: 6.3 against 8.9 s per period at 8 deg); peak memory
 # 60-84 MB per rank (benchmark.py's RSS). The 2 hours and 1 GB per CPU below leave a cluster's
 # slower or shared cores a wide margin; a task stopped at its limit requeues.

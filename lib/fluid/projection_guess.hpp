@@ -6,8 +6,9 @@
 // the element of that span closest to A^{-1} b in the A-norm (Fischer 1998,
 // "Projection techniques for iterative solution of Ax = b with successive
 // right-hand sides", Comput. Methods Appl. Mech. Engrg. 163, 193-204,
-// doi:10.1016/S0045-7825(98)00012-7; PETSc's KSPGUESSPOD with the A inner
-// product is the same guess). The span holds every polynomial extrapolation of
+// doi:10.1016/S0045-7825(98)00012-7; PETSc's KSPGUESSPOD forms the same
+// Galerkin projection up to its truncation, without a checkpoint: docs/notebook/
+// 2026-12-24-pressure-guess.md). The span holds every polynomial extrapolation of
 // the last levels (2 x^n - x^{n-1}, 3 x^n - 3 x^{n-1} + x^{n-2}, ...), so the
 // guess is at least as close in the A-norm as any of them. Per solve: the K
 // dot products X^T b and one combination of K vectors for the guess, one

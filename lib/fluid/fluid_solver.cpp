@@ -6,6 +6,11 @@
 
 namespace rf {
 
+// The pressure solves' kept solutions in checkpoints: their vectors' names
+// (p_guess_0, ...) and their bag entry.
+static const char *const kGuessVecs = "p_guess";
+static const char *const kGuessKey = "pressure.guess";
+
 FluidSolver::~FluidSolver() {
   Vec *vecs[] = {&u,   &v,   &p,   &u_star, &v_star, &ul,   &vl,    &ru_,    &rv_,
                  &ru_old_, &rv_old_, &rhs_, &pl_, &p_flow_, &phi_, &phil_};
@@ -220,33 +225,29 @@ std::vector<std::pair<std::string, Vec>> FluidSolver::StepVecs() {
 
 std::vector<std::pair<std::string, Vec>> FluidSolver::CheckpointVecs() {
   auto vecs = StepVecs();
-  for (const auto &nv : pressure.guess.CheckpointVecs("p_guess")) vecs.push_back(nv);
+  for (const auto &nv : pressure.guess.CheckpointVecs(kGuessVecs)) vecs.push_back(nv);
   return vecs;
 }
 
 std::vector<std::string> FluidSolver::OptionalCheckpointVecs() const {
-  std::vector<std::string> names = pressure.guess.AllNames("p_guess");
+  std::vector<std::string> names = pressure.guess.AllNames(kGuessVecs);
   names.push_back("p_flow");
   return names;
 }
 
 PetscErrorCode FluidSolver::PrepareLoad(MPI_Comm comm, const StateBag &bag) {
   PetscFunctionBeginUser;
-  PetscCall(pressure.guess.PrepareLoad(comm, "pressure.guess", bag));
+  PetscCall(pressure.guess.PrepareLoad(comm, kGuessKey, bag));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-PetscErrorCode FluidSolver::FinishLoad(MPI_Comm comm, const std::vector<std::string> &missing) {
-  PetscFunctionBeginUser;
-  PetscCall(pressure.guess.FinishLoad(comm, missing, "p_guess"));
-  PetscFunctionReturn(PETSC_SUCCESS);
-}
+void FluidSolver::FinishLoad(const std::vector<std::string> &missing) { pressure.guess.FinishLoad(missing, kGuessVecs); }
 
 void FluidSolver::SaveState(StateBag *bag) const {
   bag->Put("fluid.steps", (double)steps);
   bag->Put("fluid.dt_old", dt_old_);
   bag->Put("fluid.have_old", have_old_ ? 1.0 : 0.0);
-  pressure.guess.SaveState("pressure.guess", bag);
+  pressure.guess.SaveState(kGuessKey, bag);
   bag->Put("pressure.stats", {(double)pressure.total_iterations, (double)pressure.solves,
                               (double)pressure.last_iterations});
 }
@@ -259,13 +260,8 @@ PetscErrorCode FluidSolver::LoadState(MPI_Comm comm, const StateBag &bag) {
   PetscCall(bag.Get(comm, "fluid.have_old", &h));
   have_old_ = h != 0;
   // A retried step's start (Simulation::RestoreStepStart): the levels its
-  // failed attempt added are forgotten. After PrepareLoad() (a checkpoint)
-  // nothing was added since.
-  if (bag.Has("pressure.guess")) {
-    std::vector<double> d;
-    PetscCall(bag.Get(comm, "pressure.guess", &d));
-    if (d.size() >= 3) pressure.guess.Truncate((PetscInt)d[2]);
-  }
+  // failed attempt added are forgotten.
+  PetscCall(pressure.guess.Rewind(comm, kGuessKey, bag));
   std::vector<double> st;
   PetscCall(bag.Get(comm, "pressure.stats", &st));
   pressure.total_iterations = (PetscInt)st[0];

@@ -123,7 +123,7 @@ class FluidSolver {
   std::vector<std::pair<std::string, Vec>> CheckpointVecs();
   std::vector<std::string> OptionalCheckpointVecs() const;
   PetscErrorCode PrepareLoad(MPI_Comm comm, const StateBag &bag);
-  PetscErrorCode FinishLoad(MPI_Comm comm, const std::vector<std::string> &missing);
+  void FinishLoad(const std::vector<std::string> &missing);
   // The state a retried step starts again from: CheckpointVecs() without the
   // earlier solutions (LoadState forgets those the failed attempt added).
   std::vector<std::pair<std::string, Vec>> StepVecs();

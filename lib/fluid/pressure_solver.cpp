@@ -93,6 +93,7 @@ PetscErrorCode PressureSolver::Create(const StaggeredGrid &g) {
     PetscCall(DMGetGlobalVector(g.da, &model));
     fft_ = std::make_unique<FFTPoisson>();
     PetscCall(fft_->Create(g, model));
+    PetscCall(guess.Create(A, model, fft ? 0 : guess_history));  // the FFT solve needs no guess
     PetscCall(DMRestoreGlobalVector(g.da, &model));
   }
   if (fft) {
@@ -107,12 +108,6 @@ PetscErrorCode PressureSolver::Create(const StaggeredGrid &g) {
     PetscCall(KSPSetInitialGuessNonzero(ksp, PETSC_FALSE));
   }
   PetscCall(KSPSetUp(ksp));
-  {
-    Vec model;
-    PetscCall(DMGetGlobalVector(g.da, &model));
-    PetscCall(guess.Create(A, model, fft ? 0 : guess_history));  // the FFT solve needs no guess
-    PetscCall(DMRestoreGlobalVector(g.da, &model));
-  }
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 

@@ -4,8 +4,9 @@
 // (G_y phi = 0 on the walls, where v is prescribed). The matrix is symmetric
 // positive semi-definite with the constants as null space; it is assembled
 // once. Solved by KSP with the options prefix -pressure_ (defaults: CG with
-// hypre BoomerAMG tuned by the flow's defaults of lib/cases/case.cpp), warm-started from the
-// previous solution. Every solve checks the convergence reason. With
+// hypre BoomerAMG tuned by the flow's defaults of lib/cases/case.cpp); FluidSolver starts
+// each step's solve from the projection onto the last solutions (`guess`,
+// fluid/projection_guess.hpp). Every solve checks the convergence reason. With
 // -pressure_fft the preconditioner is the exact FFT-tridiagonal solver of
 // fluid/fft_poisson.hpp (the KSP then converges in one iteration); that solver
 // also serves SolveExact, with either choice.

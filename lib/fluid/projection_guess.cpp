@@ -126,12 +126,17 @@ PetscErrorCode ProjectionGuess::PrepareLoad(MPI_Comm comm, const std::string &ke
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-PetscErrorCode ProjectionGuess::FinishLoad(MPI_Comm comm, const std::vector<std::string> &missing,
-                                           const std::string &name) {
-  PetscFunctionBeginUser;
-  (void)comm;
+void ProjectionGuess::FinishLoad(const std::vector<std::string> &missing, const std::string &name) {
   for (const std::string &m : missing)
     if (m.rfind(name + "_", 0) == 0) count_ = next_ = 0;
+}
+
+PetscErrorCode ProjectionGuess::Rewind(MPI_Comm comm, const std::string &key, const StateBag &bag) {
+  PetscFunctionBeginUser;
+  if (!bag.Has(key)) PetscFunctionReturn(PETSC_SUCCESS);
+  std::vector<double> d;
+  PetscCall(bag.Get(comm, key, &d));
+  if (d.size() >= 3) Truncate((PetscInt)d[2]);  // {K, count, added, ...}: SaveState()
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 

@@ -72,7 +72,10 @@ class ProjectionGuess {
   // for the count LoadState() first sets: call PrepareLoad(), read, then
   // FinishLoad(). A checkpoint without the entry or with another K: no levels.
   PetscErrorCode PrepareLoad(MPI_Comm comm, const std::string &key, const StateBag &bag);
-  PetscErrorCode FinishLoad(MPI_Comm comm, const std::vector<std::string> &missing, const std::string &name);
+  void FinishLoad(const std::vector<std::string> &missing, const std::string &name);
+  // A retried step's start, from the bag SaveState() wrote there: Truncate()
+  // to the levels added by then (after PrepareLoad() nothing was added since).
+  PetscErrorCode Rewind(MPI_Comm comm, const std::string &key, const StateBag &bag);
 
  private:
   // The slot of the k-th oldest level (k = 0 the oldest).

@@ -257,7 +257,7 @@ PetscErrorCode Simulation::RestartFromCheckpoint() {
     if (fluid) PetscCall(fluid->PrepareLoad(comm, bag));
     PetscCall(ReadCheckpointVecs(comm, run.restart, CheckpointVecs(),
                                  fluid ? fluid->OptionalCheckpointVecs() : std::vector<std::string>{}, &missing));
-    if (fluid) PetscCall(fluid->FinishLoad(comm, missing));
+    if (fluid) fluid->FinishLoad(missing);
     if (std::find(missing.begin(), missing.end(), "p_flow") != missing.end()) {
       PetscCall(fluid->ResetFlowPressure());
       PetscCall(PetscPrintf(comm, "restart: %s has no flow part of the pressure (an older checkpoint); it starts "

@@ -221,14 +221,14 @@ static PetscErrorCode TestProjectionGuess() {
     RF_CHECK(from[k].first == to[k].first);
     PetscCall(VecCopy(from[k].second, to[k].second));
   }
-  PetscCall(back.FinishLoad(PETSC_COMM_WORLD, {}, "p"));
+  back.FinishLoad({}, "p");
   PetscCall(back.Form(rhs, z));
   PetscCall(VecAXPY(z, -1.0, x));
   PetscReal diff;
   PetscCall(VecNorm(z, NORM_INFINITY, &diff));
   RF_CHECK(diff == 0.0);
   // A checkpoint with a level missing: none kept, x left as it is.
-  PetscCall(back.FinishLoad(PETSC_COMM_WORLD, {"p_2"}, "p"));
+  back.FinishLoad({"p_2"}, "p");
   RF_CHECK(back.Count() == 0);
   // Truncate: the levels a failed attempt added are forgotten; the guess is
   // that of the levels left (3 and 4 of 2 .. 5 after two more, then dropped).

@@ -14,6 +14,7 @@ const LogEvents &Events() {
     (void)PetscLogEventRegister("RF_WallForcing", cls, &ev.wall_forcing);
     (void)PetscLogEventRegister("RF_FlapForcing", cls, &ev.flap_forcing);
     (void)PetscLogEventRegister("RF_Constraint", cls, &ev.constraint);
+    (void)PetscLogEventRegister("RF_ConstraintField", cls, &ev.constraint_fields);
     (void)PetscLogEventRegister("RF_Momentum", cls, &ev.momentum);
     (void)PetscLogEventRegister("RF_Poisson", cls, &ev.poisson);
     (void)PetscLogEventRegister("RF_Projection", cls, &ev.projection);
@@ -29,6 +30,7 @@ const LogEvents &Events() {
 std::vector<Phase> TopLevelPhases() {
   const LogEvents &e = Events();
   return {{"flap_solve", e.flap_solve},     {"momentum", e.momentum},     {"flap_forcing", e.flap_forcing}, {"constraint", e.constraint},
+          {"constraint_fields", e.constraint_fields},
           {"wall_forcing", e.wall_forcing}, {"poisson", e.poisson},       {"projection", e.projection},
           {"diagnostics", e.diagnostics},   {"output", e.output},         {"step_start", e.step_start}};
 }

@@ -15,6 +15,7 @@ struct LogEvents {
   PetscLogEvent wall_forcing = 0; // direct forcing of the wall velocity
   PetscLogEvent flap_forcing = 0; // the flaps' implicit force on the fluid
   PetscLogEvent constraint = 0;   // the constraint coupling's Lagrangian algebra: its preconditioner, the flaps' response
+  PetscLogEvent constraint_fields = 0;  // the constraint coupling's fields: spread lambda, project it (an exact Poisson solve), interpolate
   PetscLogEvent momentum = 0;     // advection, diffusion, predictor
   PetscLogEvent poisson = 0;      // pressure Poisson solve
   PetscLogEvent projection = 0;   // divergence and velocity correction

@@ -99,9 +99,11 @@ bool ConstraintCoupling::FitLocal(const double *delta, std::vector<double> *c) c
 PetscErrorCode ConstraintCoupling::FitProducts(const std::vector<double> &delta, std::vector<PetscScalar> *c,
                                                bool *fitted) {
   PetscFunctionBeginUser;
+  PetscCall(PetscLogEventBegin(Events().constraint, 0, 0, 0, 0));
   int ok = FitLocal(delta.data(), c) ? 1 : 0;
   PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &ok, 1, MPI_INT, MPI_MIN, tg_.comm));
   *fitted = ok == 1;
+  PetscCall(PetscLogEventEnd(Events().constraint, 0, 0, 0, 0));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -109,6 +111,9 @@ PetscErrorCode ConstraintCoupling::LinearSlip(KSP ksp, double *smax) {
   PetscFunctionBeginUser;
   *smax = INFINITY;
   Vec x;
+  // The same event as the preconditioner that KSPBuildSolution applies:
+  // PETSc counts a nested event once.
+  PetscCall(PetscLogEventBegin(Events().constraint, 0, 0, 0, 0));
   PetscCall(KSPBuildSolution(ksp, nullptr, &x));
   const PetscInt m = 2 * Points();
   const PetscScalar *xa, *ba;
@@ -116,7 +121,10 @@ PetscErrorCode ConstraintCoupling::LinearSlip(KSP ksp, double *smax) {
   PetscCall(VecGetArrayRead(x, &xa));
   const bool ok = FitLocal(xa, &c);
   PetscCall(VecRestoreArrayRead(x, &xa));
-  if (!ok) PetscFunctionReturn(PETSC_SUCCESS);
+  if (!ok) {
+    PetscCall(PetscLogEventEnd(Events().constraint, 0, 0, 0, 0));
+    PetscFunctionReturn(PETSC_SUCCESS);
+  }
   std::vector<double> r(m);
   PetscCall(VecGetArrayRead(kb_, &ba));
   for (PetscInt i = 0; i < m; ++i) r[i] = ba[i];
@@ -126,6 +134,7 @@ PetscErrorCode ConstraintCoupling::LinearSlip(KSP ksp, double *smax) {
   double s = 0;
   for (PetscInt k = 0; k < Points(); ++k) s = std::fmax(s, std::hypot(r[2 * k], r[2 * k + 1]));
   *smax = s;
+  PetscCall(PetscLogEventEnd(Events().constraint, 0, 0, 0, 0));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -235,6 +244,7 @@ PetscErrorCode ConstraintCoupling::SetPoints() {
 PetscErrorCode ConstraintCoupling::AssembleBucklePC() {
   PetscFunctionBeginUser;
   const PetscInt m = 2 * nb_, n = Points();
+  PetscCall(PetscLogEventBegin(Events().constraint_fields, 0, 0, 0, 0));
   buckle_block_ = Eigen::MatrixXd::Zero(m, m);
   std::vector<double> e(2 * n, 0.0), col;
   for (PetscInt j = 0; j < m; ++j) {
@@ -247,6 +257,7 @@ PetscErrorCode ConstraintCoupling::AssembleBucklePC() {
     PetscCall(transfer_.InterpolateRange(fx_, fy_, 0, nb_, &col));
     for (PetscInt i = 0; i < m; ++i) buckle_block_(i, j) = col[i];
   }
+  PetscCall(PetscLogEventEnd(Events().constraint_fields, 0, 0, 0, 0));
   buckle_pc_h_ = 0;
   PetscFunctionReturn(PETSC_SUCCESS);
 }
@@ -325,6 +336,7 @@ PetscErrorCode ConstraintCoupling::MultShell(Mat A, Vec x, Vec y) {
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
+// Logged by the callers (RF_ConstraintField).
 PetscErrorCode ConstraintCoupling::ProjectForces(const double *x) {
   PetscFunctionBeginUser;
   PetscCall(VecSet(fx_, 0.0));
@@ -337,10 +349,12 @@ PetscErrorCode ConstraintCoupling::ProjectForces(const double *x) {
 PetscErrorCode ConstraintCoupling::Mult(const double *x, double *y) {
   PetscFunctionBeginUser;
   const PetscInt n = Points();
+  PetscCall(PetscLogEventBegin(Events().constraint_fields, 0, 0, 0, 0));
   PetscCall(ProjectForces(x));
   PetscCall(RecordProduct(x));  // the field h P S x now in kwu_, kwv_ [kused_ - 1]
   std::vector<double> Jx;
   PetscCall(transfer_.Interpolate(kwu_[kused_ - 1], kwv_[kused_ - 1], &Jx));
+  PetscCall(PetscLogEventEnd(Events().constraint_fields, 0, 0, 0, 0));
   for (PetscInt m = 0; m < 2 * n; ++m) y[m] = Jx[m];
   if (tg_.flaps) {
     std::vector<double> dV;
@@ -522,6 +536,7 @@ PetscErrorCode ConstraintCoupling::StepFlaps(double t, double h, bool *diverged)
 
 PetscErrorCode ConstraintCoupling::Residual(double *rmax) {
   PetscFunctionBeginUser;
+  PetscCall(PetscLogEventBegin(Events().constraint_fields, 0, 0, 0, 0));
   PetscCall(transfer_.Interpolate(tg_.fluid->u, tg_.fluid->v, &U_));
   double r = 0;
   for (PetscInt k = 0; k < Points(); ++k) {
@@ -530,6 +545,7 @@ PetscErrorCode ConstraintCoupling::Residual(double *rmax) {
     r = std::fmax(r, std::hypot(R_[2 * k], R_[2 * k + 1]));
   }
   PetscCallMPI(MPI_Allreduce(&r, rmax, 1, MPI_DOUBLE, MPI_MAX, tg_.comm));
+  PetscCall(PetscLogEventEnd(Events().constraint_fields, 0, 0, 0, 0));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -540,7 +556,9 @@ PetscErrorCode ConstraintCoupling::AfterPredictor(double t, double h) {
   FluidSolver &fluid = *tg_.fluid;
   const PetscInt n = Points();
   h_ = h;
+  PetscCall(PetscLogEventBegin(Events().constraint, 0, 0, 0, 0));
   PetscCall(SetPoints());  // the flaps at X^n
+  PetscCall(PetscLogEventEnd(Events().constraint, 0, 0, 0, 0));
   // The buckle's block (one Poisson solve per unknown), at the first step:
   // a run that only sets up (-max_steps 0) does not pay for it. Its solves are
   // not counted in the step's.
@@ -577,7 +595,9 @@ PetscErrorCode ConstraintCoupling::AfterPredictor(double t, double h) {
   // Reproject().
   if (fluid.SeparatesForcePressure()) {
     PetscCall(fluid.Project(h));
+    PetscCall(PetscLogEventBegin(Events().constraint_fields, 0, 0, 0, 0));
     PetscCall(ProjectForces(lambda_.data()));  // (fx_, fy_) = P h S lambda; u* += h S lambda below
+    PetscCall(PetscLogEventEnd(Events().constraint_fields, 0, 0, 0, 0));
     PetscCall(spread_.Spread(0, n, lambda_.data(), ds_.data(), fluid.u_star, fluid.v_star, h));
     const PetscScalar one = 1.0;
     const Vec phi = fluid.FieldPotential();

@@ -153,7 +153,6 @@ PetscErrorCode FluidSolver::ProjectField(Vec du, Vec dv) {
     PetscCall(VecDuplicate(p, &phi_));
     PetscCall(VecDuplicate(pl_, &phil_));  // not pl_: it holds p^n between Predict() and Project()
   }
-  PetscCall(PetscLogEventBegin(Events().projection, 0, 0, 0, 0));
   PetscCall(FillVelocityGhosts(g, du, dv, ul, vl));
   PetscCall(Divergence(g, ul, vl, rhs_));
   PetscScalar **r;
@@ -163,15 +162,10 @@ PetscErrorCode FluidSolver::ProjectField(Vec du, Vec dv) {
     for (PetscInt i = g.xs; i < g.xs + g.xm; ++i) r[j][i] *= s;
   }
   PetscCall(DMDAVecRestoreArray(g.da, rhs_, &r));
-  PetscCall(PetscLogEventEnd(Events().projection, 0, 0, 0, 0));
-  PetscCall(PetscLogEventBegin(Events().poisson, 0, 0, 0, 0));
   PetscCall(pressure.SolveExact(rhs_, phi_));
-  PetscCall(PetscLogEventEnd(Events().poisson, 0, 0, 0, 0));
-  PetscCall(PetscLogEventBegin(Events().projection, 0, 0, 0, 0));
   PetscCall(DMGlobalToLocalBegin(g.da, phi_, INSERT_VALUES, phil_));
   PetscCall(DMGlobalToLocalEnd(g.da, phi_, INSERT_VALUES, phil_));
   PetscCall(SubtractGradient(g, phil_, 1.0, du, dv));
-  PetscCall(PetscLogEventEnd(Events().projection, 0, 0, 0, 0));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 

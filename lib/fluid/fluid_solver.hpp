@@ -92,7 +92,9 @@ class FluidSolver {
   // FFT-tridiagonal solver (PressureSolver::SolveExact, whatever the pressure
   // KSP). The state (u, v, p) and the step counter are untouched; phi is scratch. For
   // the operator J P S of the constraint coupling (coupling/constraint.hpp):
-  // the velocity increment of a Lagrangian force increment.
+  // the velocity increment of a Lagrangian force increment. Logged under the
+  // caller's event (the constraint's RF_ConstraintField), not the flow's
+  // RF_Poisson / RF_Projection, so that those are the flow's alone.
   PetscErrorCode ProjectField(Vec du, Vec dv);
   // The potential phi of the last ProjectField() (valid until the next call).
   Vec FieldPotential() const { return phi_; }

@@ -8,7 +8,8 @@ petsc-options/taylor_green_paper_grid.opts, the same dt, steps, solver and ranks
 its exact-solution errors, a verification diagnostic, computed only at the end):
 the baseline of the same run on the same machine. Prints the wall
 time per step and its ratio to the baseline (median and spread over the repeats), the share of each phase
-(PETSc log events of the steps after the warm-up), pressure iterations per
+(PETSc log events of the steps after the warm-up) beside the baseline's, the
+retina step without its immersed part against the baseline, pressure iterations per
 step, peak memory per rank, and the derived cost of one period and of the whole
 H x alpha sweep. It prints figures and asserts nothing.
 
@@ -87,7 +88,9 @@ def main():
                     if r.returncode != 0:
                         print(r.stdout[-2000:])
                         sys.exit("baseline run failed: " + " ".join(bcmd))
-                    s["baseline_ms"] = json.load(open(os.path.join(bout, "summary.json")))["timing"]["ms_per_step_mean"]
+                    bt = json.load(open(os.path.join(bout, "summary.json")))["timing"]
+                    s["baseline_ms"] = bt["ms_per_step_mean"]
+                    s["baseline_phases"] = bt["phases_ms_per_step"]
                     runs.append(s)
                     print("  %-9s %d rank(s), repeat %d: %.3f ms/step, flow alone %.3f ms/step (ratio %.2f)"
                           % (solver, ranks, rep + 1, s["timing"]["ms_per_step_mean"], s["baseline_ms"],
@@ -125,14 +128,36 @@ def main():
     for solver, by in base.items():
         if 1 in by and 2 in by:
             print("%s: parallel efficiency on 2 ranks %.0f %%" % (solver, 100 * by[1] / (2 * by[2])))
-    print("\nphase shares (ms per step, median over repeats; interpolate/spread are nested in the phases):")
+    print("\nphase shares (ms per step, median over repeats; interpolate/spread are nested in the phases;")
+    print(" 'flow' the baseline of the same runs; constraint_fields the constraint's products and the forces'")
+    print(" exact solve, each a spreading, a projection with an exact Poisson solve and an interpolation):")
     names = list(results[0][2][0]["timing"]["phases_ms_per_step"].keys())
-    print("%-22s" % "phase" + "".join("%14s" % ("%s/%d" % (s, r)) for s, r, _ in results))
+    print("%-22s" % "phase" + "".join("%14s%10s" % ("%s/%d" % (s, r), "flow") for s, r, _ in results))
+
+    def med(runs, key, n):
+        return statistics.median(r[key].get(n, 0.0) if key == "baseline_phases" else r["timing"][key][n]
+                                 for r in runs)
+
     for n in names:
         row = "%-22s" % n
         for _, _, runs in results:
-            row += "%14.3f" % statistics.median(r["timing"]["phases_ms_per_step"][n] for r in runs)
+            row += "%14.3f%10.3f" % (med(runs, "phases_ms_per_step", n), med(runs, "baseline_phases", n))
         print(row)
+    # The retina step without its immersed part: what the ratio would be if the
+    # flaps' step, the constraint's algebra and its fields cost nothing ('other'
+    # keeps the constraint's GMRES bookkeeping, so this bounds it from above).
+    immersed = ("flap_solve", "constraint", "constraint_fields")
+
+    def immersed_ms(r):
+        return sum(r["timing"]["phases_ms_per_step"].get(n, 0.0) for n in immersed)
+
+    print("\nthe retina step without its immersed part (%s), against the flow alone:" % " + ".join(immersed))
+    for solver, ranks, runs in results:
+        imm = statistics.median(immersed_ms(r) for r in runs)
+        rest = statistics.median(r["timing"]["ms_per_step_mean"] - immersed_ms(r) for r in runs)
+        ratio = statistics.median((r["timing"]["ms_per_step_mean"] - immersed_ms(r)) / r["baseline_ms"] for r in runs)
+        print("  %-9s %d rank(s): immersed part %.3f ms, the rest %.3f ms = %.2f times the flow alone"
+              % (solver, ranks, imm, rest, ratio))
     if a.json:
         with open(a.json, "w") as f:
             json.dump([{"solver": s, "ranks": r, "timing": [x["timing"] for x in runs]} for s, r, runs in results], f,

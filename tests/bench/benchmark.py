@@ -160,8 +160,9 @@ def main():
               % (solver, ranks, imm, rest, ratio))
     if a.json:
         with open(a.json, "w") as f:
-            json.dump([{"solver": s, "ranks": r, "timing": [x["timing"] for x in runs]} for s, r, runs in results], f,
-                      indent=1)
+            json.dump([{"solver": s, "ranks": r, "timing": [x["timing"] for x in runs],
+                        "baseline": [{"ms_per_step_mean": x["baseline_ms"], "phases_ms_per_step": x["baseline_phases"]}
+                                     for x in runs]} for s, r, runs in results], f, indent=1)
 
 
 if __name__ == "__main__":

@@ -111,9 +111,6 @@ PetscErrorCode ConstraintCoupling::LinearSlip(KSP ksp, double *smax) {
   PetscFunctionBeginUser;
   *smax = INFINITY;
   Vec x;
-  // The same event as the preconditioner that KSPBuildSolution applies:
-  // PETSc counts a nested event once.
-  PetscCall(PetscLogEventBegin(Events().constraint, 0, 0, 0, 0));
   PetscCall(KSPBuildSolution(ksp, nullptr, &x));
   const PetscInt m = 2 * Points();
   const PetscScalar *xa, *ba;
@@ -121,10 +118,7 @@ PetscErrorCode ConstraintCoupling::LinearSlip(KSP ksp, double *smax) {
   PetscCall(VecGetArrayRead(x, &xa));
   const bool ok = FitLocal(xa, &c);
   PetscCall(VecRestoreArrayRead(x, &xa));
-  if (!ok) {
-    PetscCall(PetscLogEventEnd(Events().constraint, 0, 0, 0, 0));
-    PetscFunctionReturn(PETSC_SUCCESS);
-  }
+  if (!ok) PetscFunctionReturn(PETSC_SUCCESS);
   std::vector<double> r(m);
   PetscCall(VecGetArrayRead(kb_, &ba));
   for (PetscInt i = 0; i < m; ++i) r[i] = ba[i];
@@ -134,7 +128,6 @@ PetscErrorCode ConstraintCoupling::LinearSlip(KSP ksp, double *smax) {
   double s = 0;
   for (PetscInt k = 0; k < Points(); ++k) s = std::fmax(s, std::hypot(r[2 * k], r[2 * k + 1]));
   *smax = s;
-  PetscCall(PetscLogEventEnd(Events().constraint, 0, 0, 0, 0));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -336,19 +329,21 @@ PetscErrorCode ConstraintCoupling::MultShell(Mat A, Vec x, Vec y) {
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-// Logged by the callers (RF_ConstraintField).
 PetscErrorCode ConstraintCoupling::ProjectForces(const double *x) {
   PetscFunctionBeginUser;
+  PetscCall(PetscLogEventBegin(Events().constraint_fields, 0, 0, 0, 0));
   PetscCall(VecSet(fx_, 0.0));
   PetscCall(VecSet(fy_, 0.0));
   PetscCall(spread_.Spread(0, Points(), x, ds_.data(), fx_, fy_, h_));
   PetscCall(tg_.fluid->ProjectField(fx_, fy_));
+  PetscCall(PetscLogEventEnd(Events().constraint_fields, 0, 0, 0, 0));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
 PetscErrorCode ConstraintCoupling::Mult(const double *x, double *y) {
   PetscFunctionBeginUser;
   const PetscInt n = Points();
+  // The whole product's field work (ProjectForces' own event nests: counted once).
   PetscCall(PetscLogEventBegin(Events().constraint_fields, 0, 0, 0, 0));
   PetscCall(ProjectForces(x));
   PetscCall(RecordProduct(x));  // the field h P S x now in kwu_, kwv_ [kused_ - 1]
@@ -475,7 +470,11 @@ PetscErrorCode ConstraintCoupling::ConvergedAll(KSP ksp, PetscInt it, PetscReal 
   const double target = self->gmres_target_;
   if (*reason == KSP_CONVERGED_ITERATING && it > 0 && rnorm <= target * std::sqrt((double)self->Points())) {
     double smax;
+    // The constraint's algebra; KSPBuildSolution applies the preconditioner,
+    // logged under the same event (PETSc counts a nested event once).
+    PetscCall(PetscLogEventBegin(Events().constraint, 0, 0, 0, 0));
     PetscCall(self->LinearSlip(ksp, &smax));
+    PetscCall(PetscLogEventEnd(Events().constraint, 0, 0, 0, 0));
     if (smax <= target) *reason = KSP_CONVERGED_ATOL;
   }
   // Every rank continues while one does; any divergence stops them all.
@@ -595,9 +594,7 @@ PetscErrorCode ConstraintCoupling::AfterPredictor(double t, double h) {
   // Reproject().
   if (fluid.SeparatesForcePressure()) {
     PetscCall(fluid.Project(h));
-    PetscCall(PetscLogEventBegin(Events().constraint_fields, 0, 0, 0, 0));
     PetscCall(ProjectForces(lambda_.data()));  // (fx_, fy_) = P h S lambda; u* += h S lambda below
-    PetscCall(PetscLogEventEnd(Events().constraint_fields, 0, 0, 0, 0));
     PetscCall(spread_.Spread(0, n, lambda_.data(), ds_.data(), fluid.u_star, fluid.v_star, h));
     const PetscScalar one = 1.0;
     const Vec phi = fluid.FieldPotential();

@@ -88,13 +88,11 @@ def main():
                     if r.returncode != 0:
                         print(r.stdout[-2000:])
                         sys.exit("baseline run failed: " + " ".join(bcmd))
-                    bt = json.load(open(os.path.join(bout, "summary.json")))["timing"]
-                    s["baseline_ms"] = bt["ms_per_step_mean"]
-                    s["baseline_phases"] = bt["phases_ms_per_step"]
+                    s["baseline"] = json.load(open(os.path.join(bout, "summary.json")))["timing"]
                     runs.append(s)
                     print("  %-9s %d rank(s), repeat %d: %.3f ms/step, flow alone %.3f ms/step (ratio %.2f)"
-                          % (solver, ranks, rep + 1, s["timing"]["ms_per_step_mean"], s["baseline_ms"],
-                             s["timing"]["ms_per_step_mean"] / s["baseline_ms"]), flush=True)
+                          % (solver, ranks, rep + 1, s["timing"]["ms_per_step_mean"], s["baseline"]["ms_per_step_mean"],
+                             s["timing"]["ms_per_step_mean"] / s["baseline"]["ms_per_step_mean"]), flush=True)
                 results.append((solver, ranks, runs))
     finally:
         shutil.rmtree(work, ignore_errors=True)
@@ -114,8 +112,8 @@ def main():
         per = PERIOD[8] / a.dt * med / 1e3
         sweep = sum(5 * a.periods * PERIOD[al] / a.dt for al in (8, 12, 15)) * med / 1e3 / 3600
         base.setdefault(solver, {})[ranks] = med
-        base_ms = statistics.median(r["baseline_ms"] for r in runs)
-        ratio = statistics.median(r["timing"]["ms_per_step_mean"] / r["baseline_ms"] for r in runs)
+        base_ms = statistics.median(r["baseline"]["ms_per_step_mean"] for r in runs)
+        ratio = statistics.median(r["timing"]["ms_per_step_mean"] / r["baseline"]["ms_per_step_mean"] for r in runs)
         print("%-10s %5d %10.3f %8.3f - %-7.3f %10.3f %8.2f %10.2f %8.1f MB %12.1f %12.2f"
               % (solver, ranks, med, min(ms), max(ms), base_ms, ratio, its, rss, per, sweep))
         c = runs[0].get("flaps", {}).get("constraint")
@@ -134,14 +132,13 @@ def main():
     names = list(results[0][2][0]["timing"]["phases_ms_per_step"].keys())
     print("%-22s" % "phase" + "".join("%14s%10s" % ("%s/%d" % (s, r), "flow") for s, r, _ in results))
 
-    def med(runs, key, n):
-        return statistics.median(r[key].get(n, 0.0) if key == "baseline_phases" else r["timing"][key][n]
-                                 for r in runs)
+    def med(runs, timing, n):  # timing(r): the retina run's timing block, or its baseline's
+        return statistics.median(timing(r)["phases_ms_per_step"].get(n, 0.0) for r in runs)
 
     for n in names:
         row = "%-22s" % n
         for _, _, runs in results:
-            row += "%14.3f%10.3f" % (med(runs, "phases_ms_per_step", n), med(runs, "baseline_phases", n))
+            row += "%14.3f%10.3f" % (med(runs, lambda r: r["timing"], n), med(runs, lambda r: r["baseline"], n))
         print(row)
     # The retina step without its immersed part: what the ratio would be if the
     # flaps' step, the constraint's algebra and its fields cost nothing ('other'
@@ -155,14 +152,13 @@ def main():
     for solver, ranks, runs in results:
         imm = statistics.median(immersed_ms(r) for r in runs)
         rest = statistics.median(r["timing"]["ms_per_step_mean"] - immersed_ms(r) for r in runs)
-        ratio = statistics.median((r["timing"]["ms_per_step_mean"] - immersed_ms(r)) / r["baseline_ms"] for r in runs)
+        ratio = statistics.median((r["timing"]["ms_per_step_mean"] - immersed_ms(r)) / r["baseline"]["ms_per_step_mean"] for r in runs)
         print("  %-9s %d rank(s): immersed part %.3f ms, the rest %.3f ms = %.2f times the flow alone"
               % (solver, ranks, imm, rest, ratio))
     if a.json:
         with open(a.json, "w") as f:
             json.dump([{"solver": s, "ranks": r, "timing": [x["timing"] for x in runs],
-                        "baseline": [{"ms_per_step_mean": x["baseline_ms"], "phases_ms_per_step": x["baseline_phases"]}
-                                     for x in runs]} for s, r, runs in results], f, indent=1)
+                        "baseline": [x["baseline"] for x in runs]} for s, r, runs in results], f, indent=1)
 
 
 if __name__ == "__main__":

@@ -22,7 +22,45 @@ struct FFTPoisson::Impl {
   std::vector<std::complex<double>> hat;   // all rows x own modes
   std::vector<std::complex<double>> send, recv;
   std::vector<int> count_rm, displ_rm, count_mr, displ_mr;  // in doubles: rows->modes and back
+  // Forward(): the pairs of own rows not all zero, their rows packed, their spectra.
+  std::vector<PetscInt> live;
+  std::vector<double> packed;
+  std::vector<std::complex<double>> spectra;
+  void Forward(const double *a);
 };
+
+// The own rows' half spectra (mine) from their values a. Pairs of rows that
+// are zero (the right sides of the constraint coupling's products are zero
+// away from the points: on the paper's grid about two thirds of the rows)
+// are not transformed: their spectra are zero. The others are transformed
+// together, pair by pair as if all were, so the result is the same to the bit.
+void FFTPoisson::Impl::Forward(const double *a) {
+  const PetscInt own = rows[rank], pairs = (own + 1) / 2;
+  live.clear();
+  for (PetscInt p = 0; p < pairs; ++p) {
+    const double *r = a + 2 * p * nx, *end = a + std::min(2 * p + 2, own) * nx;
+    if (std::any_of(r, end, [](double v) { return v != 0.0; })) live.push_back(p);
+  }
+  if ((PetscInt)live.size() == pairs) {
+    fft.Forward((int)own, a, mine.data());
+    return;
+  }
+  // The live pairs' rows one after the other (a last single row stays last).
+  const PetscInt last = live.empty() ? 0 : std::min(2 * live.back() + 2, own) - 2 * live.back();
+  const PetscInt nrows = live.empty() ? 0 : 2 * (PetscInt)live.size() - 2 + last;
+  packed.resize(nrows * nx);
+  spectra.resize(nrows * nk);
+  for (size_t q = 0; q < live.size(); ++q) {
+    const PetscInt r0 = 2 * live[q], nr = std::min(r0 + 2, own) - r0;
+    std::copy(a + r0 * nx, a + (r0 + nr) * nx, packed.begin() + 2 * q * nx);
+  }
+  if (nrows > 0) fft.Forward((int)nrows, packed.data(), spectra.data());
+  std::fill(mine.begin(), mine.end(), std::complex<double>(0.0));
+  for (size_t q = 0; q < live.size(); ++q) {
+    const PetscInt r0 = 2 * live[q], nr = std::min(r0 + 2, own) - r0;
+    std::copy(spectra.begin() + 2 * q * nk, spectra.begin() + (2 * q + nr) * nk, mine.begin() + r0 * nk);
+  }
+}
 
 FFTPoisson::FFTPoisson() : impl_(new Impl) {}
 
@@ -112,7 +150,7 @@ PetscErrorCode FFTPoisson::Solve(Vec b, Vec x) {
   // The own rows to their half spectra.
   const PetscScalar *a;
   PetscCall(VecGetArrayRead(b, &a));
-  if (own > 0) m.fft.Forward((int)own, a, m.mine.data());
+  if (own > 0) m.Forward(a);
   PetscCall(VecRestoreArrayRead(b, &a));
   // Rows -> modes: to rank r its modes of the own rows; from rank r its rows
   // of this rank's modes.

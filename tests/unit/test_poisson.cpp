@@ -4,7 +4,8 @@
 // paper's grid family; the max-norm error must fall at second order. And the
 // exact FFT-tridiagonal solver (fluid/fft_poisson.hpp) against the assembled
 // matrix: x = A^{-1} (A x0 + c) returns a random zero-mean x0 to round-off
-// (the constant c, outside A's range, removed by the solver). And the
+// (the constant c, outside A's range, removed by the solver), also for right
+// sides zero outside a band of rows (its zero rows not transformed). And the
 // successive solves' initial guess (fluid/projection_guess.hpp): exact for
 // levels on a quadratic in time, the error A-orthogonal to the levels and
 // below the last level's and the quadratic extrapolation's in the A-norm, the
@@ -90,6 +91,53 @@ static PetscErrorCode FFTRoundTrip(double refine, double *err) {
   PetscCall(VecDestroy(&x0));
   PetscCall(VecDestroy(&b));
   PetscCall(VecDestroy(&x));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+// The FFT solver with right sides that are zero outside a band of rows
+// [j0, j1) (as the constraint coupling's products': the rows' pairs that are
+// zero are not transformed): A x = b - mean(b) to round-off, and x = 0 for
+// b = 0.
+static PetscErrorCode FFTCompactSupport(double refine, double *worst) {
+  PetscFunctionBeginUser;
+  GridSpec spec;
+  spec.refine = refine;
+  StaggeredGrid g;
+  PetscCall(g.Create(PETSC_COMM_WORLD, spec));
+  PressureSolver ps;
+  PetscCall(ps.Create(g));
+  FFTPoisson fft;
+  Vec b, x, r;
+  PetscCall(DMCreateGlobalVector(g.da, &b));
+  PetscCall(VecDuplicate(b, &x));
+  PetscCall(VecDuplicate(b, &r));
+  PetscCall(fft.Create(g, b));
+  *worst = 0;
+  const PetscInt ny = g.ny;
+  const PetscInt bands[][2] = {{0, 5}, {3, 4}, {ny - 1, ny}, {10, 45}, {0, ny}, {0, 0}};
+  for (const auto &band : bands) {
+    PetscScalar **a;
+    PetscCall(DMDAVecGetArray(g.da, b, &a));
+    for (PetscInt j = g.ys; j < g.ys + g.ym; ++j)
+      for (PetscInt i = g.xs; i < g.xs + g.xm; ++i)
+        a[j][i] = (j >= band[0] && j < band[1]) ? std::sin(12.9898 * i + 78.233 * j + 0.5 * i * j) : 0.0;
+    PetscCall(DMDAVecRestoreArray(g.da, b, &a));
+    PetscCall(fft.Solve(b, x));
+    PetscCall(MatNullSpaceRemove(ps.nullspace, b));
+    PetscCall(MatMult(ps.A, x, r));
+    PetscCall(VecAXPY(r, -1.0, b));
+    PetscReal e, nb, nx;
+    PetscCall(VecNorm(r, NORM_INFINITY, &e));
+    PetscCall(VecNorm(b, NORM_INFINITY, &nb));
+    PetscCall(VecNorm(x, NORM_INFINITY, &nx));
+    const double rel = band[1] > band[0] ? e / nb : nx;  // b = 0: x itself
+    PetscCall(PetscPrintf(PETSC_COMM_WORLD, "FFT solver, refine %g, right side in rows [%d, %d): |A x - b| / |b| = %.2e\n",
+                          refine, (int)band[0], (int)band[1], rel));
+    *worst = std::fmax(*worst, rel);
+  }
+  PetscCall(VecDestroy(&b));
+  PetscCall(VecDestroy(&x));
+  PetscCall(VecDestroy(&r));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -265,6 +313,11 @@ static PetscErrorCode TestPoisson() {
     PetscCall(FFTRoundTrip(r, &e));
     PetscCall(PetscPrintf(PETSC_COMM_WORLD, "FFT solver, refine %g: |A^-1 (A x0 + c) - x0| / |x0| = %.2e\n", r, e));
     RF_CHECK(e < 1e-10);
+  }
+  for (double r : {1.0, 1.5}) {  // 1.5: 57 rows per rank on 2, a last single row
+    double e;
+    PetscCall(FFTCompactSupport(r, &e));
+    RF_CHECK(e < 1e-12);
   }
   std::vector<double> err;
   // The paper's grid and three refinements by its factor 1.5.

@@ -1,6 +1,6 @@
 // A block-tridiagonal matrix of 4 x 4 blocks, factored by block elimination
-// (block Thomas; a partially pivoted LU of each diagonal Schur block, no
-// pivoting between blocks):
+// (block Thomas; each diagonal Schur block inverted by Gauss-Jordan elimination
+// with partial pivoting, no pivoting between blocks):
 //     S_0 = D_0,  W_b = S_b^{-1} U_b,  S_{b+1} = D_{b+1} - L_{b+1} W_b.
 // The consistent flap step's Jacobian (structure/filament_system.hpp) has this
 // shape when both flaps are ordered as one chain, base to tip and then tip to
@@ -44,7 +44,7 @@ class BlockTridiagonal {
   template <class M>
   void SolveColumns(M *x) const;  // both Solve()s
   std::vector<Block> lo_, di_, up_;  // lo_[b] couples block b to b - 1, up_[b] to b + 1
-  std::vector<Eigen::PartialPivLU<Block>> lu_;
+  std::vector<Block> inv_;  // S_b^{-1}
   std::vector<Block> w_;  // S_b^{-1} U_b
 };
 

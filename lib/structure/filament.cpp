@@ -79,11 +79,14 @@ PetscErrorCode Filament::Factor(double c, double diag, double stiffness) {
   PetscFunctionBeginUser;
   Eigen::SparseMatrix<double> A = D4_ * (c * stiffness / std::pow(ds_, 4));
   for (PetscInt k = 0; k < n_ - 1; ++k) A.coeffRef(k, k) += diag;
-  A.makeCompressed();
-  if (!lu_) lu_ = std::make_unique<Eigen::SparseLU<Eigen::SparseMatrix<double>>>();
-  lu_->compute(A);
-  PetscCheck(lu_->info() == Eigen::Success, PETSC_COMM_SELF, kErrRuntime,
-             "filament '%s': factorisation of the bending matrix failed", name.c_str());
+  // Its inverse, dense (at most a few hundred unknowns): every solve is then
+  // one matrix product, also with the many right sides of PredictResponse
+  // (a sparse LU's solves cost 2.8 % of the production case's step on 1 rank,
+  // by perf, mostly their overhead at 30 unknowns).
+  const Eigen::PartialPivLU<Eigen::MatrixXd> lu{Eigen::MatrixXd(A)};
+  inv_ = lu.inverse();
+  PetscCheck(inv_.allFinite() && lu.rcond() > 1e-14, PETSC_COMM_SELF, kErrRuntime,
+             "filament '%s': factorisation of the bending matrix failed (singular)", name.c_str());
   c_factored_ = c;
   diag_factored_ = diag;
   stiffness_factored_ = stiffness;
@@ -157,7 +160,7 @@ PetscErrorCode Filament::Predict(double dt, const Eigen::Vector2d &base_new, con
       for (int d = 0; d < 2; ++d)
         R(k, d) -= se * (Dv0(k, d) + D4const_(k, 0) * (a * base_new[d] + v0[d]));
   }
-  const Eigen::MatrixXd Yu = lu_->solve(R);
+  const Eigen::MatrixXd Yu = inv_ * R;
   Y.resize(2 * n_);
   Y[0] = base_new[0];
   Y[1] = base_new[1];
@@ -226,7 +229,7 @@ void Filament::PredictResponse(const Eigen::MatrixXd &da, Eigen::MatrixXd *dY) c
   for (Eigen::Index c = 0; c < K; ++c)
     for (PetscInt k = 1; k < n_; ++k)
       for (int d = 0; d < 2; ++d) R(k - 1, 2 * c + d) = c_ * da(2 * k + d, c);
-  const Eigen::MatrixXd Yu = lu_->solve(R);
+  const Eigen::MatrixXd Yu = inv_ * R;
   dY->setZero(2 * n_, K);
   for (Eigen::Index c = 0; c < K; ++c)
     for (PetscInt k = 1; k < n_; ++k)

@@ -17,7 +17,7 @@
 // One step (Predict, then the constraint projection of FilamentSystem):
 //  1. bending implicit, the external forces explicit, no constraint force:
 //       (I + dt^2 gamma D4) Y = X* + dt^2 f,   X* = 2X^n - X^{n-1},  Y_0 = base(t^{n+1});
-//     the matrix is constant: factored once per dt (Eigen SparseLU).
+//     the matrix is constant: inverted once per dt (dense, from its LU).
 //  2. the tension T^{n+1} (and the tip spring's force) as the Lagrange
 //     multipliers of the inextensibility constraint at t^{n+1}: Gauss-Newton on
 //     |Y_{e+1} - Y_e|^2 = ds^2 for every edge, Y += dt^2 D_T(dT), T += dT, from
@@ -42,8 +42,7 @@
 #pragma once
 
 #include <Eigen/Dense>
-#include <Eigen/SparseLU>
-#include <memory>
+#include <Eigen/SparseCore>
 #include <string>
 #include <vector>
 
@@ -164,7 +163,7 @@ class Filament {
   std::vector<double> q_;  // edge directions of the iterate (over ds): the directions of the tension forces
   Eigen::SparseMatrix<double> D4_;  // over the unknowns, times ds^4
   Eigen::MatrixXd D4const_;         // (n-1) x 2: coefficient rows of X_0 and ds tau0 (times ds^4)
-  std::unique_ptr<Eigen::SparseLU<Eigen::SparseMatrix<double>>> lu_;  // (held by pointer: movable)
+  Eigen::MatrixXd inv_;             // the bending matrix's inverse (Factor)
 };
 
 }  // namespace rf

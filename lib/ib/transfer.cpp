@@ -72,15 +72,22 @@ void IBTransfer::AddEntries(const Stencil1D &sx, const Stencil1D &sy, std::vecto
 PetscErrorCode IBTransfer::SetPoints(const std::vector<double> &xy, const std::vector<PointGroup> &groups) {
   PetscFunctionBeginUser;
   const StaggeredGrid &g = *g_;
-  npoints_ = (PetscInt)(xy.size() / 2);
+  // The leading points where they were at the last call (the constraint
+  // coupling's buckle, at rest in the wall's frame: 48 of the production
+  // case's 108 points) keep their weights; the others are computed again.
+  const PetscInt n = (PetscInt)(xy.size() / 2);
+  PetscInt kept = 0;
+  while (kept < std::min(n, valid_) && xy[2 * kept] == xy_[2 * kept] && xy[2 * kept + 1] == xy_[2 * kept + 1]) ++kept;
+  valid_ = kept;  // until this call succeeds (a point it rejects leaves the others unset)
+  npoints_ = n;
   ++generation_;
   const double hw = kernel_.HalfWidth();
-  entries_u_.clear();
-  entries_v_.clear();
-  first_u_.assign(npoints_ + 1, 0);
-  first_v_.assign(npoints_ + 1, 0);
+  entries_u_.resize(kept > 0 ? first_u_[kept] : 0);
+  entries_v_.resize(kept > 0 ? first_v_[kept] : 0);
+  first_u_.resize(npoints_ + 1, 0);  // first_[0] = 0 and, up to kept, as before
+  first_v_.resize(npoints_ + 1, 0);
   for (auto &st : stencils_) st.resize(npoints_);
-  for (PetscInt k = 0; k < npoints_; ++k) {
+  for (PetscInt k = kept; k < npoints_; ++k) {
     const double X = xy[2 * k], Y = xy[2 * k + 1];
     // With the no-slip bottom a support may cross the wall (folded below),
     // but the point itself must lie in the fluid.
@@ -123,6 +130,8 @@ PetscErrorCode IBTransfer::SetPoints(const std::vector<double> &xy, const std::v
     first_u_[k + 1] = (PetscInt)entries_u_.size();
     first_v_[k + 1] = (PetscInt)entries_v_.size();
   }
+  xy_ = xy;
+  valid_ = npoints_;
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 

@@ -137,6 +137,10 @@ class IBTransfer {
   DeltaKernel kernel_;
   PetscInt npoints_ = 0;
   unsigned long generation_ = 0;
+  // The points of the last SetPoints() that succeeded, and how many of them
+  // (leading) have their weights current.
+  std::vector<double> xy_;
+  PetscInt valid_ = 0;
   std::vector<Entry> entries_u_, entries_v_;
   std::vector<PetscInt> first_u_, first_v_;
   // Every point's 1-D weights: [0] u in x, [1] u in y, [2] v in x, [3] v in y.

@@ -4,6 +4,8 @@
 //    x > lx) and near the subdomain edges of every rank;
 //  * a constant field interpolates exactly (both kernels);
 //  * a point whose support leaves the uniform band is an error;
+//  * points set again with the leading ones unchanged (their weights kept)
+//    interpolate to the bit as a fresh transfer's, also after a rejected set;
 //  * the blocks of J S from IBTransfer::AppendGram, for two sets of points,
 //    give the same velocities as spreading and interpolating (to round-off);
 //  * the flaps' penalty forcing (ib/penalty_forcing.hpp), its Richardson
@@ -165,6 +167,36 @@ static PetscErrorCode TestTransfer() {
     double sF = 0;
     for (PetscInt k = 0; k < np; ++k) sF += F[2 * k] * ds[k];
     RF_CHECK_NEAR(PetscRealPart(sfx) * g.dx * g.dy, sF, 1e-13);
+    // Points set again with the leading ones unchanged (their weights kept)
+    // interpolate to the bit as a fresh transfer's: the rest moved, one point
+    // more, three fewer, and after a rejected point.
+    {
+      PetscCall(VecSetRandom(u, rnd));
+      PetscCall(VecSetRandom(v, rnd));
+      std::vector<double> moved = xy;
+      for (size_t m = xy.size() / 2; m < xy.size(); ++m) moved[m] += 0.013;
+      std::vector<double> more = moved, fewer(moved.begin(), moved.end() - 6), rejected = moved;
+      more.push_back(2.0);
+      more.push_back(0.7);
+      rejected[rejected.size() - 1] = 1.49;  // the last point's support leaves the uniform band
+      RF_CHECK(rftest::Quietly([&] { return T.SetPoints(rejected, {{"rejected", 0, np}}); }) != PETSC_SUCCESS);
+      double diff = 0;
+      for (const std::vector<double> *pts : {&moved, &more, &fewer, &xy}) {
+        const PetscInt n = (PetscInt)(pts->size() / 2);
+        IBTransfer fresh;
+        PetscCall(fresh.Create(g, kernel));
+        PetscCall(fresh.SetPoints(*pts, {{"fresh", 0, n}}));
+        PetscCall(T.SetPoints(*pts, {{"again", 0, n}}));
+        std::vector<double> Uf, Ut;
+        PetscCall(fresh.Interpolate(u, v, &Uf));
+        PetscCall(T.Interpolate(u, v, &Ut));
+        RF_CHECK(Uf.size() == Ut.size());
+        for (size_t m = 0; m < std::min(Uf.size(), Ut.size()); ++m) diff = std::fmax(diff, std::fabs(Uf[m] - Ut[m]));
+      }
+      PetscCall(PetscPrintf(PETSC_COMM_WORLD, "%s: points set again, kept weights against fresh: max |difference| %.1e\n",
+                            kernel.Name(), diff));
+      RF_CHECK(diff == 0.0);
+    }
     // A point too close to the top of the uniform band.
     std::vector<double> bad = {1.0, 1.49};
     PetscErrorCode e = rftest::Quietly([&] { return T.SetPoints(bad, {{"bad", 0, 1}}); });

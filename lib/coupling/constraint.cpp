@@ -335,7 +335,9 @@ PetscErrorCode ConstraintCoupling::ProjectForces(const double *x) {
   PetscCall(VecSet(fx_, 0.0));
   PetscCall(VecSet(fy_, 0.0));
   PetscCall(spread_.Spread(0, Points(), x, ds_.data(), fx_, fy_, h_));
-  PetscCall(tg_.fluid->ProjectField(fx_, fy_));
+  PetscInt j0, j1;
+  spread_.Rows(0, Points(), &j0, &j1);  // the spread field's rows
+  PetscCall(tg_.fluid->ProjectField(fx_, fy_, j0, j1));
   PetscCall(PetscLogEventEnd(Events().constraint_fields, 0, 0, 0, 0));
   PetscFunctionReturn(PETSC_SUCCESS);
 }

@@ -1,5 +1,6 @@
 #include "fluid/fluid_solver.hpp"
 
+#include <algorithm>
 #include <vector>
 
 #include "core/log_events.hpp"
@@ -146,22 +147,65 @@ PetscErrorCode FluidSolver::ResetFlowPressure() {
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-PetscErrorCode FluidSolver::ProjectField(Vec du, Vec dv) {
+PetscErrorCode FluidSolver::ProjectField(Vec du, Vec dv, PetscInt j0, PetscInt j1) {
   PetscFunctionBeginUser;
   const StaggeredGrid &g = *grid;
   if (!phi_) {
     PetscCall(VecDuplicate(p, &phi_));
     PetscCall(VecDuplicate(pl_, &phil_));  // not pl_: it holds p^n between Predict() and Project()
   }
-  PetscCall(FillVelocityGhosts(g, du, dv, ul, vl));
-  PetscCall(Divergence(g, ul, vl, rhs_));
-  PetscScalar **r;
-  PetscCall(DMDAVecGetArray(g.da, rhs_, &r));
-  for (PetscInt j = g.ys; j < g.ys + g.ym; ++j) {
-    const PetscReal s = -g.dx * g.hy[j];
-    for (PetscInt i = g.xs; i < g.xs + g.xm; ++i) r[j][i] *= s;
+  // The divergence is nonzero in the cells of rows [j0 - 1, j1) at most (a
+  // cell's v-faces j and j + 1); of those, this rank's.
+  const PetscInt c0 = std::max(g.ys, j0 - 1), c1 = std::min(g.ys + g.ym, j1);
+  // The same decision on every rank (the other path is collective): rows
+  // whole on every rank (x-periodic neighbours local), and no rank's first
+  // row b > 0 in [j0, j1] (the cell below it, another rank's, would need v at b).
+  PetscInt px, py;
+  const PetscInt *ly;
+  PetscCall(DMDAGetInfo(g.da, nullptr, nullptr, nullptr, nullptr, &px, &py, nullptr, nullptr, nullptr, nullptr,
+                        nullptr, nullptr, nullptr));
+  PetscCall(DMDAGetOwnershipRanges(g.da, nullptr, &ly, nullptr));
+  bool local = px == 1 && j1 <= g.ny;
+  for (PetscInt r = 0, b = 0; r + 1 < py; ++r) {
+    b += ly[r];
+    if (b >= j0 && b <= j1) local = false;
   }
-  PetscCall(DMDAVecRestoreArray(g.da, rhs_, &r));
+  if (local) {
+    // Those cells from the global vectors: in x the rows are whole (periodic
+    // neighbour local), in y a cell's upper face is this rank's or the top
+    // (v = 0); v = 0 on the wall, as FillVelocityGhosts sets it.
+    // Divergence()'s arithmetic, then its scaling.
+    PetscCall(VecSet(rhs_, 0.0));
+    const PetscScalar **u, **v;
+    PetscScalar **r;
+    PetscCall(DMDAVecGetArrayRead(g.da, du, &u));
+    PetscCall(DMDAVecGetArrayRead(g.da, dv, &v));
+    PetscCall(DMDAVecGetArray(g.da, rhs_, &r));
+    const PetscReal idx = 1.0 / g.dx;
+    const PetscInt n = g.nx;
+    const std::vector<PetscScalar> zero(n, 0.0);
+    for (PetscInt j = c0; j < c1; ++j) {
+      const PetscReal ihy = 1.0 / g.hy[j], s = -g.dx * g.hy[j];
+      const PetscScalar *__restrict ur = u[j], *__restrict vr = j == 0 ? zero.data() : v[j];
+      const PetscScalar *__restrict vn = j + 1 == g.ny ? zero.data() : v[j + 1];
+      PetscScalar *__restrict rr = r[j];
+      for (PetscInt i = 0; i + 1 < n; ++i) rr[i] = ((ur[i + 1] - ur[i]) * idx + (vn[i] - vr[i]) * ihy) * s;
+      rr[n - 1] = ((ur[0] - ur[n - 1]) * idx + (vn[n - 1] - vr[n - 1]) * ihy) * s;
+    }
+    PetscCall(DMDAVecRestoreArrayRead(g.da, du, &u));
+    PetscCall(DMDAVecRestoreArrayRead(g.da, dv, &v));
+    PetscCall(DMDAVecRestoreArray(g.da, rhs_, &r));
+  } else {
+    PetscCall(FillVelocityGhosts(g, du, dv, ul, vl));
+    PetscCall(Divergence(g, ul, vl, rhs_));
+    PetscScalar **r;
+    PetscCall(DMDAVecGetArray(g.da, rhs_, &r));
+    for (PetscInt j = g.ys; j < g.ys + g.ym; ++j) {
+      const PetscReal s = -g.dx * g.hy[j];
+      for (PetscInt i = g.xs; i < g.xs + g.xm; ++i) r[j][i] *= s;
+    }
+    PetscCall(DMDAVecRestoreArray(g.da, rhs_, &r));
+  }
   PetscCall(pressure.SolveExact(rhs_, phi_));
   PetscCall(DMGlobalToLocalBegin(g.da, phi_, INSERT_VALUES, phil_));
   PetscCall(DMGlobalToLocalEnd(g.da, phi_, INSERT_VALUES, phil_));

@@ -95,7 +95,11 @@ class FluidSolver {
   // the velocity increment of a Lagrangian force increment. Logged under the
   // caller's event (the constraint's RF_ConstraintField), not the flow's
   // RF_Poisson / RF_Projection, so that those are the flow's alone.
-  PetscErrorCode ProjectField(Vec du, Vec dv);
+  // With rows [j0, j1) given, du and dv are zero outside those rows (a spread
+  // field: IBTransfer::Rows), and the right side is formed there alone, from
+  // the global vectors (no ghost exchange) where the rows end below this
+  // rank's last; the same result to the bit.
+  PetscErrorCode ProjectField(Vec du, Vec dv, PetscInt j0 = 0, PetscInt j1 = PETSC_MAX_INT);
   // The potential phi of the last ProjectField() (valid until the next call).
   Vec FieldPotential() const { return phi_; }
   // Exchanges that potential with *x (a vector of the same layout) instead

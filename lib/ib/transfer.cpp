@@ -135,6 +135,18 @@ PetscErrorCode IBTransfer::SetPoints(const std::vector<double> &xy, const std::v
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
+void IBTransfer::Rows(PetscInt offset, PetscInt count, PetscInt *j0, PetscInt *j1) const {
+  PetscInt lo = PETSC_MAX_INT, hi = PETSC_MIN_INT;
+  for (PetscInt k = offset; k < offset + count; ++k)
+    for (const Stencil1D &st : {stencils_[1][k], stencils_[3][k]}) {  // uy, vy
+      if (st.n == 0) continue;
+      lo = std::min(lo, st.start);
+      hi = std::max(hi, st.start + st.n);
+    }
+  *j0 = lo <= hi ? lo : 0;
+  *j1 = lo <= hi ? hi : 0;
+}
+
 // sum_i a.w[i] b.w[i - d] over the common nodes of two 1-D stencils whose
 // starts differ by d = b.start - a.start (in x reduced modulo the period).
 static double Overlap(const double *wa, int na, const double *wb, int nb, PetscInt d) {

@@ -100,6 +100,11 @@ class IBTransfer {
   // constraint coupling's preconditioner (coupling/constraint.hpp).
   void AppendGram(const IBTransfer &other, int c, PetscInt row0, PetscInt col0, std::vector<GramEntry> *out) const;
 
+  // The grid rows [*j0, *j1) that the weights of the points [offset, offset +
+  // count) touch, of u (y-centres) and v (y-faces) together ([0, 0) for no
+  // point): outside them a spread field is zero. The same on every rank.
+  void Rows(PetscInt offset, PetscInt count, PetscInt *j0, PetscInt *j1) const;
+
   PetscInt Points() const { return npoints_; }
   const DeltaKernel &Kernel() const { return kernel_; }
   // Incremented by every SetPoints(): weights derived from the points (a

@@ -9,7 +9,9 @@
 //    the same with and without it (u, v, p to round-off);
 //  * the frame's impulse (AddUniformImpulse): fluid at rest in the lab frame,
 //    seen from a frame moving with U(t) (u' = -U(0), free-slip walls), stays at
-//    rest, u' + U(t) = 0 after every step, whatever the steps.
+//    rest, u' + U(t) = 0 after every step, whatever the steps;
+//  * ProjectField told the rows its field lives in gives the same result to
+//    the bit as untold (at the wall, the top, across the ranks' boundary).
 #include <cmath>
 
 #include "fluid/fluid_solver.hpp"
@@ -148,6 +150,45 @@ static PetscErrorCode TestFluid() {
     RF_CHECK(dp <= 1e-8);
     Vec *vecs[] = {&phi, &phil, &fx, &fy};
     for (Vec *x : vecs) PetscCall(VecDestroy(x));
+  }
+  {
+    // ProjectField of a field zero outside rows [j0, j1), told those rows,
+    // against the same field untold: the same to the bit (at the wall, at the
+    // top, and across the ranks' boundary on 2 ranks: the general path).
+    FluidSolver fs;
+    PetscCall(fs.Create(g, 100.0));
+    Vec du, dv, eu, ev;
+    PetscCall(VecDuplicate(fs.u, &du));
+    PetscCall(VecDuplicate(fs.u, &dv));
+    PetscCall(VecDuplicate(fs.u, &eu));
+    PetscCall(VecDuplicate(fs.u, &ev));
+    const PetscInt ny = g.ny;
+    const PetscInt bands[][2] = {{0, 4}, {2, 7}, {ny - 3, ny}, {ny / 2 - 3, ny / 2 + 3}, {0, 0}};
+    double diff = 0;
+    for (const auto &band : bands) {
+      for (Vec w : {du, dv}) {
+        PetscScalar **a;
+        PetscCall(DMDAVecGetArray(g.da, w, &a));
+        for (PetscInt j = g.ys; j < g.ys + g.ym; ++j)
+          for (PetscInt i = g.xs; i < g.xs + g.xm; ++i)
+            a[j][i] = (j >= band[0] && j < band[1]) ? std::sin(3.1 * i + 7.7 * j + (w == du)) : 0.0;
+        PetscCall(DMDAVecRestoreArray(g.da, w, &a));
+      }
+      PetscCall(VecCopy(du, eu));
+      PetscCall(VecCopy(dv, ev));
+      PetscCall(fs.ProjectField(du, dv));
+      PetscCall(fs.ProjectField(eu, ev, band[0], band[1]));
+      PetscCall(VecAXPY(eu, -1.0, du));
+      PetscCall(VecAXPY(ev, -1.0, dv));
+      PetscReal a, b;
+      PetscCall(VecNorm(eu, NORM_INFINITY, &a));
+      PetscCall(VecNorm(ev, NORM_INFINITY, &b));
+      diff = std::fmax(diff, std::fmax(a, b));
+    }
+    PetscCall(PetscPrintf(PETSC_COMM_WORLD, "ProjectField told the rows of its field against untold: max |difference| %.1e\n",
+                          diff));
+    RF_CHECK(diff == 0.0);
+    for (Vec *x : {&du, &dv, &eu, &ev}) PetscCall(VecDestroy(x));
   }
   {
     FluidSolver fs;

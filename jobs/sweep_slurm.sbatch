@@ -4,10 +4,11 @@
 # limit gets SIGUSR1, the application writes a checkpoint and exits with status
 # 3, and the task requeues itself; the next start continues from the checkpoint
 # (jobs/run_case.sh); finished cases are skipped. Submit with jobs/submit_sweep.sh.
-# Resources, from measurement (the development VM, 2026-12-23 and -24, 07f650e
-# and ede543c, dt 5.2e-4, 15 periods, FFT): a case takes 2.2-3 min at 8 deg,
-# 3.1-4 min at 12, 3.9-4.8 at 15 on 1 rank (two at a time), 0.7 times that on 2 ranks
-# (docs/PERFORMANCE.md: 6.3 against 8.9 s per period at 8 deg); peak memory
+# Resources, from measurement (the development VM, 2026-12-23 and -24, 07f650e,
+# ede543c and c9b5fe4, dt 5.2e-4, 15 periods, FFT): a case takes 1.9-3 min at 8 deg,
+# 2.7-4 min at 12, 3.4-4.8 at 15 on 1 rank (two at a time; the least at c9b5fe4),
+# 0.75 times that on 2 ranks (docs/PERFORMANCE.md: 5.6 against 7.4 s per period at
+# 8 deg); peak memory
 # 60-84 MB per rank (benchmark.py's RSS). The 2 hours and 1 GB per CPU below leave a cluster's
 # slower or shared cores a wide margin; a task stopped at its limit requeues.
 #SBATCH --job-name=retinaflaps-sweep

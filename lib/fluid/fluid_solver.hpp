@@ -97,8 +97,8 @@ class FluidSolver {
   // RF_Poisson / RF_Projection, so that those are the flow's alone.
   // With rows [j0, j1) given, du and dv are zero outside those rows (a spread
   // field: IBTransfer::Rows), and the right side is formed there alone, from
-  // the global vectors (no ghost exchange) where the rows end below this
-  // rank's last; the same result to the bit.
+  // the global vectors (no ghost exchange), where those rows cross no rank's
+  // boundary (else as without them); the same result to the bit.
   PetscErrorCode ProjectField(Vec du, Vec dv, PetscInt j0 = 0, PetscInt j1 = PETSC_MAX_INT);
   // The potential phi of the last ProjectField() (valid until the next call).
   Vec FieldPotential() const { return phi_; }

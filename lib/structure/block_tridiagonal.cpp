@@ -35,8 +35,8 @@ void BlockTridiagonal::Add(int row, int col, double v) {
 }
 
 namespace {
-// A^{-1} by Gauss-Jordan elimination with partial pivoting (4 x 4, unrolled
-// by the compiler); false where a pivot is negligible against A's largest
+// A^{-1} by Gauss-Jordan elimination with partial pivoting (4 x 4, loops of
+// fixed length); false where a pivot is negligible against A's largest
 // entry (1e-14: singular) or A is not finite.
 bool Invert(const BlockTridiagonal::Block &A, BlockTridiagonal::Block *inv) {
   constexpr int n = BlockTridiagonal::kBlock;

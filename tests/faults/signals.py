@@ -23,7 +23,11 @@ a = rftest.parse_args()
 F = rftest.Failures()
 here = os.path.dirname(os.path.abspath(__file__))
 wrapper = os.path.join(os.path.dirname(os.path.dirname(here)), "jobs", "mpirun_stop_safe.sh")
-LONG = ["-max_steps", "100000", "-io_field_interval", "0", "-io_timeseries_interval", "1"]
+# Long enough for every stop: a signal to mpirun itself reaches the ranks only
+# after mpirun's kill delay (10 s, jobs/mpirun_stop_safe.sh), and the small
+# case ends by its periodic state after about 10 s, so it runs its periods.
+LONG = ["-max_steps", "100000", "-run_until_periodic", "false", "-io_field_interval", "0",
+        "-io_timeseries_interval", "1"]
 
 
 def launcher_cmd(out, opts=LONG):

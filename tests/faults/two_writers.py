@@ -25,8 +25,9 @@ F = rftest.Failures()
 d = os.path.join(a.workdir, "shared")
 status, _ = fl.run(a, ["-max_steps", "20", "-io_field_interval", "0"], d)
 F.check(status == 0, "a first part to step 20 (status %s)" % status)
-first = fl.launch(a, ["-max_steps", "100000", "-io_field_interval", "0", "-io_timeseries_interval", "1",
-                      "-restart", "latest"], d)
+# (its periods run out, not its periodic state: it must outlast the checks below)
+first = fl.launch(a, ["-max_steps", "100000", "-run_until_periodic", "false", "-io_field_interval", "0",
+                      "-io_timeseries_interval", "1", "-restart", "latest"], d)
 try:
     F.check(fl.wait_for_rows(d + "/timeseries.csv", 40), "the first run writes rows")
     holder = open(d + "/.lock").read()

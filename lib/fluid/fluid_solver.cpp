@@ -174,7 +174,7 @@ PetscErrorCode FluidSolver::ProjectField(Vec du, Vec dv, PetscInt j0, PetscInt j
     // Those cells from the global vectors: in x the rows are whole (periodic
     // neighbour local), in y a cell's upper face is this rank's or the top
     // (v = 0); v = 0 on the wall, as FillVelocityGhosts sets it.
-    // Divergence()'s arithmetic, then its scaling.
+    // Divergence()'s rows (DivergenceRow), with the scaling.
     PetscCall(VecSet(rhs_, 0.0));
     const PetscScalar **u, **v;
     PetscScalar **r;
@@ -186,11 +186,8 @@ PetscErrorCode FluidSolver::ProjectField(Vec du, Vec dv, PetscInt j0, PetscInt j
     const std::vector<PetscScalar> zero(n, 0.0);
     for (PetscInt j = c0; j < c1; ++j) {
       const PetscReal ihy = 1.0 / g.hy[j], s = -g.dx * g.hy[j];
-      const PetscScalar *__restrict ur = u[j], *__restrict vr = j == 0 ? zero.data() : v[j];
-      const PetscScalar *__restrict vn = j + 1 == g.ny ? zero.data() : v[j + 1];
-      PetscScalar *__restrict rr = r[j];
-      for (PetscInt i = 0; i + 1 < n; ++i) rr[i] = ((ur[i + 1] - ur[i]) * idx + (vn[i] - vr[i]) * ihy) * s;
-      rr[n - 1] = ((ur[0] - ur[n - 1]) * idx + (vn[n - 1] - vr[n - 1]) * ihy) * s;
+      DivergenceRow(u[j], u[j][0], j == 0 ? zero.data() : v[j], j + 1 == g.ny ? zero.data() : v[j + 1], idx, ihy, s,
+                    0, n, r[j]);
     }
     PetscCall(DMDAVecRestoreArrayRead(g.da, du, &u));
     PetscCall(DMDAVecRestoreArrayRead(g.da, dv, &v));

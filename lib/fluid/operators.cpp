@@ -121,10 +121,7 @@ PetscErrorCode Divergence(const StaggeredGrid &g, Vec ul, Vec vl, Vec div) {
   const PetscInt i0 = g.xs, i1 = g.xs + g.xm;
   for (PetscInt j = g.ys; j < g.ys + g.ym; ++j) {
     const PetscReal ihy = 1.0 / g.hy[j];
-    // Rows as restrict pointers: the loop vectorises (the arithmetic unchanged).
-    const PetscScalar *__restrict ur = u[j], *__restrict vr = v[j], *__restrict vn = v[j + 1];
-    PetscScalar *__restrict dr = d[j];
-    for (PetscInt i = i0; i < i1; ++i) dr[i] = (ur[i + 1] - ur[i]) * idx + (vn[i] - vr[i]) * ihy;
+    DivergenceRow(u[j], u[j][i1], v[j], v[j + 1], idx, ihy, 1.0, i0, i1, d[j]);  // times 1: exact
   }
   PetscCall(DMDAVecRestoreArrayRead(g.da, ul, &u));
   PetscCall(DMDAVecRestoreArrayRead(g.da, vl, &v));

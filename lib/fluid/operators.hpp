@@ -38,6 +38,17 @@ PetscErrorCode MomentumRHS(const StaggeredGrid &g, Vec ul, Vec vl, PetscReal inv
 // div = D(u, v) at cell centres (ghosted ul, vl; div global).
 PetscErrorCode Divergence(const StaggeredGrid &g, Vec ul, Vec vl, Vec div);
 
+// One row j of D(u, v) times s, into d[i0, i1): u the row's u-faces, u_end
+// the one past u[i1 - 1] (the ghost, or with whole rows the periodic u[0]),
+// v and vn the v-faces of rows j and j + 1, idx = 1 / dx, ihy = 1 / hy_j.
+// Divergence() and FluidSolver::ProjectField's banded right side.
+inline void DivergenceRow(const PetscScalar *__restrict u, PetscScalar u_end, const PetscScalar *__restrict v,
+                          const PetscScalar *__restrict vn, PetscReal idx, PetscReal ihy, PetscReal s, PetscInt i0,
+                          PetscInt i1, PetscScalar *__restrict d) {
+  for (PetscInt i = i0; i + 1 < i1; ++i) d[i] = ((u[i + 1] - u[i]) * idx + (vn[i] - v[i]) * ihy) * s;
+  if (i1 > i0) d[i1 - 1] = ((u_end - u[i1 - 1]) * idx + (vn[i1 - 1] - v[i1 - 1]) * ihy) * s;
+}
+
 // u -= scale * G_x(p), v -= scale * G_y(p) (pl ghosted; v untouched on j = 0).
 PetscErrorCode SubtractGradient(const StaggeredGrid &g, Vec pl, PetscReal scale, Vec u, Vec v);
 

@@ -60,19 +60,28 @@ static PetscErrorCode SolveOnce(double refine, double *err, PetscInt *its) {
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-static PetscErrorCode FFTRoundTrip(double refine, double *err) {
+// The grid refined by refine, its pressure solver (the assembled A and its
+// null space) and three vectors of the grid (FFTRoundTrip, FFTCompactSupport).
+static PetscErrorCode FFTSetup(double refine, StaggeredGrid *g, PressureSolver *ps, Vec v[3]) {
   PetscFunctionBeginUser;
   GridSpec spec;
   spec.refine = refine;
+  PetscCall(g->Create(PETSC_COMM_WORLD, spec));
+  PetscCall(ps->Create(*g));
+  PetscCall(DMCreateGlobalVector(g->da, &v[0]));
+  PetscCall(VecDuplicate(v[0], &v[1]));
+  PetscCall(VecDuplicate(v[0], &v[2]));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+static PetscErrorCode FFTRoundTrip(double refine, double *err) {
+  PetscFunctionBeginUser;
   StaggeredGrid g;
-  PetscCall(g.Create(PETSC_COMM_WORLD, spec));
   PressureSolver ps;
-  PetscCall(ps.Create(g));
   FFTPoisson fft;
-  Vec x0, b, x;
-  PetscCall(DMCreateGlobalVector(g.da, &x0));
-  PetscCall(VecDuplicate(x0, &b));
-  PetscCall(VecDuplicate(x0, &x));
+  Vec v[3];
+  PetscCall(FFTSetup(refine, &g, &ps, v));
+  Vec x0 = v[0], b = v[1], x = v[2];
   PetscScalar **a;
   PetscCall(DMDAVecGetArray(g.da, x0, &a));
   for (PetscInt j = g.ys; j < g.ys + g.ym; ++j)  // a rank-independent pseudo-random field
@@ -100,17 +109,12 @@ static PetscErrorCode FFTRoundTrip(double refine, double *err) {
 // b = 0.
 static PetscErrorCode FFTCompactSupport(double refine, double *worst) {
   PetscFunctionBeginUser;
-  GridSpec spec;
-  spec.refine = refine;
   StaggeredGrid g;
-  PetscCall(g.Create(PETSC_COMM_WORLD, spec));
   PressureSolver ps;
-  PetscCall(ps.Create(g));
   FFTPoisson fft;
-  Vec b, x, r;
-  PetscCall(DMCreateGlobalVector(g.da, &b));
-  PetscCall(VecDuplicate(b, &x));
-  PetscCall(VecDuplicate(b, &r));
+  Vec v[3];
+  PetscCall(FFTSetup(refine, &g, &ps, v));
+  Vec b = v[0], x = v[1], r = v[2];
   PetscCall(fft.Create(g, b));
   *worst = 0;
   const PetscInt ny = g.ny;

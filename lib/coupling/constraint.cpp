@@ -255,6 +255,47 @@ PetscErrorCode ConstraintCoupling::AssembleBucklePC() {
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
+PetscErrorCode ConstraintCoupling::FitProjectionFactors() {
+  PetscFunctionBeginUser;
+  const PetscInt n = Points(), nf = n - nb_, m = 2 * nf;
+  proj_factor_ = {1.0, 1.0};
+  if (nf == 0) PetscFunctionReturn(PETSC_SUCCESS);
+  PetscCall(PetscLogEventBegin(Events().constraint_fields, 0, 0, 0, 0));
+  // The flaps' exact block J_f P S_f (one Poisson solve per unknown).
+  Eigen::MatrixXd A(m, m);
+  std::vector<double> e(m, 0.0), col;
+  for (PetscInt j = 0; j < m; ++j) {
+    PetscCall(VecSet(fx_, 0.0));
+    PetscCall(VecSet(fy_, 0.0));
+    e[j] = 1.0;
+    PetscCall(spread_.Spread(nb_, nf, e.data(), ds_.data() + nb_, fx_, fy_, 1.0));
+    e[j] = 0.0;
+    PetscCall(tg_.fluid->ProjectField(fx_, fy_));
+    PetscCall(transfer_.InterpolateRange(fx_, fy_, nb_, nf, &col));
+    for (PetscInt i = 0; i < m; ++i) A(i, j) = col[i];
+  }
+  PetscCall(PetscLogEventEnd(Events().constraint_fields, 0, 0, 0, 0));
+  // Its least-squares multiple of the Gram block J_f S_f, per component: the
+  // Frobenius projection sum A_kl G_kl / sum G_kl^2 over the Gram's entries.
+  std::vector<GramEntry> entries;
+  for (int c = 0; c < 2; ++c) {
+    double num = 0, den = 0;
+    entries.clear();
+    transfer_.AppendGram(spread_, c, 0, 0, &entries);
+    for (const GramEntry &g : entries)
+      if (g.row >= nb_ && g.col >= nb_) {
+        const double gv = g.value * ds_[g.col];
+        num += A(2 * (g.row - nb_) + c, 2 * (g.col - nb_) + c) * gv;
+        den += gv * gv;
+      }
+    // (No Gram entries, e.g. every point on the wall: the Gram block as it is.)
+    proj_factor_[c] = (den > 0 && num > 0 && std::isfinite(num / den)) ? num / den : 1.0;
+  }
+  PetscCall(PetscInfo(nullptr, "constraint: the flaps' projection factors %g (u), %g (v)\n", proj_factor_[0],
+                      proj_factor_[1]));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
 PetscErrorCode ConstraintCoupling::FlapResponse(const double *x, std::vector<double> *dV) {
   PetscFunctionBeginUser;
   const Eigen::Index m = 2 * (Eigen::Index)Points();
@@ -300,7 +341,8 @@ PetscErrorCode ConstraintCoupling::AssembleFlapPC() {
     entries.clear();
     transfer_.AppendGram(spread_, c, 0, 0, &entries);
     for (const GramEntry &e : entries)
-      if (e.row >= nb_ && e.col >= nb_) M(2 * (e.row - nb_) + c, 2 * (e.col - nb_) + c) += h_ * e.value * ds_[e.col];
+      if (e.row >= nb_ && e.col >= nb_)
+        M(2 * (e.row - nb_) + c, 2 * (e.col - nb_) + c) += proj_factor_[c] * h_ * e.value * ds_[e.col];
   }
   // The flaps' response to each of their unknowns, all at once.
   Eigen::MatrixXd X = Eigen::MatrixXd::Zero(2 * n, m), dV;
@@ -560,10 +602,12 @@ PetscErrorCode ConstraintCoupling::AfterPredictor(double t, double h) {
   PetscCall(PetscLogEventBegin(Events().constraint, 0, 0, 0, 0));
   PetscCall(SetPoints());  // the flaps at X^n
   PetscCall(PetscLogEventEnd(Events().constraint, 0, 0, 0, 0));
-  // The buckle's block (one Poisson solve per unknown), at the first step:
-  // a run that only sets up (-max_steps 0) does not pay for it. Its solves are
-  // not counted in the step's.
+  // The buckle's block and the flaps' projection factors (one Poisson solve
+  // per unknown each), at the first step: a run that only sets up
+  // (-max_steps 0) does not pay for them. Their solves are not counted in the
+  // step's.
   if (nb_ > 0 && buckle_block_.rows() != 2 * nb_) PetscCall(AssembleBucklePC());
+  if (tg_.flaps && proj_factor_[0] == 0) PetscCall(FitProjectionFactors());
   const PetscInt solves0 = fluid.pressure.solves + fluid.pressure.exact_solves;
   if (nb_ > 0 && h != buckle_pc_h_) {
     const double shift = 1e-10 * buckle_block_.diagonal().cwiseAbs().maxCoeff();
@@ -805,6 +849,7 @@ void ConstraintCoupling::AddSummary(JsonObject *wall, JsonObject *flaps) const {
   JsonObject o;
   o.Add("tol", options.tol).Add("newton_max", (long long)options.newton_max);
   o.Add("pc_interval", (long long)options.pc_interval);
+  if (proj_factor_[0] != 0) o.Add("projection_factor_u", proj_factor_[0]).Add("projection_factor_v", proj_factor_[1]);
   o.Add("buckle_points", (long long)nb_).Add("points", (long long)Points());
   o.Add("slip_max", slip_max_run_).Add("momentum_error_max", momentum_error_max_);
   const double ns = steps_ > 0 ? (double)steps_ : 1.0;
@@ -823,6 +868,7 @@ void ConstraintCoupling::SaveState(StateBag *bag) const {
     bag->Put("constraint.lambda_prev", lambda_prev_);
     bag->Put("constraint.h_prev", h_prev_);
   }
+  if (proj_factor_[0] != 0) bag->Put("constraint.proj_factor", {proj_factor_[0], proj_factor_[1]});
   if (flap_pc_age_ >= 0) {
     // The flaps' block as built (its LU is recomputed from it): a restart
     // continues with the preconditioner of the uninterrupted run, bitwise.
@@ -901,6 +947,16 @@ PetscErrorCode ConstraintCoupling::LoadState(MPI_Comm comm, const StateBag &bag)
       rz_.emplace_back(a, a + m);
       rjx_.emplace_back(a + m, a + 2 * m);
     }
+  }
+  // The projection factors of the run's first step (a checkpoint written
+  // before they were kept: fitted again at the next step, at its points).
+  proj_factor_ = {0.0, 0.0};
+  if (bag.Has("constraint.proj_factor")) {
+    std::vector<double> c;
+    PetscCall(bag.Get(comm, "constraint.proj_factor", &c));
+    PetscCheck(c.size() == 2 && c[0] > 0 && c[1] > 0, comm, kErrInput,
+               "the checkpoint's constraint projection factors are not two positive numbers");
+    proj_factor_ = {c[0], c[1]};
   }
   flap_pc_age_ = -1;
   if (bag.Has("constraint.flap_block")) {

@@ -28,15 +28,25 @@
 //     buckle:  h J_b P S_b, exact: constant in the wall's frame, assembled with
 //              one Poisson solve per unknown at the first step and factored
 //              once (again only if h changes);
-//     flaps:   h J_f S_f - dV/dlambda (the Gram matrix, without the projection,
-//              plus the flaps' response), assembled and factored (dense LU)
-//              every -constraint_pc_interval steps and when the tip spring's
-//              state changes;
+//     flaps:   h C J_f S_f - dV/dlambda (the Gram matrix, without the
+//              projection, scaled by C, plus the flaps' response), assembled
+//              and factored (dense LU) every -constraint_pc_interval steps and
+//              when the tip spring's state changes; C = diag(c_u, c_v) per
+//              velocity component, the least-squares multiple of J_f S_f that
+//              fits the exact J_f P S_f over the Gram's entries, fitted once,
+//              at the run's first step (one Poisson solve per unknown,
+//              FitProjectionFactors): the projection takes about half of a
+//              point force's velocity (0.42 / 0.55 in the production case; the
+//              2-D average of its symbol I - k k^T / |k|^2 is 1/2), which the
+//              unscaled Gram block missed (GMRES iterations per step in the
+//              production case at dt 5.2e-4: 1.80 -> 1.44 on 1 rank, 1.86 ->
+//              1.48 on 2);
 // and on the span of the last steps' products (up to 32, their flow part h J P
 // S z kept, the flaps' response to z recomputed), the exact inverse: the
 // directions the block diagonal misses (the projection's coupling between the
 // points) are those GMRES needed in the steps before (BuildRecycled; 4.07 ->
-// 1.80 GMRES iterations per step in the production case at dt 5.2e-4).
+// 1.80 GMRES iterations per step in the production case at dt 5.2e-4, with
+// the flaps' block unscaled).
 // Then lambda += delta and u^{n+1} = P (u* + h S lambda), without a further
 // Poisson solve: right preconditioning makes delta a combination sum c_k z_k of
 // the products' arguments, whose fields h P S z_k GMRES has computed and kept,
@@ -58,6 +68,8 @@
 #include <petscksp.h>
 
 #include <Eigen/Dense>
+
+#include <array>
 
 #include "coupling/coupling.hpp"
 #include "ib/transfer.hpp"
@@ -102,6 +114,8 @@ class ConstraintCoupling : public Coupling {
     return PETSC_SUCCESS;
   }
   const std::vector<double> &WallForce() const override { return wall_force_; }
+  // The flaps' projection factors (u, v) of the preconditioner (0 before the first step).
+  const std::array<double, 2> &ProjectionFactors() const { return proj_factor_; }
 
   std::vector<std::string> Columns() const override;
   void ColumnValues(std::vector<double> *values) const override;
@@ -142,6 +156,8 @@ class ConstraintCoupling : public Coupling {
     return flap_beta_ == 0 ? lambda_[m] : lambda_[m] + flap_beta_ * (lambda_[m] - lambda_prev_[m]);
   }
   PetscErrorCode AssembleBucklePC();
+  // proj_factor_ from the flaps' exact block at the current points.
+  PetscErrorCode FitProjectionFactors();
   PetscErrorCode AssembleFlapPC();
   PetscErrorCode UpdateSlipReports();
   // Keeps the product's argument z and its field h P S z (with potential).
@@ -180,7 +196,11 @@ class ConstraintCoupling : public Coupling {
   double h_ = 0;                             // the step being taken
   double gmres_target_ = 0;                  // GMRES's absolute tolerance of the current Newton iteration
   Eigen::MatrixXd buckle_block_;             // J_b P S_b (2 nb square), assembled at the first step
-  Eigen::MatrixXd flap_block_;               // h J_f S_f - dV/dlambda as last built (checkpointed)
+  Eigen::MatrixXd flap_block_;               // h c J_f S_f - dV/dlambda as last built (checkpointed)
+  // c per velocity component: the flaps' block J_f P S_f fitted by c J_f S_f
+  // (least squares over the Gram's entries) at the run's first step
+  // (checkpointed); 0 until then.
+  std::array<double, 2> proj_factor_ = {0.0, 0.0};
   Eigen::PartialPivLU<Eigen::MatrixXd> buckle_lu_, flap_lu_;
   // Recycled products of the previous steps: arguments z and flow parts
   // h J P S z; the preconditioner inverts A on the span of the products

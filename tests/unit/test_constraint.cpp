@@ -5,9 +5,16 @@
 //    velocity to the solver's tolerance (the slip is the solve's residual);
 //  * the force on the fluid is the opposite of the force on the flaps
 //    (momentum error to round-off);
-//  * the velocity stays divergence free (Poisson tolerance).
+//  * the velocity stays divergence free (Poisson tolerance);
+//  * the preconditioner's projection factors (u, v) are the least-squares
+//    multiples of the flaps' Gram block J S that fit their exact block J P S
+//    at the first step's points (assembled here with the test's own transfer,
+//    one projection per unknown), and c J S is closer to J P S than J S is
+//    over the whole block (Frobenius norm), the long-range entries included.
 // It prints the Newton and GMRES iterations and the Poisson solves per step.
 #include <cmath>
+
+#include <Eigen/Dense>
 
 #include "coupling/constraint.hpp"
 #include "fluid/operators.hpp"
@@ -68,6 +75,43 @@ static PetscErrorCode TestConstraint() {
   PetscCall(coupling.Setup(tg));
   IBTransfer check;
   PetscCall(check.Create(g, tg.kernel));
+  // The flaps' exact block A = J P S and Gram block G = J S at X^0 (the
+  // points from node 1, their Lagrangian weights), per component.
+  Eigen::MatrixXd A, G;
+  {
+    std::vector<double> xy0, ds0;
+    for (const Filament &f : flaps.flaps) {
+      xy0.insert(xy0.end(), f.X.begin() + 2, f.X.end());
+      const std::vector<double> w = f.Weights();
+      ds0.insert(ds0.end(), w.begin() + 1, w.end());
+    }
+    const PetscInt np = (PetscInt)ds0.size(), m = 2 * np;
+    PetscCall(check.SetPoints(xy0, {{"flaps", 0, np}}));
+    Vec fx, fy;
+    PetscCall(DMCreateGlobalVector(g.da, &fx));
+    PetscCall(VecDuplicate(fx, &fy));
+    A.resize(m, m);
+    G = Eigen::MatrixXd::Zero(m, m);
+    std::vector<double> e(m, 0.0), col;
+    for (PetscInt j = 0; j < m; ++j) {
+      PetscCall(VecSet(fx, 0.0));
+      PetscCall(VecSet(fy, 0.0));
+      e[j] = 1.0;
+      PetscCall(check.Spread(0, np, e.data(), ds0.data(), fx, fy, 1.0));
+      e[j] = 0.0;
+      PetscCall(fluid.ProjectField(fx, fy));
+      PetscCall(check.Interpolate(fx, fy, &col));
+      A.col(j) = Eigen::Map<const Eigen::VectorXd>(col.data(), m);
+    }
+    PetscCall(VecDestroy(&fx));
+    PetscCall(VecDestroy(&fy));
+    std::vector<GramEntry> entries;
+    for (int c = 0; c < 2; ++c) {
+      entries.clear();
+      check.AppendGram(check, c, 0, 0, &entries);
+      for (const GramEntry &ge : entries) G(2 * ge.row + c, 2 * ge.col + c) += ge.value * ds0[ge.col];
+    }
+  }
   const double h = 2.5e-4, tol = coupling.options.tol;
   double worst = 0, worst_reported = 0;
   for (int step = 0; step < 40; ++step) {
@@ -93,6 +137,29 @@ static PetscErrorCode TestConstraint() {
                             step + 1, slip, cols[0], cols[1], cols[2], cols[3], cols[4],
                             flaps.spring.active ? "taut" : "slack"));
     RF_CHECK(cols[4] < 1e-12);
+    if (step == 0) {
+      // The fit over the Gram's entries, component by component, against the coupling's.
+      const std::array<double, 2> &c = coupling.ProjectionFactors();
+      Eigen::MatrixXd cG = G;
+      for (int d = 0; d < 2; ++d) {
+        double num = 0, den = 0;
+        for (Eigen::Index i = d; i < G.rows(); i += 2)
+          for (Eigen::Index j = d; j < G.cols(); j += 2) {
+            num += A(i, j) * G(i, j);
+            den += G(i, j) * G(i, j);
+          }
+        RF_CHECK_NEAR(c[d], num / den, 1e-9 * num / den);
+        for (Eigen::Index i = d; i < G.rows(); i += 2)
+          for (Eigen::Index j = d; j < G.cols(); j += 2) cG(i, j) *= c[d];
+      }
+      const double e0 = (A - G).norm(), e1 = (A - cG).norm();
+      PetscCall(PetscPrintf(PETSC_COMM_WORLD,
+                            "projection factors %.4f (u), %.4f (v); |J P S - J S| / |J P S| %.3f, |J P S - c J S| / "
+                            "|J P S| %.3f\n",
+                            c[0], c[1], e0 / A.norm(), e1 / A.norm()));
+      RF_CHECK(c[0] > 0 && c[0] < 1 && c[1] > 0 && c[1] < 1);
+      RF_CHECK(e1 < 0.75 * e0);
+    }
   }
   PetscReal div;
   PetscCall(fluid.MaxDivergence(&div));

@@ -234,47 +234,40 @@ PetscErrorCode ConstraintCoupling::SetPoints() {
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-PetscErrorCode ConstraintCoupling::AssembleBucklePC() {
+PetscErrorCode ConstraintCoupling::ExactBlock(PetscInt offset, PetscInt count, Eigen::MatrixXd *A) {
   PetscFunctionBeginUser;
-  const PetscInt m = 2 * nb_, n = Points();
+  const PetscInt m = 2 * count;
   PetscCall(PetscLogEventBegin(Events().constraint_fields, 0, 0, 0, 0));
-  buckle_block_ = Eigen::MatrixXd::Zero(m, m);
-  std::vector<double> e(2 * n, 0.0), col;
+  A->resize(m, m);
+  std::vector<double> e(m, 0.0), col;
   for (PetscInt j = 0; j < m; ++j) {
     PetscCall(VecSet(fx_, 0.0));
     PetscCall(VecSet(fy_, 0.0));
     e[j] = 1.0;
-    PetscCall(spread_.Spread(0, nb_, e.data(), ds_.data(), fx_, fy_, 1.0));
+    PetscCall(spread_.Spread(offset, count, e.data(), ds_.data() + offset, fx_, fy_, 1.0));
     e[j] = 0.0;
     PetscCall(tg_.fluid->ProjectField(fx_, fy_));
-    PetscCall(transfer_.InterpolateRange(fx_, fy_, 0, nb_, &col));
-    for (PetscInt i = 0; i < m; ++i) buckle_block_(i, j) = col[i];
+    PetscCall(transfer_.InterpolateRange(fx_, fy_, offset, count, &col));
+    for (PetscInt i = 0; i < m; ++i) (*A)(i, j) = col[i];
   }
   PetscCall(PetscLogEventEnd(Events().constraint_fields, 0, 0, 0, 0));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode ConstraintCoupling::AssembleBucklePC() {
+  PetscFunctionBeginUser;
+  PetscCall(ExactBlock(0, nb_, &buckle_block_));
   buckle_pc_h_ = 0;
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
 PetscErrorCode ConstraintCoupling::FitProjectionFactors() {
   PetscFunctionBeginUser;
-  const PetscInt n = Points(), nf = n - nb_, m = 2 * nf;
+  const PetscInt n = Points(), nf = n - nb_;
   proj_factor_ = {1.0, 1.0};
   if (nf == 0) PetscFunctionReturn(PETSC_SUCCESS);
-  PetscCall(PetscLogEventBegin(Events().constraint_fields, 0, 0, 0, 0));
-  // The flaps' exact block J_f P S_f (one Poisson solve per unknown).
-  Eigen::MatrixXd A(m, m);
-  std::vector<double> e(m, 0.0), col;
-  for (PetscInt j = 0; j < m; ++j) {
-    PetscCall(VecSet(fx_, 0.0));
-    PetscCall(VecSet(fy_, 0.0));
-    e[j] = 1.0;
-    PetscCall(spread_.Spread(nb_, nf, e.data(), ds_.data() + nb_, fx_, fy_, 1.0));
-    e[j] = 0.0;
-    PetscCall(tg_.fluid->ProjectField(fx_, fy_));
-    PetscCall(transfer_.InterpolateRange(fx_, fy_, nb_, nf, &col));
-    for (PetscInt i = 0; i < m; ++i) A(i, j) = col[i];
-  }
-  PetscCall(PetscLogEventEnd(Events().constraint_fields, 0, 0, 0, 0));
+  Eigen::MatrixXd A;
+  PetscCall(ExactBlock(nb_, nf, &A));  // the flaps' exact block J_f P S_f
   // Its least-squares multiple of the Gram block J_f S_f, per component: the
   // Frobenius projection sum A_kl G_kl / sum G_kl^2 over the Gram's entries.
   std::vector<GramEntry> entries;

@@ -155,6 +155,9 @@ class ConstraintCoupling : public Coupling {
   double FlapForce(PetscInt m) const {
     return flap_beta_ == 0 ? lambda_[m] : lambda_[m] + flap_beta_ * (lambda_[m] - lambda_prev_[m]);
   }
+  // A = J P S between the points [offset, offset + count) (2 count square):
+  // one spreading, Poisson solve and interpolation per unknown.
+  PetscErrorCode ExactBlock(PetscInt offset, PetscInt count, Eigen::MatrixXd *A);
   PetscErrorCode AssembleBucklePC();
   // proj_factor_ from the flaps' exact block at the current points.
   PetscErrorCode FitProjectionFactors();

@@ -5,10 +5,10 @@
 # 3, and the task requeues itself; the next start continues from the checkpoint
 # (jobs/run_case.sh); finished cases are skipped. Submit with jobs/submit_sweep.sh.
 # Resources, from measurement (the development VM, 2026-12-23 and -24, 07f650e,
-# ede543c and c9b5fe4, dt 5.2e-4, 15 periods, FFT): a case takes 1.9-3 min at 8 deg,
-# 2.7-4 min at 12, 3.4-4.8 at 15 on 1 rank (two at a time; the least at c9b5fe4),
-# 0.75 times that on 2 ranks (docs/PERFORMANCE.md: 5.6 against 7.4 s per period at
-# 8 deg); peak memory
+# ede543c, c9b5fe4 and b8e4803, dt 5.2e-4, 15 periods, FFT): a case takes 1.8-3 min at
+# 8 deg, 2.7-4 min at 12, 3.2-4.8 at 15 on 1 rank (two at a time; the least at b8e4803:
+# 110-120, 161-165 and 195-208 s), 0.75 times that on 2 ranks (docs/PERFORMANCE.md:
+# 5.2-5.3 against 6.9 s per period at 8 deg); peak memory
 # 60-84 MB per rank (benchmark.py's RSS). The 2 hours and 1 GB per CPU below leave a cluster's
 # slower or shared cores a wide margin; a task stopped at its limit requeues.
 #SBATCH --job-name=retinaflaps-sweep

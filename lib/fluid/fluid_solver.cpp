@@ -185,7 +185,7 @@ PetscErrorCode FluidSolver::ProjectField(Vec du, Vec dv, PetscInt j0, PetscInt j
     const PetscInt n = g.nx;
     const std::vector<PetscScalar> zero(n, 0.0);
     for (PetscInt j = c0; j < c1; ++j) {
-      const PetscReal ihy = 1.0 / g.hy[j], s = -g.dx * g.hy[j];
+      const PetscReal ihy = 1.0 / g.hy[j], s = ProjectionRowScale(g, j, 1.0);
       DivergenceRow(u[j], u[j][0], j == 0 ? zero.data() : v[j], j + 1 == g.ny ? zero.data() : v[j + 1], idx, ihy, s,
                     0, n, r[j]);
     }
@@ -194,14 +194,7 @@ PetscErrorCode FluidSolver::ProjectField(Vec du, Vec dv, PetscInt j0, PetscInt j
     PetscCall(DMDAVecRestoreArray(g.da, rhs_, &r));
   } else {
     PetscCall(FillVelocityGhosts(g, du, dv, ul, vl));
-    PetscCall(Divergence(g, ul, vl, rhs_));
-    PetscScalar **r;
-    PetscCall(DMDAVecGetArray(g.da, rhs_, &r));
-    for (PetscInt j = g.ys; j < g.ys + g.ym; ++j) {
-      const PetscReal s = -g.dx * g.hy[j];
-      for (PetscInt i = g.xs; i < g.xs + g.xm; ++i) r[j][i] *= s;
-    }
-    PetscCall(DMDAVecRestoreArray(g.da, rhs_, &r));
+    PetscCall(ProjectionSource(g, ul, vl, 1.0, rhs_));
   }
   PetscCall(pressure.SolveExact(rhs_, phi_));
   PetscCall(DMGlobalToLocalBegin(g.da, phi_, INSERT_VALUES, phil_));
@@ -230,14 +223,7 @@ PetscErrorCode FluidSolver::ProjectionRhs(PetscReal dt) {
   PetscFunctionBeginUser;
   const StaggeredGrid &g = *grid;
   PetscCall(FillVelocityGhosts(g, u_star, v_star, ul, vl));
-  PetscCall(Divergence(g, ul, vl, rhs_));
-  PetscScalar **r;
-  PetscCall(DMDAVecGetArray(g.da, rhs_, &r));
-  for (PetscInt j = g.ys; j < g.ys + g.ym; ++j) {
-    const PetscReal s = -g.dx * g.hy[j] / dt;
-    for (PetscInt i = g.xs; i < g.xs + g.xm; ++i) r[j][i] *= s;
-  }
-  PetscCall(DMDAVecRestoreArray(g.da, rhs_, &r));
+  PetscCall(ProjectionSource(g, ul, vl, dt, rhs_));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 

@@ -110,7 +110,10 @@ PetscErrorCode MomentumRHS(const StaggeredGrid &g, Vec ul, Vec vl, PetscReal inv
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-PetscErrorCode Divergence(const StaggeredGrid &g, Vec ul, Vec vl, Vec div) {
+namespace {
+// D(u, v) with row j times scale(j) (Divergence, ProjectionSource).
+template <class RowScale>
+PetscErrorCode ScaledDivergence(const StaggeredGrid &g, Vec ul, Vec vl, Vec div, RowScale scale) {
   PetscFunctionBeginUser;
   const PetscScalar **u, **v;
   PetscScalar **d;
@@ -121,12 +124,21 @@ PetscErrorCode Divergence(const StaggeredGrid &g, Vec ul, Vec vl, Vec div) {
   const PetscInt i0 = g.xs, i1 = g.xs + g.xm;
   for (PetscInt j = g.ys; j < g.ys + g.ym; ++j) {
     const PetscReal ihy = 1.0 / g.hy[j];
-    DivergenceRow(u[j], u[j][i1], v[j], v[j + 1], idx, ihy, 1.0, i0, i1, d[j]);  // times 1: exact
+    DivergenceRow(u[j], u[j][i1], v[j], v[j + 1], idx, ihy, scale(j), i0, i1, d[j]);
   }
   PetscCall(DMDAVecRestoreArrayRead(g.da, ul, &u));
   PetscCall(DMDAVecRestoreArrayRead(g.da, vl, &v));
   PetscCall(DMDAVecRestoreArray(g.da, div, &d));
   PetscFunctionReturn(PETSC_SUCCESS);
+}
+}  // namespace
+
+PetscErrorCode Divergence(const StaggeredGrid &g, Vec ul, Vec vl, Vec div) {
+  return ScaledDivergence(g, ul, vl, div, [](PetscInt) { return 1.0; });  // times 1: exact
+}
+
+PetscErrorCode ProjectionSource(const StaggeredGrid &g, Vec ul, Vec vl, PetscReal dt, Vec rhs) {
+  return ScaledDivergence(g, ul, vl, rhs, [&](PetscInt j) { return ProjectionRowScale(g, j, dt); });
 }
 
 PetscErrorCode SubtractGradient(const StaggeredGrid &g, Vec pl, PetscReal scale, Vec uvec, Vec vvec) {

@@ -41,13 +41,19 @@ PetscErrorCode Divergence(const StaggeredGrid &g, Vec ul, Vec vl, Vec div);
 // One row j of D(u, v) times s, into d[i0, i1): u the row's u-faces, u_end
 // the one past u[i1 - 1] (the ghost, or with whole rows the periodic u[0]),
 // v and vn the v-faces of rows j and j + 1, idx = 1 / dx, ihy = 1 / hy_j.
-// Divergence() and FluidSolver::ProjectField's banded right side.
+// Divergence(), ProjectionSource() and FluidSolver::ProjectField's banded right side.
 inline void DivergenceRow(const PetscScalar *__restrict u, PetscScalar u_end, const PetscScalar *__restrict v,
                           const PetscScalar *__restrict vn, PetscReal idx, PetscReal ihy, PetscReal s, PetscInt i0,
                           PetscInt i1, PetscScalar *__restrict d) {
   for (PetscInt i = i0; i + 1 < i1; ++i) d[i] = ((u[i + 1] - u[i]) * idx + (vn[i] - v[i]) * ihy) * s;
   if (i1 > i0) d[i1 - 1] = ((u_end - u[i1 - 1]) * idx + (vn[i1 - 1] - v[i1 - 1]) * ihy) * s;
 }
+
+// The projection's right side, rhs = -V D(u, v) / dt (V_j = dx hy_j the
+// cell's area; ghosted ul, vl; rhs global): Divergence() with each row times
+// ProjectionRowScale(g, j, dt).
+PetscErrorCode ProjectionSource(const StaggeredGrid &g, Vec ul, Vec vl, PetscReal dt, Vec rhs);
+inline PetscReal ProjectionRowScale(const StaggeredGrid &g, PetscInt j, PetscReal dt) { return -g.dx * g.hy[j] / dt; }
 
 // u -= scale * G_x(p), v -= scale * G_y(p) (pl ghosted; v untouched on j = 0).
 PetscErrorCode SubtractGradient(const StaggeredGrid &g, Vec pl, PetscReal scale, Vec u, Vec v);

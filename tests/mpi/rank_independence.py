@@ -5,6 +5,9 @@ tolerance (rtol 1e-12): the final u, v, p on 1, 2 and 3 ranks must agree to 1e-9
 (the Poisson tolerance, amplified by the steps, and nothing else: the operators
 are identical, only the order of the AMG's and of the reductions' sums differs).
 """
+import glob
+import os
+
 import h5py
 import numpy as np
 
@@ -18,7 +21,10 @@ opts = ["-case", "taylor_green", "-grid_lx", "6", "-grid_ly", "2.5", "-grid_nx",
 res = {}
 for n in (1, 2, 3):
     _, _, out = rftest.run(a, "ranks%d" % n, opts, ranks=n)
-    with h5py.File(out + "/fields_000000.h5", "r") as f:
+    last = sorted(glob.glob(out + "/fields_*.h5"))[-1]  # the final snapshot, written at the run's end
+    with h5py.File(last, "r") as f:
+        F.check(int(f.attrs["step"]) == 40, "%d ranks: %s holds step %d (40 expected)"
+                % (n, os.path.basename(last), int(f.attrs["step"])))
         res[n] = {k: f[k][()] for k in ("u", "v", "p")}
 for n in (2, 3):
     for k in ("u", "v", "p"):

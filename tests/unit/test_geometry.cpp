@@ -27,7 +27,9 @@ static PetscErrorCode TestGeometry() {
     const double f = Buckle::ChordFormula(H[k]);
     PetscCall(PetscPrintf(PETSC_COMM_WORLD, "H = L/%g: chord formula R0 = %.5f, Table 1 %.3f\n", 1 / H[k], f, R0[k]));
     RF_CHECK_NEAR(std::round(f * 1000) / 1000, R0[k], 1e-12);  // three digits
-    RF_CHECK(Buckle::RadiusFor(H[k]) == R0[k]);
+    // Table 1's radii are the chord formula's to their third digit; other heights take the formula.
+    RF_CHECK(std::fabs(Buckle::RadiusFor(H[k]) - f) <= 5e-4 + 1e-12);
+    RF_CHECK(Buckle::RadiusFor(1.02 * H[k]) == Buckle::ChordFormula(1.02 * H[k]));
     Buckle b;
     PetscCall(Buckle::Make(PETSC_COMM_WORLD, H[k], 0, 5.0 / 16, &b));
     PetscCall(PetscPrintf(PETSC_COMM_WORLD, "   length %.4f, joins at |xi| = %.4f and %.4f\n", b.Length(), b.xi_t, b.xi_f));

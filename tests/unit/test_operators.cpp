@@ -294,6 +294,8 @@ static PetscErrorCode TestOperators() {
       RF_CHECK_GE(pv[k], 1.8);
       if (no_slip) RF_CHECK_GE(pw[k], 1.8);
     }
+    if (!no_slip)  // a free-slip wall carries no vorticity: the ghost row mirrors u
+      for (double x : ew) RF_CHECK(x == 0.0);
   }
   PetscCall(NoSlipWallRow());
   PetscCall(Identities());

@@ -31,7 +31,9 @@ a = rftest.parse_args()
 F = rftest.Failures()
 files = sorted(glob.glob("petsc-options/*.opts") + glob.glob("petsc-options/sweep/*.opts"))
 files = [f for f in files if os.path.basename(f) not in INCLUDES]
-F.check(len(files) >= 27, "%d case files found (the top level's 12 and the sweep's 15)" % len(files))
+n_sweep = sum(1 for f in files if os.path.dirname(f).endswith("sweep"))
+F.check(len(files) >= 27 and n_sweep == 15, "%d case files found (the top level's %d and the sweep's %d, 15 expected)"
+        % (len(files), len(files) - n_sweep, n_sweep))
 for path in files:
     name = os.path.relpath(path, "petsc-options").replace("/", "_")[:-5]
     status, out, d = rftest.run(a, name, ["-options_file", path, "-max_steps", "2", "-io_field_dt", "0",

@@ -68,7 +68,7 @@ def run(args, name, opts, ranks=1, expect_ok=True, fresh=True):
     out = os.path.join(args.workdir, name)
     if fresh:
         shutil.rmtree(out, ignore_errors=True)
-    cmd = [args.app] + opts + ["-output_dir", out, "-run_strict_options"]
+    cmd = [args.app] + opts + ["-output_dir", out]  # unused options are an error by default
     if ranks > 1:
         cmd = [args.mpiexec, "-n", str(ranks)] + cmd
     p = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, env=ENV, text=True, timeout=1800)

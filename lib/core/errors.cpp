@@ -12,7 +12,8 @@ namespace {
 // option ("Input string abc has no numeric value"). Find the options holding
 // that value, so that the message can name them.
 std::string OptionsWithValue(const char *mess) {
-  const char *prefixes[] = {"Input string ", "Unknown logical value: "};
+  const char *prefixes[] = {"Input string ", "Unknown logical value: ", "Unable to find requested KSP type ",
+                            "Unable to find requested PC type "};
   std::string value;
   for (const char *p : prefixes) {
     const char *at = std::strstr(mess, p);

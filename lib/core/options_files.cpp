@@ -85,7 +85,17 @@ int CheckFile(const std::string &path, const std::string &from, int depth) {
       }
       return 1;
     }
-    if (key == "-options_file" && words >> value) {
+    std::string extra;
+    if (words >> value && value[0] != '"' && value[0] != '\'' && words >> extra) {
+      // PETSc would stop with its traceback ("extra token") and MPI_Abort.
+      if (FirstRank())
+        std::fprintf(stderr,
+                     "retinaflaps: error: the options file '%s', line %d: '%s' after %s %s (a line holds one option "
+                     "and at most one value)\n",
+                     path.c_str(), number, extra.c_str(), key.c_str(), value.c_str());
+      return 1;
+    }
+    if (key == "-options_file" && !value.empty()) {
       if (CheckFile(value, path, depth + 1)) return 1;
     }
   }

@@ -30,7 +30,7 @@ PetscErrorCode RunOptions::Read(MPI_Comm comm, const std::string &default_case) 
                              &cfl_max, nullptr));
   PetscCall(PetscOptionsInt("-run_monitor_interval", "Steps between progress lines (0: none)", "docs/OPTIONS.md",
                             monitor_interval, &monitor_interval, nullptr));
-  PetscCall(PetscOptionsBool("-run_strict_options", "Treat options that were given but never used as an error",
+  PetscCall(PetscOptionsBool("-run_strict_options", "Options that were given but never used (misspelt, or for another case) are an error (false: a warning)",
                              "docs/OPTIONS.md", strict_options, &strict_options, nullptr));
   PetscCall(PetscOptionsBool("-run_timing", "Time every phase (PETSc logging) and report it in summary.json", "docs/OPTIONS.md",
                              timing, &timing, nullptr));

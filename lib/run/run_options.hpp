@@ -20,7 +20,7 @@ struct RunOptions {
   PetscInt max_steps = -1;         // -1 = not set
   PetscReal periods = 0;           // run length in periods of the wall motion (0 = not set)
   PetscInt monitor_interval = 100; // steps between progress lines (0 = none)
-  PetscBool strict_options = PETSC_FALSE;  // unused options are an error (tests)
+  PetscBool strict_options = PETSC_TRUE;  // unused options are an error (false: a warning)
   PetscInt warmup_steps = 0;       // steps excluded from the timing block of summary.json
   PetscBool timing = PETSC_FALSE;  // phase timings (PETSc logging) in summary.json
   PetscInt field_interval = 0;     // steps between field snapshots (0 = none)

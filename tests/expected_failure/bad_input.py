@@ -19,6 +19,12 @@ RE = ["-case", "retina", "-dt", "5e-4", "-max_steps", "2", "-run_monitor_interva
 ST_B = ["-case", "stokes_layer", "-dt", "5e-4", "-grid_lx", "6", "-grid_nx", "360", "-run_monitor_interval", "0"]
 ST = ST_B + ["-wall_treatment", "immersed"]  # the immersed wall (the paper's scheme)
 
+# An options file with two values on a line (PETSc alone would abort with its traceback).
+os.makedirs(a.workdir, exist_ok=True)
+two_values = os.path.join(a.workdir, "two_values.opts")
+with open(two_values, "w") as f:
+    f.write("-case taylor_green\n-dt 0.1 0.2\n")
+
 input_errors = [
     # (name, options, regex the message must match)
     ("unknown_case", ["-case", "nosuch", "-dt", "0.1"], r"unknown -case 'nosuch'; valid cases: retina, taylor_green, stokes_layer, cantilever, hanging_chain"),
@@ -35,6 +41,10 @@ input_errors = [
     ("dt_above_diffusion_limit", TG + ["-dt", "0.6"], r"-dt 0.6 exceeds the explicit-diffusion stability limit"),
     ("negative_reynolds", TG + ["-dt", "0.1", "-reynolds", "-5"], r"-reynolds must be positive"),
     ("unused_option", TG + ["-dt", "0.01", "-grid_nxx", "3"], r"options given but not used .*-grid_nxx 3"),
+    ("options_for_another_case", TG + ["-dt", "0.01", "-alpha_deg", "12"],
+     r"options given but not used by case 'taylor_green' .*-alpha_deg 12"),
+    ("two_values_in_options_file", ["-options_file", two_values],
+     r"the options file '.*two_values.opts', line 2: '0.2' after -dt 0.1 \(a line holds one option and at most one value\)"),
     ("bad_interval", TG + ["-dt", "0.1", "-io_timeseries_interval", "0"], r"-io_timeseries_interval must be >= 1"),
     ("unknown_ksp", TG + ["-dt", "0.1", "-pressure_ksp_type", "nosuch"], r"KSP type nosuch"),
     ("guess_history_negative", TG + ["-dt", "0.1", "-pressure_guess_history", "-3"],
@@ -85,7 +95,7 @@ input_errors = [
 ]
 # Every input error on 1 rank; a selection also on 2 ranks (the checks are
 # identical on every rank: one error line, no hang).
-on_two_ranks = {"unknown_case", "bad_number", "unused_option", "unknown_amg_choice", "missing_options_file",
+on_two_ranks = {"unknown_case", "bad_number", "unused_option", "two_values_in_options_file", "unknown_amg_choice", "missing_options_file",
                 "buckle_above_band", "unknown_kernel"}
 for name, opts, pattern in input_errors:
     for ranks in ((1, 2) if name in on_two_ranks else (5,) if name == "rows_fewer_than_ranks" else (1,)):
@@ -132,6 +142,11 @@ for name, opts, pattern in runtime_errors:
         F.check(len(msg) == 1 and re.search(pattern, msg[0]) is not None,
                 "%s: one error line matching /%s/: %s" % (name, pattern, msg))
         check_consistent_output(name, outdir)
+# -run_strict_options false: an unused option is a warning, and the run goes on.
+status, out, outdir = rftest.run(a, "unused_allowed", TG + ["-dt", "0.01", "-max_steps", "2", "-grid_nxx", "3",
+                                                         "-run_strict_options", "false"], expect_ok=False)
+F.check(status == 0 and "WARNING: options given but not used by case 'taylor_green'" in out and "-grid_nxx 3" in out,
+        "-run_strict_options false: an unused option warns and the run completes (status %d)" % status)
 # A buckle above L/6 runs, with a warning.
 status, out, outdir = rftest.run(a, "tall_buckle", ST + ["-buckle_height", "0.2", "-max_steps", "2"], expect_ok=False)
 F.check(status == 0 and "WARNING: -buckle_height 0.2 exceeds L/6" in out, "H = 0.2 runs and warns (status %d)" % status)

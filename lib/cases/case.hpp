@@ -132,6 +132,11 @@ class Case {
   // samples for the case's own analysis.
   virtual PetscErrorCode AfterStep(const RunState &) { return PETSC_SUCCESS; }
 
+  // The values that make the case's run what it is (its physics and its
+  // bodies' discretisation), each named by the option that sets it: a restart
+  // refuses a checkpoint written with other values (Simulation::RunIdentity).
+  virtual void Identity(std::vector<std::pair<std::string, double>> *) const {}
+
   // Checkpoint of the case's own state (its diagnostics' accumulators).
   virtual void SaveState(StateBag *) const {}
   virtual PetscErrorCode LoadState(MPI_Comm, const StateBag &) { return PETSC_SUCCESS; }

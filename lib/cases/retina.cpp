@@ -230,6 +230,38 @@ PetscErrorCode RetinaCase::AfterStep(const RunState &run) {
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
+void RetinaCase::Identity(std::vector<std::pair<std::string, double>> *id) const {
+  const PhysicalParameters &p = phys_;
+  const WallOptions &w = wall_opt_;
+  *id = {{"-alpha_deg", p.alpha_deg},
+         {"-saccade_duration (or -saccade_law_intercept, -saccade_law_slope)", p.duration},
+         {"-eye_radius", p.eye_radius},
+         {"-fluid_density", p.fluid_density},
+         {"-fluid_viscosity", p.fluid_viscosity},
+         {"-flap_length", p.flap_length},
+         {"-flap_thickness", p.flap_thickness},
+         {"-flap_density", p.flap_density},
+         {"-flap_youngs_modulus", p.flap_youngs_modulus},
+         {"-reynolds (given, or derived from the inputs)", p.reynolds},
+         {"-flap_gamma (given, or derived from the inputs)", p.gamma},
+         {"-buckle_height", w.buckle_height},
+         {"-buckle_radius", w.buckle_radius},
+         {"-buckle_fillet_ratio", w.fillet_ratio},
+         {"-buckle_center", w.buckle_center},
+         {"-wall_y", w.y_wall},
+         {"-wall_spacing", w.spacing},
+         {"-wall_point_min_height", w.point_min_height},
+         {"-flap_points", (double)points_},
+         {"-flap_angle_deg", angle_deg_},
+         {"-flap_tip_gap", gap_},
+         {"-tip_spring_stiffness", spring_k_},
+         {"-flap_damping", flap_opt_.damping},
+         {"-flap_bending_damping", flap_opt_.bending_damping},
+         {"-flap_coupling", coupling_ ? 1.0 : 0.0},
+         {"-coupling_beta1", beta1_},
+         {"-coupling_beta2", beta2_}};
+}
+
 void RetinaCase::SaveState(StateBag *bag) const {
   bag->Put("retina.hbar", {hbar0_[0], hbar0_[1], hbar_[0], hbar_[1], integral_[0], integral_[1]});
   bag->Put("retina.counters", {(double)steps_in_period_, (double)period_steps_, period_slip_, period_excess_,

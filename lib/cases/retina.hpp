@@ -77,6 +77,7 @@ class RetinaCase : public Case {
   PetscErrorCode ColumnValues(const RunState &run, std::vector<double> *values) override;
   PetscErrorCode AfterStep(const RunState &run) override;
   PetscErrorCode AddSummary(const RunState &run, JsonObject *summary) override;
+  void Identity(std::vector<std::pair<std::string, double>> *id) const override;
   void SaveState(StateBag *bag) const override;
   PetscErrorCode LoadState(MPI_Comm comm, const StateBag &bag) override;
   PetscErrorCode Resume(const RunState &run) override;

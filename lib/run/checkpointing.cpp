@@ -6,6 +6,7 @@
 #include <sys/stat.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <sstream>
 
@@ -176,6 +177,25 @@ PetscErrorCode Simulation::CheckpointDue(bool *due) {
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
+namespace {
+// The bag's name of an identity value: "identity" and the option's name (the
+// label's first word; the bag's index holds no spaces).
+std::string IdentityKey(const std::string &label) { return "identity" + label.substr(0, label.find(' ')); }
+}  // namespace
+
+std::vector<std::pair<std::string, double>> Simulation::RunIdentity() const {
+  std::vector<std::pair<std::string, double>> id;
+  problem->Identity(&id);
+  if (grid) {
+    const GridSpec &g = grid_spec;
+    id.insert(id.begin(), {{"-grid_lx", g.lx}, {"-grid_ly", g.ly}, {"-grid_nx", (double)g.nx},
+                           {"-grid_y_uniform", g.y_uniform}, {"-grid_ny_uniform", (double)g.ny_uniform},
+                           {"-grid_stretch_ratio", g.stretch_ratio}, {"-grid_refine", g.refine}});
+  }
+  if (problem->HasImmersedBoundary()) id.push_back({"-ib_kernel (4: peskin4, 3: roma3)", kernel.type == KernelType::Peskin4 ? 4.0 : 3.0});
+  return id;
+}
+
 // Everything an exact continuation needs; the output files' lengths, so that a
 // restart continues them without duplicated or missing rows.
 PetscErrorCode Simulation::WriteCheckpointNow() {
@@ -185,6 +205,7 @@ PetscErrorCode Simulation::WriteCheckpointNow() {
   bag.Put("meta", {(double)(grid ? grid->nx : 0), (double)(grid ? grid->ny : 0), (double)(wall ? wall->Points() : 0),
                    (double)(flaps ? flaps->flaps.size() : 0)});
   if (wall) bag.Put("wall_treatment", (double)(int)wall->options.treatment);
+  for (const auto &[name, value] : RunIdentity()) bag.Put(IdentityKey(name), value);
   bag.Put("loop", {(double)t, (double)step, (double)dt, (double)cfl, (double)next_field_time_index_});
   bag.Put("flap_stats", {flap_length_error_max, (double)flap_iterations_max});
   bag.Put("steps_halved", (double)step_halvings_);
@@ -238,6 +259,22 @@ PetscErrorCode Simulation::RestartFromCheckpoint() {
                "-restart: the checkpoint %s was written with -wall_treatment %s; this run has -wall_treatment %s: a "
                "run of one formulation cannot continue the other's (restart with the options of the run)",
                run.restart.c_str(), WallTreatmentName(written), WallTreatmentName(wall->options.treatment));
+  }
+  {
+    // The physics and the discretisation must be the checkpoint's (checkpoints
+    // written before 2026-12-24 carry no identity and are not checked).
+    std::vector<std::string> differ;
+    for (const auto &[name, value] : RunIdentity()) {
+      if (!bag.Has(IdentityKey(name))) continue;
+      double was;
+      PetscCall(bag.Get(comm, IdentityKey(name), &was));
+      if (!(std::fabs(was - value) <= 1e-12 * std::fmax(std::fabs(was), std::fabs(value))))
+        differ.push_back(Format("%s %.10g (the checkpoint's: %.10g)", name.c_str(), value, was));
+    }
+    PetscCheck(differ.empty(), comm, kErrInput,
+               "-restart: the checkpoint %s was written for another run: %s; a restart continues the same run (give "
+               "the options of the run, or start afresh with -output_overwrite)",
+               run.restart.c_str(), Join(differ, ", ").c_str());
   }
   PetscCall(bag.Get(comm, "meta", &meta));
   const double expect[4] = {(double)(grid ? grid->nx : 0), (double)(grid ? grid->ny : 0),

@@ -132,6 +132,7 @@ PetscErrorCode Simulation::Setup() {
 
   // Every check has passed: from here on files are written.
   PetscCall(PrepareOutputDirectory());
+  std::string options_record;  // options_used.txt's text (a restart's: appended once the checkpoint is accepted)
   {
     // The record of the options, composed on rank 0 in memory and written
     // with the outcome shared (a failed write is an error on every rank).
@@ -153,15 +154,12 @@ PetscErrorCode Simulation::Setup() {
     PetscCall(PetscViewerASCIIPrintf(v, "# Every option in the database; usable as -options_file.\n"));
     PetscCall(PetscOptionsView(nullptr, v));
     PetscCall(PetscViewerDestroy(&v));
-    std::string text;
     if (mem) {
       std::fclose(mem);
-      text.assign(buf, len);
+      options_record.assign(buf, len);
       std::free(buf);
     }
-    const std::string path = run.output_dir + "/options_used.txt";
-    if (restarted_) PetscCall(AppendTextFile(comm, path, text));
-    else PetscCall(WriteTextFileAtomic(comm, path, text));
+    if (!restarted_) PetscCall(WriteTextFileAtomic(comm, run.output_dir + "/options_used.txt", options_record));
   }
   PetscCall(fields_.Create(comm, grid.get(), run.output_dir));
   std::vector<std::string> cols = {"t", "step", "dt"};
@@ -195,6 +193,7 @@ PetscErrorCode Simulation::Setup() {
   if (restarted_) {
     timeseries_columns_ = cols;
     PetscCall(RestartFromCheckpoint());
+    PetscCall(AppendTextFile(comm, run.output_dir + "/options_used.txt", options_record));
   } else {
     PetscCall(timeseries_.Open(comm, run.output_dir + "/timeseries.csv", cols));
     if (!probes.Empty()) PetscCall(probes.Open(run.output_dir + "/probes.csv"));

@@ -133,6 +133,10 @@ class Simulation {
   PetscErrorCode PrepareOutputDirectory();
   PetscErrorCode WriteCheckpointNow();
   PetscErrorCode RestartFromCheckpoint();
+  // The run's physics and discretisation, each value named by its option
+  // (the grid's, the kernel's and the case's): written into every checkpoint,
+  // compared on a restart.
+  std::vector<std::pair<std::string, double>> RunIdentity() const;
   // -restart latest: the newest checkpoint in the output directory that
   // verifies (io/checkpoint.hpp), the ones skipped named with the reason.
   PetscErrorCode ChooseLatestCheckpoint();

@@ -10,7 +10,7 @@ The coarse retina set-up (refine 0.75, H = 1/12, alpha = 8 deg), Poisson rtol
   4. SIGTERM mid-run: exit status 3, a checkpoint, summary.json says
      "interrupted"; the restart continues to the identical result;
   5. a finished run's directory is not overwritten without -output_overwrite;
-     a checkpoint of another grid is refused with a clear message;
+     a checkpoint of another grid is refused, naming -grid_refine;
   6. a restart after a completed period (dt = 2e-3, a period is 1316 steps):
      periods.csv and timeseries.csv bitwise identical to the uninterrupted run;
   7. a run that stopped itself at its periodic state (-run_until_periodic with a
@@ -27,10 +27,10 @@ The coarse retina set-up (refine 0.75, H = 1/12, alpha = 8 deg), Poisson rtol
      and restarted: timeseries.csv bitwise identical to its uninterrupted run;
   12. the same from a checkpoint without the flow's part of the pressure (an
      older version's): it continues, says so, and ends within 1e-7.
-  9. a restart whose options write other columns to timeseries.csv (here
-     -flap_coupling false, which leaves out the flaps' slip): refused, naming
-     the file and both sets of columns, and the run's files are left as they
-     were.
+  9. a restart with other physics or discretisation (-flap_coupling false,
+     -alpha_deg, -flap_youngs_modulus, -ib_kernel): refused, naming the option
+     with both values, and the run's files (options_used.txt too) are left as
+     they were.
 """
 import filecmp
 import json
@@ -159,8 +159,8 @@ F.check(status == 1 and "holds a previous run" in out and "-output_overwrite" in
 status, out, _ = run("uninterrupted", ["-max_steps", "10", "-output_overwrite"], fresh=False)
 F.check(status == 0, "-output_overwrite starts afresh")
 status, out, _ = run("same_ranks", ["-max_steps", "300", "-restart", "latest", "-grid_refine", "1"], fresh=False)
-F.check(status == 1 and "was written for a 270 x 57 grid" in out, "a checkpoint of another grid is refused: %s"
-        % [l for l in out.splitlines() if "error" in l][:1])
+F.check(status == 1 and "was written for another run: -grid_refine 1 (the checkpoint's: 0.75)" in out,
+        "a checkpoint of another grid is refused, naming -grid_refine: %s" % [l for l in out.splitlines() if "error" in l][:1])
 
 # 6. across a completed period (the period statistics in the checkpoint, periods.csv reopened)
 P = ["-dt", "2e-3", "-io_field_interval", "1000"]  # later options override O's
@@ -209,13 +209,24 @@ F.check(status == 0 and period_rows(d) == rows2 + 1 and abs(float(last[1]) - (ro
 
 # 9. options that change the columns of timeseries.csv
 d = os.path.join(a.workdir, "same_ranks")
-before = {f: open(os.path.join(d, f), "rb").read() for f in ("timeseries.csv", "periods.csv", "fields.xmf")}
+before = {f: open(os.path.join(d, f), "rb").read()
+          for f in ("timeseries.csv", "periods.csv", "fields.xmf", "options_used.txt")}
 status, out, _ = run("same_ranks", ["-max_steps", "300", "-restart", "latest", "-flap_coupling", "false"],
                      fresh=False)
 after = {f: open(os.path.join(d, f), "rb").read() for f in before}
-F.check(status == 1 and "timeseries.csv' has the columns" in out and "flap_slip_rms" in out
-        and before == after, "a restart that would write other columns to timeseries.csv is refused, the files "
-        "untouched (status %d: %s)" % (status, [l for l in out.splitlines() if "error" in l.lower()][:1]))
+F.check(status == 1 and "was written for another run: -flap_coupling 0 (the checkpoint's: 1)" in out
+        and before == after, "a restart without the flaps' coupling is refused, naming -flap_coupling, the files "
+        "(options_used.txt too) untouched (status %d: %s)"
+        % (status, [l for l in out.splitlines() if "error" in l.lower()][:1]))
+# The physics and the discretisation: each changed value named, the files untouched.
+for opt, val, named in (("-alpha_deg", "12", "-alpha_deg 12 (the checkpoint's: 8)"),
+                        ("-flap_youngs_modulus", "480", "-flap_youngs_modulus 480 (the checkpoint's: 240)"),
+                        ("-ib_kernel", "roma3", "-ib_kernel (4: peskin4, 3: roma3) 3 (the checkpoint's: 4)")):
+    status, out, _ = run("same_ranks", ["-max_steps", "300", "-restart", "latest", opt, val], fresh=False)
+    after = {f: open(os.path.join(d, f), "rb").read() for f in before}
+    F.check(status == 1 and named in out and before == after,
+            "a restart with %s %s is refused, naming it, the files untouched (status %d: %s)"
+            % (opt, val, status, [l for l in out.splitlines() if "error" in l.lower()][:1]))
 
 # 10. a checkpoint of the other formulation
 status, out, _ = run("same_ranks", ["-max_steps", "300", "-restart", "latest", "-wall_treatment", "boundary"],

@@ -13,6 +13,7 @@ Prints only.
 import argparse
 import csv
 import math
+import os
 import sys
 
 
@@ -80,4 +81,6 @@ def main():
 
 
 if __name__ == "__main__":
-    main()
+    sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+    import script_errors  # noqa: E402
+    script_errors.run("compare_sweeps", main)

@@ -185,8 +185,17 @@ def main():
     ap.add_argument("--table-only", action="store_true", help="only the table of the runs already made")
     ap.add_argument("extra", nargs="*", help="options for every run (after --)")
     a = ap.parse_args()
+    if a.jobs < 1:
+        ap.error("--jobs must be at least 1 (got %d)" % a.jobs)
     cases = [tuple(c.split(":")) for c in a.cases.split(",")]
-    factors = [float(f) for f in a.factors.split(",")]
+    if any(len(c) != 2 for c in cases):
+        ap.error("--cases is a list of alpha:1/H, e.g. 8:12,15:6 (got %s)" % a.cases)
+    try:
+        factors = [float(f) for f in a.factors.split(",")]
+    except ValueError:
+        ap.error("--factors is a list of numbers, e.g. 1,0.5,0.25 (got %s)" % a.factors)
+    if any(not f > 0 for f in factors):
+        ap.error("--factors must be positive (got %s)" % a.factors)
     os.makedirs(a.out, exist_ok=True)
     if not a.table_only:
         todo = []
@@ -279,4 +288,6 @@ def main():
 
 
 if __name__ == "__main__":
-    main()
+    sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+    import script_errors  # noqa: E402
+    script_errors.run("dt_study", main)

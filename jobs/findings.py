@@ -18,10 +18,17 @@ import postprocess as pp  # noqa: E402  (the sweep reader and the hhat / last-pe
 
 
 def main():
+    if len(sys.argv) == 2 and sys.argv[1] in ("-h", "--help"):
+        print(__doc__)
+        return
     if len(sys.argv) != 2:
         sys.exit(__doc__)
+    pp.sweep_dir_or_exit("findings", sys.argv[1])
+    found = pp.read_sweep(sys.argv[1])
+    if not found:
+        sys.exit("findings: error: no case runs in %s (a case is a directory with summary.json)" % sys.argv[1])
     cases = []
-    for case in pp.read_sweep(sys.argv[1]):
+    for case in found:
         if case.status != "completed":
             print("skipped %s: status %s" % (case.name, case.status))
             continue
@@ -65,7 +72,7 @@ def main():
     for c in flat:
         print("2. flat wall, alpha %g: hbar/hbar0 near wall-speed peaks reaches %.3f: %s" % (
             c["alpha"], c["peak"], "reproduced (> 1)" if c["peak"] > 1 else "not reproduced"))
-    if by.get(8):
+    if len(by.get(8, [])) >= 2:
         seq = [c["hhat"] for c in by[8]]
         mono = all(b < a for a, b in zip(seq, seq[1:]))
         print("3. alpha 8, hhat decreasing in H: %s (%s)" % ("reproduced" if mono else "not reproduced",
@@ -87,4 +94,6 @@ def main():
 
 
 if __name__ == "__main__":
-    main()
+    sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+    import script_errors  # noqa: E402
+    script_errors.run("findings", main)

@@ -38,6 +38,8 @@ def main():
     p.add_argument("--ratio", type=float, default=1.5, help="refinement ratio between consecutive runs")
     p.add_argument("runs", nargs="+")
     a = p.parse_args()
+    if not a.ratio > 1:
+        p.error("--ratio must exceed 1 (got %g)" % a.ratio)
     res = []
     print("| run | periods | hhat_L | hhat_R | hhat | flaps' largest slip | tip excess |")
     print("|---|---|---|---|---|---|---|")
@@ -64,4 +66,6 @@ def main():
 
 
 if __name__ == "__main__":
-    main()
+    sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+    import script_errors  # noqa: E402
+    script_errors.run("period_means", main)

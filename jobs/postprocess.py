@@ -144,6 +144,14 @@ def read_case(path):
     return c, ""
 
 
+def sweep_dir_or_exit(who, sweep_dir):
+    """Ends the script with an error unless sweep_dir is a directory."""
+    if not os.path.exists(sweep_dir):
+        sys.exit("%s: error: %s does not exist" % (who, sweep_dir))
+    if not os.path.isdir(sweep_dir):
+        sys.exit("%s: error: %s is not a directory (give a sweep's output directory)" % (who, sweep_dir))
+
+
 def read_sweep(sweep_dir, exclude=()):
     """Cases of a sweep directory (or the directory itself if it is a case); prints what it skips."""
     own, _ = read_case(sweep_dir)
@@ -760,10 +768,15 @@ def attempt(written, path, make, *args):
 
 def main(argv=None):
     a = parse_args(argv)
+    if not a.dpi > 0:
+        sys.exit("postprocess: error: --dpi must be positive (got %g)" % a.dpi)
+    sweep_dir_or_exit("postprocess", a.sweep_dir)
     plt.rcParams["savefig.dpi"] = a.dpi  # every figure's fig.savefig uses it
     out = a.out or os.path.join(a.sweep_dir, "figures")
-    os.makedirs(out, exist_ok=True)
     cases = read_sweep(a.sweep_dir, exclude=[out])
+    if not cases:
+        sys.exit("postprocess: error: no case runs in %s (a case is a directory with summary.json)" % a.sweep_dir)
+    os.makedirs(out, exist_ok=True)
     print("%d case(s) in %s" % (len(cases), a.sweep_dir))
     for c in cases:
         if not c.usable:
@@ -797,4 +810,6 @@ def main(argv=None):
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+    import script_errors  # noqa: E402
+    script_errors.run("postprocess", main)

@@ -18,10 +18,16 @@ set -uo pipefail
 cd "$(dirname "$0")/.."
 [ $# -ge 2 ] || { echo "usage: $0 <case.opts> <output_dir> [ranks] [options...]" >&2; exit 1; }
 opts=$1; out=$2; ranks=${3:-2}; shift $(( $# >= 3 ? 3 : 2 ))
+[[ "$ranks" =~ ^[1-9][0-9]*$ ]] || {
+  echo "run_case: error: the third argument is the number of ranks, a positive integer (got '$ranks'); usage: $0 <case.opts> <output_dir> [ranks] [options...]" >&2; exit 1; }
+[ -f "$opts" ] || { echo "run_case: error: no case file '$opts' (paths are relative to the project's top directory)" >&2; exit 1; }
+[ ! -e "$out" ] || [ -d "$out" ] || { echo "run_case: error: the output directory '$out' exists and is not a directory" >&2; exit 1; }
 source scripts/env.sh
 app=${RF_APP:-build/app/retinaflaps}
 args=$(printf '%s\n' "$opts" "$@")
-if [ -f "$out/run_case.args" ]; then
+# A directory that holds no run (an attempt refused at its start: no summary.json,
+# no checkpoint) takes the new settings.
+if [ -f "$out/run_case.args" ] && { [ -f "$out/summary.json" ] || ls "$out"/checkpoint_*.h5 >/dev/null 2>&1; }; then
   if [ "$(cat "$out/run_case.args")" != "$args" ]; then
     echo "run_case: error: $out holds a run of other settings (another study, or a test run into this directory):" >&2
     diff <(cat "$out/run_case.args") <(printf '%s\n' "$args") | sed 's/^</  there:/; s/^>/  asked:/' | grep -v '^[0-9]' >&2
@@ -48,5 +54,9 @@ pid=$!
 trap 'kill -USR1 $pid 2>/dev/null; pkill -USR1 -f "$app.*-output_dir $out" 2>/dev/null' USR1 TERM
 wait $pid; status=$?
 while kill -0 $pid 2>/dev/null; do wait $pid; status=$?; done  # wait again after a trapped signal
-echo "run_case: $out finished with status $status"
+if [ "$status" -eq 0 ]; then
+  echo "run_case: $out finished with status 0"
+else
+  echo "run_case: $out finished with status $status: $(grep -E 'error:|failed' "$out.log" | tail -n 1 || true) (log: $out.log)"
+fi
 exit $status

@@ -185,4 +185,6 @@ def main(argv=None):
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+    import script_errors  # noqa: E402
+    script_errors.run("slip_stats", main)

@@ -32,3 +32,28 @@ run_study_case() {
   fi
   return 0
 }
+
+# check_output_dir <who> <dir>: an output directory argument that is an option
+# (a forgotten directory) or an existing non-directory is an error.
+check_output_dir() {
+  case "$2" in
+    -*) echo "$1: error: the first argument is the output directory (got the option '$2'); options for every case come after it" >&2; return 1 ;;
+  esac
+  [ ! -e "$2" ] || [ -d "$2" ] || { echo "$1: error: the output directory '$2' exists and is not a directory" >&2; return 1; }
+}
+
+# check_case_options <who> <case.opts> <alpha> [extra options...]: the case file
+# with the study's settings and the extra options, set up without a step
+# (a misspelt or malformed option fails here, before any case is started).
+check_case_options() {
+  local who=$1 opts=$2 alpha=$3 tmp msg
+  shift 3
+  tmp=$(mktemp -d "${TMPDIR:-/tmp}/rf-check.XXXXXX")
+  mapfile -t so < <(study_options "$alpha")
+  if ! msg=$(source scripts/env.sh; build/app/retinaflaps -options_file "$opts" "${so[@]}" "$@" -max_steps 0 \
+        -io_initial_fields 0 -io_final_fields 0 -io_checkpoint_final 0 -output_dir "$tmp/run" 2>&1); then
+    echo "$who: error: the options for the cases are refused: $(grep -m1 'error:' <<< "$msg")" >&2
+    rm -rf "$tmp"; return 1
+  fi
+  rm -rf "$tmp"
+}

@@ -16,6 +16,15 @@ dry=0
 if [ "${1:-}" = "--dry-run" ]; then dry=1; shift; fi
 out=${1:-output/sweep}; shift $(( $# > 0 ? 1 : 0 ))
 extra=("$@")
+for x in "${extra[@]}"; do
+  [ "$x" != "--dry-run" ] || { echo "submit_sweep: error: --dry-run must come first: $0 --dry-run [output_dir] [options...]" >&2; exit 1; }
+done
+source jobs/study_settings.sh
+check_output_dir submit_sweep "$out" || exit 1
+if [ $dry -eq 0 ] && ! command -v sbatch >/dev/null; then
+  echo "submit_sweep: error: sbatch not found: no SLURM on this machine (jobs/sweep_local.sh runs the sweep here; --dry-run shows what would be submitted)" >&2
+  exit 1
+fi
 n=$(grep -v '^#' petsc-options/sweep/cases.txt | grep -cv '^$')
 export RF_SWEEP_OUT="$out" RF_SWEEP_EXTRA_FILE="$out/sweep_extra.args" RF_SRUN_MPI="${RF_SRUN_MPI:-pmix}"
 # RF_SWEEP_TASKS: a subset of the array's indices (e.g. "0-2" or "3,7"), default all.
@@ -41,6 +50,9 @@ if [ $dry -eq 1 ]; then
   exit 0
 fi
 scripts/build.sh
+first=$(grep -v '^#' petsc-options/sweep/cases.txt | grep -v '^$' | head -n 1)
+check_case_options submit_sweep "petsc-options/sweep/$first" "$(sed -n 's/^-alpha_deg //p' "petsc-options/sweep/$first")" \
+  "${extra[@]}" || exit 1
 mkdir -p "$out/logs"
 printf '%s\n' "${extra[@]}" > "$RF_SWEEP_EXTRA_FILE"
 [ ${#extra[@]} -gt 0 ] || : > "$RF_SWEEP_EXTRA_FILE"

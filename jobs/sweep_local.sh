@@ -14,13 +14,17 @@
 # two periods. The case files choose the exact FFT Poisson solver (BoomerAMG's
 # answers to its tolerance, faster here; docs/PERFORMANCE.md).
 set -uo pipefail
+case "${1:-}" in -h|--help) sed -n '2,/^set /p' "$0" | sed '$d; s/^# \{0,1\}//'; exit 0 ;; esac
 cd "$(dirname "$0")/.."
 source jobs/study_settings.sh
 out=${1:-output/sweep}; shift $(( $# > 0 ? 1 : 0 ))
 extra=("$@")
+check_output_dir sweep "$out" || exit 1
 mapfile -t cases < <(grep -v '^#' petsc-options/sweep/cases.txt | grep -v '^$')
-mkdir -p "$out"
+mkdir -p "$out" || { echo "sweep: error: cannot create the output directory '$out'" >&2; exit 1; }
 scripts/build.sh >/dev/null || { echo "sweep: the build failed" >&2; exit 1; }
+check_case_options sweep "petsc-options/sweep/${cases[0]}" \
+  "$(sed -n 's/^-alpha_deg //p' "petsc-options/sweep/${cases[0]}")" "${extra[@]}" || exit 1
 pairs=${RF_SWEEP_PAIRS:-1}
 if [ "$pairs" = 1 ]; then
   ranks=1; slots=${RF_SWEEP_SLOTS:-2}
@@ -32,7 +36,7 @@ if [ "$pairs" = 1 ]; then
 else
   ranks=2; slots=1
 fi
-start=$(date +%s); done_now=0; total=${#cases[@]}; stopped=0
+start=$(date +%s); done_now=0; total=${#cases[@]}; stopped=0; failed=0
 # (for the estimate of the time left only; run_case.sh decides what is finished)
 is_done() { [ -f "$out/$1/summary.json" ] && grep -q '"status": "completed"' "$out/$1/summary.json"; }
 run_one() {  # k: runs case k and reports its status and the time left
@@ -56,6 +60,7 @@ reap() {  # waits for one running case; notes a stop by a signal
   local status
   wait -n; status=$?
   [ "$status" -eq 3 ] && stopped=1
+  [ "$status" -ne 0 ] && [ "$status" -ne 3 ] && failed=$((failed + 1))
   done_now=$((done_now + 1))
   local left=0 j; for j in "${!cases[@]}"; do is_done "${cases[$j]%.opts}" || left=$((left + 1)); done
   left=$((left - $(jobs -rp | wc -l)))
@@ -79,3 +84,7 @@ done
 while [ "$(jobs -rp | wc -l)" -gt 0 ]; do reap; done
 if [ "$stopped" = 1 ]; then echo "sweep: stopped by a signal; run again to continue"; exit 3; fi
 /usr/bin/python3 jobs/postprocess.py "$out"
+if [ "$failed" -gt 0 ]; then
+  echo "sweep: $failed case(s) failed (their status and error above; each log is $out/<case>.log)" >&2
+  exit 2
+fi

@@ -7,8 +7,8 @@ directory without summary.json and a convergence directory; runs the script on
 them and checks: exit status 0, every figure written as a non-trivial PNG,
 results.csv (one row per case, sorted by alpha then H, the mean hhat values, the
 last-period ones where the means are missing, the broken case with its status),
-results.md, the snapshot chosen for a phase, and that an empty sweep does not
-crash the script. Then jobs/findings.py on the same sweep: its verdicts on the
+results.md, the snapshot chosen for a phase, and that an empty sweep, a missing
+directory and a file are one error line with status 1, writing nothing. Then jobs/findings.py on the same sweep: its verdicts on the
 synthetic curves (known by construction) and that it skips the broken case.
 
 Usage: /usr/bin/python3 tests/cli/postprocess_synthetic.py [--workdir DIR] [--app X] [--mpiexec Y]
@@ -362,8 +362,14 @@ def main():
     empty = os.path.join(root, "empty")
     os.makedirs(empty)
     status, text = run_script([empty])
-    F.check(status == 0 and os.path.isfile(os.path.join(empty, "figures", "results.csv")),
-            "an empty sweep: exit status 0 and a results.csv (got %d)" % status)
+    F.check(status == 1 and "postprocess: error: no case runs in" in text and "Traceback" not in text
+            and not os.path.exists(os.path.join(empty, "figures")),
+            "an empty sweep: status 1, one error line, no figures directory (got %d: %s)" % (status, text.strip()[-200:]))
+    for bad, why in ((os.path.join(root, "missing"), "does not exist"),
+                     (os.path.join(root, "sweep", "case0", "summary.json"), "is not a directory")):
+        status, text = run_script([bad])
+        F.check(status == 1 and why in text and "Traceback" not in text,
+                "postprocess on a path that %s: status 1, one error line (got %d: %s)" % (why, status, text.strip()[-200:]))
     if tmp is not None:
         tmp.cleanup()
     F.exit()

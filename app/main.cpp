@@ -48,16 +48,8 @@ static int Exit(int status, int rank) {
   return status;
 }
 
-// This process's rank before MPI_Init (the launcher's environment), for the
-// status of an error found before it.
-static int LauncherRank() {
-  for (const char *v : {"OMPI_COMM_WORLD_RANK", "PMI_RANK", "PMIX_RANK"})
-    if (const char *r = std::getenv(v)) return std::atoi(r);
-  return 0;
-}
-
 int main(int argc, char **argv) {
-  if (rf::CheckOptionsFiles(argc, argv)) return Exit(rf::kExitInput, LauncherRank());
+  if (rf::CheckOptionsFiles(argc, argv)) return Exit(rf::kExitInput, rf::LauncherRank());
   // MPI before PETSc, so that MPI_Finalize (where a rank waits for the
   // others) comes after PetscFinalize, with the stop signals ignored.
   MPI_Init(&argc, &argv);

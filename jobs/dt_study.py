@@ -288,6 +288,5 @@ def main():
 
 
 if __name__ == "__main__":
-    sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-    import script_errors  # noqa: E402
+    import script_errors  # the script's own directory is on sys.path
     script_errors.run("dt_study", main)

@@ -23,12 +23,8 @@ def main():
         return
     if len(sys.argv) != 2:
         sys.exit(__doc__)
-    pp.sweep_dir_or_exit("findings", sys.argv[1])
-    found = pp.read_sweep(sys.argv[1])
-    if not found:
-        sys.exit("findings: error: no case runs in %s (a case is a directory with summary.json)" % sys.argv[1])
     cases = []
-    for case in found:
+    for case in pp.read_sweep_or_exit("findings", sys.argv[1]):
         if case.status != "completed":
             print("skipped %s: status %s" % (case.name, case.status))
             continue
@@ -94,6 +90,5 @@ def main():
 
 
 if __name__ == "__main__":
-    sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-    import script_errors  # noqa: E402
+    import script_errors  # the script's own directory is on sys.path
     script_errors.run("findings", main)

@@ -144,12 +144,16 @@ def read_case(path):
     return c, ""
 
 
-def sweep_dir_or_exit(who, sweep_dir):
-    """Ends the script with an error unless sweep_dir is a directory."""
+def read_sweep_or_exit(who, sweep_dir, exclude=()):
+    """read_sweep's cases; ends the script with an error if sweep_dir is missing, no directory, or holds none."""
     if not os.path.exists(sweep_dir):
         sys.exit("%s: error: %s does not exist" % (who, sweep_dir))
     if not os.path.isdir(sweep_dir):
         sys.exit("%s: error: %s is not a directory (give a sweep's output directory)" % (who, sweep_dir))
+    cases = read_sweep(sweep_dir, exclude)
+    if not cases:
+        sys.exit("%s: error: no case runs in %s (a case is a directory with summary.json)" % (who, sweep_dir))
+    return cases
 
 
 def read_sweep(sweep_dir, exclude=()):
@@ -770,12 +774,9 @@ def main(argv=None):
     a = parse_args(argv)
     if not a.dpi > 0:
         sys.exit("postprocess: error: --dpi must be positive (got %g)" % a.dpi)
-    sweep_dir_or_exit("postprocess", a.sweep_dir)
     plt.rcParams["savefig.dpi"] = a.dpi  # every figure's fig.savefig uses it
     out = a.out or os.path.join(a.sweep_dir, "figures")
-    cases = read_sweep(a.sweep_dir, exclude=[out])
-    if not cases:
-        sys.exit("postprocess: error: no case runs in %s (a case is a directory with summary.json)" % a.sweep_dir)
+    cases = read_sweep_or_exit("postprocess", a.sweep_dir, exclude=[out])
     os.makedirs(out, exist_ok=True)
     print("%d case(s) in %s" % (len(cases), a.sweep_dir))
     for c in cases:
@@ -810,6 +811,5 @@ def main(argv=None):
 
 
 if __name__ == "__main__":
-    sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-    import script_errors  # noqa: E402
+    import script_errors  # the script's own directory is on sys.path
     script_errors.run("postprocess", main)

@@ -42,14 +42,20 @@ check_output_dir() {
   [ ! -e "$2" ] || [ -d "$2" ] || { echo "$1: error: the output directory '$2' exists and is not a directory" >&2; return 1; }
 }
 
-# check_case_options <who> <case.opts> <alpha> [extra options...]: the case file
-# with the study's settings and the extra options, set up without a step
-# (a misspelt or malformed option fails here, before any case is started).
+# The sweep's case files (petsc-options/sweep/cases.txt), one per line.
+study_cases() { grep -v '^#' petsc-options/sweep/cases.txt | grep -v '^$'; }
+
+# case_alpha <case.opts>: the saccade amplitude the case file sets.
+case_alpha() { sed -n 's/^-alpha_deg //p' "$1"; }
+
+# check_case_options <who> <case.opts> [extra options...]: the case file with
+# the study's settings and the extra options, set up without a step (a
+# misspelt or malformed option fails here, before any case is started).
 check_case_options() {
-  local who=$1 opts=$2 alpha=$3 tmp msg
-  shift 3
+  local who=$1 opts=$2 tmp msg so
+  shift 2
   tmp=$(mktemp -d "${TMPDIR:-/tmp}/rf-check.XXXXXX")
-  mapfile -t so < <(study_options "$alpha")
+  mapfile -t so < <(study_options "$(case_alpha "$opts")")
   if ! msg=$(source scripts/env.sh; build/app/retinaflaps -options_file "$opts" "${so[@]}" "$@" -max_steps 0 \
         -io_initial_fields 0 -io_final_fields 0 -io_checkpoint_final 0 -output_dir "$tmp/run" 2>&1); then
     echo "$who: error: the options for the cases are refused: $(grep -m1 'error:' <<< "$msg")" >&2

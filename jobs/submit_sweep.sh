@@ -25,7 +25,7 @@ if [ $dry -eq 0 ] && ! command -v sbatch >/dev/null; then
   echo "submit_sweep: error: sbatch not found: no SLURM on this machine (jobs/sweep_local.sh runs the sweep here; --dry-run shows what would be submitted)" >&2
   exit 1
 fi
-n=$(grep -v '^#' petsc-options/sweep/cases.txt | grep -cv '^$')
+n=$(study_cases | wc -l)
 export RF_SWEEP_OUT="$out" RF_SWEEP_EXTRA_FILE="$out/sweep_extra.args" RF_SRUN_MPI="${RF_SRUN_MPI:-pmix}"
 # RF_SWEEP_TASKS: a subset of the array's indices (e.g. "0-2" or "3,7"), default all.
 submit=(sbatch --parsable --array="${RF_SWEEP_TASKS:-0-$((n - 1))}" --open-mode=append --output="$out/logs/sweep-%A_%a.out"
@@ -40,19 +40,15 @@ if [ $dry -eq 1 ]; then
   echo "  with RF_SWEEP_OUT=$(printf '%q' "$out") RF_SWEEP_EXTRA_FILE=$(printf '%q' "$RF_SWEEP_EXTRA_FILE") RF_SRUN_MPI=$RF_SRUN_MPI"
   echo "would submit: $(printf '%q ' "${collect[@]}")  (JOBID: the array job's id)"
   echo "cases ($n), each task running:"
-  source jobs/study_settings.sh
   while read -r c; do
-    alpha=$(sed -n 's/^-alpha_deg //p' "petsc-options/sweep/$c")
-    mapfile -t opts < <(study_options "$alpha")
+    mapfile -t opts < <(study_options "$(case_alpha "petsc-options/sweep/$c")")
     printf '  %s: %s\n' "$c" "$(printf '%q ' jobs/run_case.sh "petsc-options/sweep/$c" "$out/${c%.opts}" 2 \
       "${opts[@]}" -io_checkpoint_minutes 20 -run_monitor_interval 5000 "${extra[@]}")"
-  done < <(grep -v '^#' petsc-options/sweep/cases.txt | grep -v '^$')
+  done < <(study_cases)
   exit 0
 fi
 scripts/build.sh
-first=$(grep -v '^#' petsc-options/sweep/cases.txt | grep -v '^$' | head -n 1)
-check_case_options submit_sweep "petsc-options/sweep/$first" "$(sed -n 's/^-alpha_deg //p' "petsc-options/sweep/$first")" \
-  "${extra[@]}" || exit 1
+check_case_options submit_sweep "petsc-options/sweep/$(study_cases | head -n 1)" "${extra[@]}" || exit 1
 mkdir -p "$out/logs"
 printf '%s\n' "${extra[@]}" > "$RF_SWEEP_EXTRA_FILE"
 [ ${#extra[@]} -gt 0 ] || : > "$RF_SWEEP_EXTRA_FILE"

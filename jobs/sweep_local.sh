@@ -20,11 +20,10 @@ source jobs/study_settings.sh
 out=${1:-output/sweep}; shift $(( $# > 0 ? 1 : 0 ))
 extra=("$@")
 check_output_dir sweep "$out" || exit 1
-mapfile -t cases < <(grep -v '^#' petsc-options/sweep/cases.txt | grep -v '^$')
+mapfile -t cases < <(study_cases)
 mkdir -p "$out" || { echo "sweep: error: cannot create the output directory '$out'" >&2; exit 1; }
 scripts/build.sh >/dev/null || { echo "sweep: the build failed" >&2; exit 1; }
-check_case_options sweep "petsc-options/sweep/${cases[0]}" \
-  "$(sed -n 's/^-alpha_deg //p' "petsc-options/sweep/${cases[0]}")" "${extra[@]}" || exit 1
+check_case_options sweep "petsc-options/sweep/${cases[0]}" "${extra[@]}" || exit 1
 pairs=${RF_SWEEP_PAIRS:-1}
 if [ "$pairs" = 1 ]; then
   ranks=1; slots=${RF_SWEEP_SLOTS:-2}
@@ -41,7 +40,7 @@ start=$(date +%s); done_now=0; total=${#cases[@]}; stopped=0; failed=0
 is_done() { [ -f "$out/$1/summary.json" ] && grep -q '"status": "completed"' "$out/$1/summary.json"; }
 run_one() {  # k: runs case k and reports its status and the time left
   local k=$1 c=${cases[$1]} name=${cases[$1]%.opts} opts t0 status
-  mapfile -t opts < <(study_options "$(sed -n 's/^-alpha_deg //p' "petsc-options/sweep/$c")")
+  mapfile -t opts < <(study_options "$(case_alpha "petsc-options/sweep/$c")")
   t0=$(date +%s)
   echo "[$((k + 1))/$total] $name: running on $ranks rank(s) (log $out/$name.log)"
   jobs/run_case.sh "petsc-options/sweep/$c" "$out/$name" "$ranks" "${opts[@]}" -io_checkpoint_minutes 10 \
@@ -71,7 +70,7 @@ reap() {  # waits for one running case; notes a stop by a signal
 # 15 deg case takes about 1.8 times an 8 deg one), so that the two slots
 # finish at nearly the same time (longest-processing-time order).
 mapfile -t order < <(for k in "${!cases[@]}"; do
-  echo "$(sed -n 's/^-alpha_deg //p' "petsc-options/sweep/${cases[$k]}") $k"
+  echo "$(case_alpha "petsc-options/sweep/${cases[$k]}") $k"
 done | sort -s -k1,1gr | awk '{print $2}')
 for k in "${order[@]}"; do
   # Every case goes through jobs/run_case.sh, which skips one finished with

@@ -27,13 +27,12 @@ OUT=${RF_SWEEP_OUT:-output/sweep}
 # The options for every case, one per line (jobs/submit_sweep.sh writes them).
 EXTRA=()
 if [ -n "${RF_SWEEP_EXTRA_FILE:-}" ]; then mapfile -t EXTRA < "$RF_SWEEP_EXTRA_FILE"; fi
-mapfile -t cases < <(grep -v '^#' petsc-options/sweep/cases.txt | grep -v '^$')
+source jobs/study_settings.sh
+mapfile -t cases < <(study_cases)
 idx=${SLURM_ARRAY_TASK_ID:?run as an array job}
 c=${cases[$idx]:?no case $idx}
 name=${c%.opts}
-alpha=$(sed -n 's/^-alpha_deg //p' "petsc-options/sweep/$c")
-source jobs/study_settings.sh
-mapfile -t opts < <(study_options "$alpha")
+mapfile -t opts < <(study_options "$(case_alpha "petsc-options/sweep/$c")")
 export RF_LAUNCHER=${RF_LAUNCHER:-srun --mpi=${RF_SRUN_MPI:-pmix}}
 echo "task $idx ($c), attempt ${SLURM_RESTART_COUNT:-0}, $(date)"
 jobs/run_case.sh "petsc-options/sweep/$c" "$OUT/$name" "${SLURM_NTASKS:-2}" "${opts[@]}" -io_checkpoint_minutes 20 \

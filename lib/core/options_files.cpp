@@ -14,16 +14,16 @@
 #include <cctype>
 
 namespace rf {
+
+int LauncherRank() {
+  for (const char *v : {"OMPI_COMM_WORLD_RANK", "PMI_RANK", "PMIX_RANK"})
+    if (const char *r = std::getenv(v)) return std::atoi(r);
+  return 0;
+}
+
 namespace {
 
-bool FirstRank() {
-  const char *vars[] = {"OMPI_COMM_WORLD_RANK", "PMI_RANK", "PMIX_RANK"};
-  for (const char *v : vars) {
-    const char *r = std::getenv(v);
-    if (r) return std::strcmp(r, "0") == 0;
-  }
-  return true;
-}
+bool FirstRank() { return LauncherRank() == 0; }
 
 // A negative number ("-1", "-.5", "-1e3"): a value, not an option's name.
 bool IsNumber(const std::string &w) {

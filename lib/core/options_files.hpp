@@ -8,6 +8,10 @@
 
 namespace rf {
 
+// This process's rank from the MPI launcher's environment (0 without one), for
+// what is said or written before MPI_Init.
+int LauncherRank();
+
 // Returns 0 if every file is readable and every line of each is an option
 // (-name [value]), a comment or blank, and every argument on the command line
 // is an option name or the value that follows one; otherwise prints one error
